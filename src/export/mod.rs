@@ -1,0 +1,4 @@
+//! Exporters: frames out to ParaView (.vtu + .pvd), PLY and POV-Ray, plus the run manifest.
+//! Exporters know nothing of the solver's internals: they receive [`frame::FrameView`]s.
+
+pub mod frame;

@@ -1,0 +1,1 @@
+//! Obstacle meshes (OBJ, STL, PLY) and their signed distance.

@@ -1,0 +1,22 @@
+//! # pcsph
+//!
+//! Pressure-corrected SPH (Bao, Zhang, Zheng & Wu 2009) for water shots over real terrain.
+//!
+//! Stages (see the README's design section): [`scene`] → [`terrain`] / [`geometry`] →
+//! [`boundary`] → [`sph`] → [`export`]; [`pipeline`] wires them, [`validate`] holds the
+//! paper's experiments.
+//!
+//! Conventions: SI units; particle state in `f32`, reductions in `f64`. 2D runs live in the
+//! z = 0 plane of the same 3D code path (gravity along −y); 3D runs have z up (gravity along −z).
+#![warn(missing_docs)]
+
+pub mod boundary;
+pub mod error;
+pub mod export;
+pub mod geometry;
+pub mod scene;
+pub mod sph;
+pub mod terrain;
+pub mod validate;
+
+pub use error::{Diagnostic, Error, Result};

@@ -1,0 +1,138 @@
+//! The smoothing kernel: the cubic B-spline (Monaghan 1992) with support radius 2h.
+//!
+//! `W(r, h) = σ_d / h^d · f(q)`, `q = r/h`, with
+//! `f = 1 − 1.5q² + 0.75q³` for `q < 1`, `f = 0.25(2 − q)³` for `1 ≤ q < 2`, else 0, and
+//! `σ_1 = 2/3`, `σ_2 = 10/(7π)`, `σ_3 = 1/π`. The default smoothing length is `h = 1.3 dx`
+//! (about 21 neighbours in 2D and 92 in 3D within 2h), which reproduces the shape of the
+//! paper's Table 1 (see `validate divergence`).
+
+use glam::Vec3A;
+
+/// Cubic spline kernel for a given dimension and smoothing length.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CubicSpline {
+    h: f32,
+    inv_h: f32,
+    sigma: f32,
+    dim: usize,
+}
+
+impl CubicSpline {
+    /// Kernel with smoothing length `h` (support radius `2h`) in `dim` = 1, 2 or 3 dimensions.
+    pub fn new(h: f32, dim: usize) -> Self {
+        let s = match dim {
+            1 => 2.0 / 3.0,
+            2 => 10.0 / (7.0 * std::f32::consts::PI),
+            _ => 1.0 / std::f32::consts::PI,
+        };
+        CubicSpline {
+            h,
+            inv_h: 1.0 / h,
+            sigma: s / h.powi(dim as i32),
+            dim,
+        }
+    }
+
+    /// Smoothing length h.
+    pub fn h(&self) -> f32 {
+        self.h
+    }
+
+    /// Support radius 2h.
+    pub fn support(&self) -> f32 {
+        2.0 * self.h
+    }
+
+    /// Dimension the kernel is normalised for.
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+
+    /// W(r).
+    #[inline(always)]
+    pub fn w(&self, r: f32) -> f32 {
+        let q = r * self.inv_h;
+        if q < 1.0 {
+            self.sigma * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
+        } else if q < 2.0 {
+            let t = 2.0 - q;
+            self.sigma * 0.25 * t * t * t
+        } else {
+            0.0
+        }
+    }
+
+    /// (dW/dr)/r, so that ∇_i W_ij = grad_factor(r_ij) · (x_i − x_j). Finite at r = 0.
+    #[inline(always)]
+    pub fn grad_factor(&self, r: f32) -> f32 {
+        let q = r * self.inv_h;
+        let s = self.sigma * self.inv_h * self.inv_h;
+        if q < 1.0 {
+            s * (-3.0 + 2.25 * q)
+        } else if q < 2.0 {
+            let t = 2.0 - q;
+            -s * 0.75 * t * t / q.max(1e-12)
+        } else {
+            0.0
+        }
+    }
+
+    /// ∇_i W(x_i − x_j) for `rij = x_i − x_j`.
+    #[inline(always)]
+    pub fn grad(&self, rij: Vec3A) -> Vec3A {
+        rij * self.grad_factor(rij.length())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Integrate W over a fine lattice: Σ W dV must be 1 in every dimension.
+    #[test]
+    fn normalised_in_1d_2d_3d() {
+        for dim in 1..=3 {
+            let k = CubicSpline::new(0.1, dim);
+            let d = 0.004f32;
+            let n = (0.2 / d) as i32 + 1;
+            let mut sum = 0.0f64;
+            let zr = if dim == 3 { n } else { 0 };
+            let yr = if dim >= 2 { n } else { 0 };
+            for i in -n..=n {
+                for j in -yr..=yr {
+                    for l in -zr..=zr {
+                        let r = Vec3A::new(i as f32, j as f32, l as f32) * d;
+                        sum += k.w(r.length()) as f64;
+                    }
+                }
+            }
+            let vol = (d as f64).powi(dim as i32);
+            assert!((sum * vol - 1.0).abs() < 2e-3, "dim {dim}: {}", sum * vol);
+        }
+    }
+
+    #[test]
+    fn gradient_is_antisymmetric_and_matches_finite_difference() {
+        let k = CubicSpline::new(0.026, 3);
+        for &(x, y, z) in &[
+            (0.01, 0.003, -0.002),
+            (0.03, -0.01, 0.02),
+            (0.001, 0.0, 0.0),
+        ] {
+            let r = Vec3A::new(x, y, z);
+            let g = k.grad(r);
+            let gm = k.grad(-r);
+            assert!((g + gm).length() < 1e-6 * g.length().max(1.0));
+            let e = 1e-5;
+            let fd =
+                (k.w((r + Vec3A::X * e).length()) - k.w((r - Vec3A::X * e).length())) / (2.0 * e);
+            assert!(
+                (fd - g.x).abs() < 1e-3 * g.length().max(1.0),
+                "{fd} vs {}",
+                g.x
+            );
+        }
+        assert_eq!(k.w(0.0521), 0.0);
+        assert_eq!(k.grad_factor(0.0521), 0.0);
+    }
+}
