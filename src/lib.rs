@@ -11,6 +11,7 @@
 #![warn(missing_docs)]
 
 pub mod boundary;
+pub mod cli;
 pub mod error;
 pub mod export;
 pub mod geometry;

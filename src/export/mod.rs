@@ -2,3 +2,5 @@
 //! Exporters know nothing of the solver's internals: they receive [`frame::FrameView`]s.
 
 pub mod frame;
+pub mod manifest;
+pub mod spec;

@@ -1,0 +1,5 @@
+//! Command implementations behind `main.rs` (each subcommand: a clap `Args` struct and `run`).
+
+pub mod check;
+pub mod sdf;
+pub mod terrain;

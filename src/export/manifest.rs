@@ -1,0 +1,81 @@
+//! `run.json`: the self-describing manifest of a run directory.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::Diagnostic;
+
+/// One row of the frame table.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct FrameRecord {
+    /// Frame number (0 at t = 0).
+    pub index: usize,
+    /// Simulated time (s), exactly index / fps.
+    pub time: f64,
+    /// Time steps taken so far.
+    pub steps: u64,
+    /// Particles in the frame.
+    pub particles: usize,
+    /// Σ m (kg).
+    pub total_mass: f64,
+    /// Σ m/ρ (m³, or m² in 2D).
+    pub total_volume: f64,
+    /// max |ρ/ρ0 − 1|.
+    pub max_density_error: f64,
+    /// max |v| (m/s).
+    pub max_speed: f64,
+    /// Σ ½ m v² (J).
+    pub kinetic_energy: f64,
+    /// Wall-clock seconds since the start of the run.
+    pub wall_s: f64,
+    /// Files written for this frame, relative to the run directory.
+    pub files: Vec<String>,
+}
+
+/// The whole manifest.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct RunManifest {
+    /// `pcsph` version that wrote the run.
+    pub version: String,
+    /// Scene file name.
+    pub scene_file: String,
+    /// The scene exactly as read (TOML text).
+    pub scene: String,
+    /// 2 or 3.
+    pub dim: usize,
+    /// `wcsph` or `bao2009` (or another method name).
+    pub method: String,
+    /// Resolved numerical parameters (kernel, h, c, dt, ω, Ω, ...), as a JSON object.
+    pub parameters: serde_json::Value,
+    /// Initial particle spacing (m).
+    pub spacing: f64,
+    /// Particle mass (kg).
+    pub particle_mass: f64,
+    /// Frames per second.
+    pub fps: f64,
+    /// Domain corners.
+    pub domain_min: [f64; 3],
+    /// Domain corners.
+    pub domain_max: [f64; 3],
+    /// Fields written per particle.
+    pub fields: Vec<String>,
+    /// Formats written.
+    pub formats: Vec<String>,
+    /// The frame table.
+    pub frames: Vec<FrameRecord>,
+    /// `running`, `completed` or `unstable`.
+    pub status: String,
+    /// Steps taken.
+    pub steps: u64,
+    /// Simulated time reached (s).
+    pub time: f64,
+    /// Wall-clock seconds.
+    pub wall_s: f64,
+    /// Particles removed through open sides.
+    pub removed_particles: u64,
+    /// Mean seconds per step for each stage of the step.
+    pub stages: std::collections::BTreeMap<String, f64>,
+    /// How often the kinematic wall guard fired.
+    pub wall_guard_hits: u64,
+    /// On failure: what stopped the run.
+    pub failure: Option<Diagnostic>,
+}
