@@ -61,8 +61,8 @@ pub struct RunInfo {
 pub trait FrameSink: Send {
     /// Called once before the first frame (create directories, headers).
     fn begin(&mut self, info: &RunInfo) -> crate::Result<()>;
-    /// Write one frame.
-    fn frame(&mut self, frame: &FrameView) -> crate::Result<()>;
+    /// Write one frame; returns the files written, relative to the run directory.
+    fn frame(&mut self, frame: &FrameView) -> crate::Result<Vec<String>>;
     /// Called once after the last frame, also after a failure (close collections).
     fn finish(&mut self) -> crate::Result<()>;
 }
