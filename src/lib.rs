@@ -15,6 +15,7 @@ pub mod cli;
 pub mod error;
 pub mod export;
 pub mod geometry;
+pub mod pipeline;
 pub mod scene;
 pub mod sph;
 pub mod terrain;

@@ -10,12 +10,19 @@ use pcsph::cli;
     about = "Pressure-corrected SPH water shots over real terrain"
 )]
 struct Cli {
+    /// Worker threads (default: all cores).
+    #[arg(long, global = true)]
+    threads: Option<usize>,
     #[command(subcommand)]
     cmd: Cmd,
 }
 
 #[derive(Subcommand)]
 enum Cmd {
+    /// Run a scene into a run directory.
+    Run(cli::run::RunArgs),
+    /// The paper's experiments and physics checks.
+    Validate(cli::validate::ValidateArgs),
     /// Inspect or convert a DEM file.
     Terrain(cli::terrain::TerrainArgs),
     /// Bake a scene's signed-distance boundary and write it for ParaView.
@@ -26,7 +33,19 @@ enum Cmd {
 
 fn main() {
     let args = Cli::parse();
+    if let Some(n) = args.threads {
+        if n == 0 {
+            eprintln!("error: --threads: must be at least 1. Fix: give a positive thread count");
+            std::process::exit(1);
+        }
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+            .expect("thread pool is set once");
+    }
     let res = match &args.cmd {
+        Cmd::Run(a) => cli::run::run(a),
+        Cmd::Validate(a) => cli::validate::run(a),
         Cmd::Terrain(a) => cli::terrain::run(a),
         Cmd::Sdf(a) => cli::sdf::run(a),
         Cmd::Check(a) => cli::check::run(a),

@@ -24,6 +24,9 @@ pub struct BoundarySample {
     pub psi: f32,
     /// ∇Ψ (1/m), pointing into the solid.
     pub grad_psi: Vec3A,
+    /// `G = ∫_solid ((y − x)·g) ∇_x W(x − y) dy` (m/s² per m): the wall pressure term of a
+    /// hydrostatically extrapolated wall pressure `p_b(y) = p_i + ρ_i g·(y − x_i)`.
+    pub hydro: Vec3A,
 }
 
 /// φ, ∇φ, Ψ and ∇Ψ on a regular grid (nz = 1 in 2D), sampled (bi/tri)linearly.
@@ -45,6 +48,8 @@ pub struct BoundaryGrid {
     pub psi: Vec<f32>,
     /// ∇Ψ per node.
     pub grad_psi: Vec<Vec3A>,
+    /// G per node (see [`BoundarySample::hydro`]).
+    pub hydro: Vec<Vec3A>,
 }
 
 impl BoundaryGrid {
@@ -56,6 +61,9 @@ impl BoundaryGrid {
         hi: Vec3A,
         cell: f32,
         kernel: &CubicSpline,
+        lattice_origin: Vec3A,
+        dx: f32,
+        gravity: Vec3A,
     ) -> Self {
         let dim = kernel.dim();
         let pad = kernel.support() + 2.0 * cell;
@@ -89,9 +97,10 @@ impl BoundaryGrid {
             grad_phi: vec![Vec3A::ZERO; n],
             psi: vec![0.0; n],
             grad_psi: vec![Vec3A::ZERO; n],
+            hydro: vec![Vec3A::ZERO; n],
         };
         g.grad_phi = (0..n).into_par_iter().map(|i| g.node_gradient(i)).collect();
-        g.bake_psi(kernel);
+        g.bake_psi(solid, kernel, lattice_origin, dx, gravity);
         g
     }
 
@@ -120,63 +129,104 @@ impl BoundaryGrid {
         g.normalize_or_zero()
     }
 
-    /// Ψ and ∇Ψ by discrete convolution over the grid, in the narrow band only.
-    fn bake_psi(&mut self, kernel: &CubicSpline) {
-        let cell = self.cell;
-        let r = (kernel.support() / cell).ceil() as i64;
-        let rz = if self.dim == 3 { r } else { 0 };
-        // Stencil of (offset, W·V, ∇W·V) for offsets inside the support.
-        let vol = cell.powi(self.dim as i32);
-        let mut stencil = Vec::new();
-        for dz in -rz..=rz {
-            for dy in -r..=r {
-                for dx in -r..=r {
-                    // rij = x_node − y
-                    let rij = -Vec3A::new(dx as f32, dy as f32, dz as f32) * cell;
-                    let w = kernel.w(rij.length());
-                    if w > 0.0 {
-                        stencil.push(([dx, dy, dz], w * vol, kernel.grad(rij) * vol));
-                    }
-                }
-            }
+    /// Ψ and ∇Ψ in the narrow band as sums over "ghost" particles: the particle lattice
+    /// (spacing dx, through `lattice_origin`) continued into the solid, each weighted by a
+    /// smoothed inside indicator `clamp(½ − φ/dx, 0, 1)`. Against a wall aligned with the seed
+    /// lattice this is exactly what fixed dummy particles would give, so a lattice at rest is in
+    /// equilibrium at t = 0 (a continuous integral leaves ~10 m/s² spurious forces on the first
+    /// rows); elsewhere it is a quadrature of the integral with the particles' own resolution.
+    fn bake_psi(
+        &mut self,
+        solid: &dyn SignedDistance,
+        kernel: &CubicSpline,
+        lattice_origin: Vec3A,
+        dx: f32,
+        gravity: Vec3A,
+    ) {
+        let dim = self.dim;
+        let support = kernel.support();
+        let band = support + self.cell;
+        // Ghost lattice over the grid box plus the support.
+        let lo = self.origin - Vec3A::splat(support + dx);
+        let mut first = [0i64; 3];
+        let mut count = [1usize; 3];
+        for a in 0..dim {
+            first[a] = ((lo[a] - lattice_origin[a]) / dx - 0.5).floor() as i64;
+            let span = (self.dims[a] - 1) as f32 * self.cell + 2.0 * (support + dx);
+            count[a] = (span / dx).ceil() as usize + 2;
         }
-        let norm: f32 = stencil.iter().map(|s| s.1).sum();
-        let band = kernel.support() + cell;
-        let indicator = |phi: f32| (0.5 - phi / cell).clamp(0.0, 1.0);
-        let dims = self.dims;
-        let phi = &self.phi;
-        let out: Vec<(f32, Vec3A)> = (0..phi.len())
+        let lat_pos = |k: [usize; 3]| -> Vec3A {
+            let mut p = Vec3A::ZERO;
+            for a in 0..dim {
+                p[a] = lattice_origin[a] + ((first[a] + k[a] as i64) as f32 + 0.5) * dx;
+            }
+            p
+        };
+        let nlat = count[0] * count[1] * count[2];
+        let chi: Vec<f32> = (0..nlat)
             .into_par_iter()
             .map(|i| {
-                let p = phi[i];
-                if p > band {
-                    return (0.0, Vec3A::ZERO);
-                }
-                if p < -band {
-                    return (1.0, Vec3A::ZERO);
-                }
-                let c = [
-                    (i % dims[0]) as i64,
-                    ((i / dims[0]) % dims[1]) as i64,
-                    (i / (dims[0] * dims[1])) as i64,
+                let k = [
+                    i % count[0],
+                    (i / count[0]) % count[1],
+                    i / (count[0] * count[1]),
                 ];
-                let (mut s, mut gs) = (0.0f32, Vec3A::ZERO);
-                for (o, w, gw) in &stencil {
-                    // Beyond the grid, the nearest border node's φ stands in.
-                    let mut q = [0usize; 3];
-                    for a in 0..3 {
-                        q[a] = (c[a] + o[a]).clamp(0, dims[a] as i64 - 1) as usize;
-                    }
-                    let h = indicator(phi[q[0] + dims[0] * (q[1] + dims[1] * q[2])]);
-                    s += w * h;
-                    gs += *gw * h;
-                }
-                (s / norm, gs / norm)
+                (0.5 - solid.distance(lat_pos(k)) / dx).clamp(0.0, 1.0)
             })
             .collect();
-        for (i, (s, gs)) in out.into_iter().enumerate() {
+        let vol = dx.powi(dim as i32);
+        let reach = (support / dx).ceil() as i64 + 1;
+        let dims = self.dims;
+        let (origin, cell) = (self.origin, self.cell);
+        let phi = &self.phi;
+        let out: Vec<(f32, Vec3A, Vec3A)> = (0..phi.len())
+            .into_par_iter()
+            .map(|i| {
+                if phi[i] > band {
+                    return (0.0, Vec3A::ZERO, Vec3A::ZERO);
+                }
+                let c = [
+                    i % dims[0],
+                    (i / dims[0]) % dims[1],
+                    i / (dims[0] * dims[1]),
+                ];
+                let x = origin + Vec3A::new(c[0] as f32, c[1] as f32, c[2] as f32) * cell;
+                // Nearest ghost lattice index and the range within the support.
+                let mut kr = [(0i64, 0i64); 3];
+                for a in 0..3 {
+                    if a >= dim {
+                        continue;
+                    }
+                    let f = ((x[a] - lattice_origin[a]) / dx - 0.5).round() as i64 - first[a];
+                    kr[a] = ((f - reach).max(0), (f + reach).min(count[a] as i64 - 1));
+                }
+                let (mut s, mut gs, mut hy) = (0.0f32, Vec3A::ZERO, Vec3A::ZERO);
+                for kz in kr[2].0..=kr[2].1 {
+                    for ky in kr[1].0..=kr[1].1 {
+                        for kx in kr[0].0..=kr[0].1 {
+                            let k = [kx as usize, ky as usize, kz as usize];
+                            let h = chi[k[0] + count[0] * (k[1] + count[1] * k[2])];
+                            if h == 0.0 {
+                                continue;
+                            }
+                            let rij = x - lat_pos(k);
+                            let r = rij.length();
+                            if r < support {
+                                s += h * kernel.w(r);
+                                let gw = (h * kernel.grad_factor(r)) * rij;
+                                gs += gw;
+                                hy += (-rij).dot(gravity) * gw;
+                            }
+                        }
+                    }
+                }
+                (s * vol, gs * vol, hy * vol)
+            })
+            .collect();
+        for (i, (s, gs, hy)) in out.into_iter().enumerate() {
             self.psi[i] = s;
             self.grad_psi[i] = gs;
+            self.hydro[i] = hy;
         }
     }
 
@@ -226,12 +276,14 @@ impl BoundaryGrid {
             normal: Vec3A::ZERO,
             psi: 0.0,
             grad_psi: Vec3A::ZERO,
+            hydro: Vec3A::ZERO,
         };
         for &(i, w) in corners {
             s.phi += w * self.phi[i];
             s.normal += w * self.grad_phi[i];
             s.psi += w * self.psi[i];
             s.grad_psi += w * self.grad_psi[i];
+            s.hydro += w * self.hydro[i];
         }
         s.normal = s.normal.normalize_or_zero();
         s
@@ -239,7 +291,7 @@ impl BoundaryGrid {
 
     /// Memory held by the grid, in bytes.
     pub fn bytes(&self) -> usize {
-        self.phi.len() * (2 * 4 + 2 * std::mem::size_of::<Vec3A>())
+        self.phi.len() * (2 * 4 + 3 * std::mem::size_of::<Vec3A>())
     }
 }
 
@@ -258,9 +310,18 @@ mod tests {
             dim: 2,
             open_top: false,
         };
-        let g = BoundaryGrid::build(&tank, Vec3A::ZERO, Vec3A::new(1.0, 1.0, 0.0), dx / 2.0, &k);
+        let g = BoundaryGrid::build(
+            &tank,
+            Vec3A::ZERO,
+            Vec3A::new(1.0, 1.0, 0.0),
+            dx / 2.0,
+            &k,
+            Vec3A::ZERO,
+            dx,
+            Vec3A::new(0.0, -9.81, 0.0),
+        );
         let wall = g.sample(Vec3A::new(0.5, 0.0, 0.0));
-        assert!((wall.psi - 0.5).abs() < 0.01, "{}", wall.psi);
+        assert!((wall.psi - 0.5).abs() < 0.02, "{}", wall.psi);
         assert!(wall.grad_psi.y < 0.0 && wall.grad_psi.x.abs() < 1e-3);
         let corner = g.sample(Vec3A::new(0.0, 0.0, 0.0));
         assert!((corner.psi - 0.75).abs() < 0.02, "{}", corner.psi);

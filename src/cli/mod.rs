@@ -1,5 +1,7 @@
 //! Command implementations behind `main.rs` (each subcommand: a clap `Args` struct and `run`).
 
 pub mod check;
+pub mod run;
 pub mod sdf;
 pub mod terrain;
+pub mod validate;

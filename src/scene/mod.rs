@@ -1,1 +1,463 @@
-//! TODO
+//! Scene files (TOML): parsing, unit conversion and validation into a [`Setup`].
+//!
+//! Every error names the file, the key and the fix, and nothing is written before a scene has
+//! been fully validated.
+
+pub mod raw;
+pub mod units;
+
+use std::path::{Path, PathBuf};
+
+use glam::Vec3A;
+
+use crate::error::{Error, Result};
+use crate::export::spec::OutputSpec;
+use crate::sph::kernel::CubicSpline;
+use crate::sph::params::{Correction, Eos, GuardLimits, Method, SimParams, TimeStep};
+use crate::sph::stability::correction_kappa;
+pub use raw::BoundarySpec;
+use raw::RawScene;
+use units::{Kind, Quantity};
+
+/// A block of water.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FluidBlock {
+    /// Minimum corner.
+    pub min: Vec3A,
+    /// Maximum corner.
+    pub max: Vec3A,
+    /// Initial velocity.
+    pub velocity: Vec3A,
+    /// Hydrostatic initial density below the block's top.
+    pub hydrostatic: bool,
+}
+
+/// A validated scene.
+#[derive(Debug, Clone)]
+pub struct Setup {
+    /// The scene file.
+    pub path: PathBuf,
+    /// Its directory (relative paths in the scene start here).
+    pub dir: PathBuf,
+    /// Scene name.
+    pub name: String,
+    /// The file's text.
+    pub text: String,
+    /// Domain (z = 0 in 2D).
+    pub domain: (Vec3A, Vec3A),
+    /// Water blocks.
+    pub fluids: Vec<FluidBlock>,
+    /// Solids, as written.
+    pub boundaries: Vec<BoundarySpec>,
+    /// Solver parameters at the scene's spacing.
+    pub params: SimParams,
+    /// h / dx.
+    pub smoothing_ratio: f32,
+    /// Spacing for `--preview`.
+    pub preview_spacing: f32,
+    /// Boundary grid node spacing in dx.
+    pub boundary_cell: f32,
+    /// Frames per second.
+    pub fps: f64,
+    /// End time.
+    pub end: f64,
+    /// Outputs.
+    pub output: OutputSpec,
+}
+
+/// Read and validate a scene file.
+pub fn load(path: &Path) -> Result<Setup> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    parse(path, &text)
+}
+
+fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let col = before
+        .rfind('\n')
+        .map(|p| before.len() - p)
+        .unwrap_or(before.len() + 1);
+    (line, col)
+}
+
+/// Parse and validate scene text (`path` is used for messages and relative paths).
+pub fn parse(path: &Path, text: &str) -> Result<Setup> {
+    let raw: RawScene = toml::from_str(text).map_err(|e| {
+        let place = e.span().map(|s| line_col(text, s.start)).map(|(l, c)| format!("line {l}, column {c}")).unwrap_or_default();
+        Error::input(
+            path,
+            place,
+            e.message().trim(),
+            "correct the key or value there (the README's 'Scene files' section lists every key with its type and unit)",
+        )
+    })?;
+    Validator { path, raw: &raw }.setup(text)
+}
+
+struct Validator<'a> {
+    path: &'a Path,
+    raw: &'a RawScene,
+}
+
+impl Validator<'_> {
+    fn bad(
+        &self,
+        key: &str,
+        problem: impl std::fmt::Display,
+        fix: impl std::fmt::Display,
+    ) -> Error {
+        Error::input(self.path, key, problem, fix)
+    }
+
+    fn vector(&self, key: &str, v: &[f64]) -> Result<Vec3A> {
+        let dim = self.raw.dim;
+        if v.len() != dim {
+            return Err(self.bad(
+                key,
+                format!("has {} components but the scene is {dim}D", v.len()),
+                format!(
+                    "give {dim} numbers, e.g. {key} = {}",
+                    if dim == 2 {
+                        "[0.0, 0.0]"
+                    } else {
+                        "[0.0, 0.0, 0.0]"
+                    }
+                ),
+            ));
+        }
+        if v.iter().any(|c| !c.is_finite()) {
+            return Err(self.bad(key, "contains a non-finite number", "use finite numbers"));
+        }
+        Ok(Vec3A::new(
+            v[0] as f32,
+            v[1] as f32,
+            if dim == 3 { v[2] as f32 } else { 0.0 },
+        ))
+    }
+
+    fn quantity(&self, key: &str, q: &Quantity, kind: Kind) -> Result<f64> {
+        q.si(kind).map_err(|m| {
+            self.bad(
+                key,
+                m,
+                format!(
+                    "write a number in {} or a string such as \"0.02 {}\"",
+                    kind.si(),
+                    kind.si()
+                ),
+            )
+        })
+    }
+
+    fn positive(&self, key: &str, v: f64, unit: &str) -> Result<f64> {
+        if v > 0.0 && v.is_finite() {
+            Ok(v)
+        } else {
+            Err(self.bad(
+                key,
+                format!("must be positive (got {v})"),
+                format!("give a positive value in {unit}"),
+            ))
+        }
+    }
+
+    fn boxed(&self, key: &str, min: &[f64], max: &[f64]) -> Result<(Vec3A, Vec3A)> {
+        let lo = self.vector(&format!("{key}.min"), min)?;
+        let hi = self.vector(&format!("{key}.max"), max)?;
+        for a in 0..self.raw.dim {
+            if hi[a] <= lo[a] {
+                return Err(self.bad(
+                    key,
+                    format!("max[{a}] = {} is not above min[{a}] = {}", hi[a], lo[a]),
+                    "swap or correct the corners",
+                ));
+            }
+        }
+        Ok((lo, hi))
+    }
+
+    fn setup(&self, text: &str) -> Result<Setup> {
+        let r = self.raw;
+        if r.dim != 2 && r.dim != 3 {
+            return Err(self.bad(
+                "dim",
+                format!("must be 2 or 3 (got {})", r.dim),
+                "set dim = 2 or dim = 3",
+            ));
+        }
+        let dim = r.dim;
+        let domain = self.boxed("domain", &r.domain.min, &r.domain.max)?;
+        if r.fluid.is_empty() {
+            return Err(self.bad(
+                "fluid",
+                "the scene has no [[fluid]] block",
+                "add a [[fluid]] table with min and max corners",
+            ));
+        }
+        let mut fluids = Vec::new();
+        for (k, f) in r.fluid.iter().enumerate() {
+            let key = format!("fluid[{k}]");
+            let (lo, hi) = self.boxed(&key, &f.min, &f.max)?;
+            for a in 0..dim {
+                if lo[a] < domain.0[a] - 1e-6 || hi[a] > domain.1[a] + 1e-6 {
+                    return Err(self.bad(&key, format!("reaches outside the domain along axis {a} ([{}, {}] vs domain [{}, {}])", lo[a], hi[a], domain.0[a], domain.1[a]), "move the block inside [domain] or enlarge the domain"));
+                }
+            }
+            let velocity = match &f.velocity {
+                Some(v) => self.vector(&format!("{key}.velocity"), v)?,
+                None => Vec3A::ZERO,
+            };
+            fluids.push(FluidBlock {
+                min: lo,
+                max: hi,
+                velocity,
+                hydrostatic: f.hydrostatic.unwrap_or(true),
+            });
+        }
+        for (k, b) in r.boundary.iter().enumerate() {
+            let key = format!("boundary[{k}]");
+            match b {
+                BoundarySpec::Tank { min, max, .. } | BoundarySpec::Box { min, max } => {
+                    self.boxed(&key, min, max)?;
+                }
+                BoundarySpec::Plane { point, normal } => {
+                    self.vector(&format!("{key}.point"), point)?;
+                    if self.vector(&format!("{key}.normal"), normal)?.length() < 1e-6 {
+                        return Err(self.bad(
+                            &format!("{key}.normal"),
+                            "is the zero vector",
+                            "give the plane's normal pointing into the fluid",
+                        ));
+                    }
+                }
+                BoundarySpec::Terrain(_) | BoundarySpec::Mesh(_) => {}
+            }
+        }
+        let ph = &r.physics;
+        let rest_density = match &ph.rest_density {
+            Some(q) => self.positive(
+                "physics.rest_density",
+                self.quantity("physics.rest_density", q, Kind::Density)?,
+                "kg/m3",
+            )?,
+            None => 1000.0,
+        };
+        let c = self.positive(
+            "physics.sound_speed",
+            self.quantity("physics.sound_speed", &ph.sound_speed, Kind::Speed)?,
+            "m/s",
+        )?;
+        let viscosity = match &ph.viscosity {
+            Some(q) => self.quantity("physics.viscosity", q, Kind::Diffusivity)?,
+            None => 1e-6,
+        };
+        if viscosity < 0.0 {
+            return Err(self.bad(
+                "physics.viscosity",
+                "is negative",
+                "give ν ≥ 0 in m2/s (water: 1e-6)",
+            ));
+        }
+        let gravity = match &ph.gravity {
+            Some(g) => self.vector("physics.gravity", g)?,
+            None => {
+                let mut g = Vec3A::ZERO;
+                g[dim - 1] = -9.81;
+                g
+            }
+        };
+        let s = &r.solver;
+        let spacing = self.positive(
+            "solver.spacing",
+            self.quantity("solver.spacing", &s.spacing, Kind::Length)?,
+            "m",
+        )? as f32;
+        let preview_spacing = match &s.preview_spacing {
+            Some(q) => self.positive(
+                "solver.preview_spacing",
+                self.quantity("solver.preview_spacing", q, Kind::Length)?,
+                "m",
+            )? as f32,
+            None => 2.5 * spacing,
+        };
+        let smoothing_ratio = s.smoothing_ratio.unwrap_or(1.3);
+        if !(0.9..=2.5).contains(&smoothing_ratio) {
+            return Err(self.bad(
+                "solver.smoothing_ratio",
+                format!("h/dx = {smoothing_ratio} is outside 0.9..2.5"),
+                "use 1.2 to 1.5 (default 1.3)",
+            ));
+        }
+        let time_step = match &s.dt {
+            Some(q) => TimeStep::Fixed {
+                dt: self.positive("solver.dt", self.quantity("solver.dt", q, Kind::Time)?, "s")?,
+            },
+            None => TimeStep::Adaptive {
+                alpha: s.cfl.unwrap_or(0.4),
+                beta: s.viscous_coeff.unwrap_or(0.125),
+                gamma: s.force_coeff.unwrap_or(0.25),
+            },
+        };
+        let cr = &s.correction;
+        let correction = Correction {
+            iterations: cr.iterations.unwrap_or(5),
+            tolerance: cr.tolerance.unwrap_or(0.0) as f32,
+            relax_pressure: cr.relax_pressure.unwrap_or(0.5) as f32,
+            relax_velocity: cr.relax_velocity.unwrap_or(0.5) as f32,
+        };
+        for (key, v) in [
+            (
+                "solver.correction.relax_pressure",
+                correction.relax_pressure,
+            ),
+            (
+                "solver.correction.relax_velocity",
+                correction.relax_velocity,
+            ),
+        ] {
+            if !(v > 0.0 && v <= 1.5) {
+                return Err(self.bad(
+                    key,
+                    format!("must be in (0, 1.5] (got {v})"),
+                    "use a relaxation factor below 1, e.g. 0.5",
+                ));
+            }
+        }
+        let g = &r.guard;
+        let max_speed = match &g.max_speed {
+            Some(q) => self.positive(
+                "guard.max_speed",
+                self.quantity("guard.max_speed", q, Kind::Speed)?,
+                "m/s",
+            )? as f32,
+            None => 2.0 * c as f32,
+        };
+        let guard = GuardLimits {
+            max_density_error: self.positive(
+                "guard.max_density_error",
+                g.max_density_error.unwrap_or(0.1),
+                "(dimensionless)",
+            )? as f32,
+            max_speed,
+            max_penetration_dx: self.positive(
+                "guard.max_penetration_dx",
+                g.max_penetration_dx.unwrap_or(1.0),
+                "dx",
+            )? as f32,
+        };
+        let fps = self.positive("frames.fps", r.frames.fps, "frames per second")?;
+        let end = self.positive(
+            "frames.end",
+            self.quantity("frames.end", &r.frames.end, Kind::Time)?,
+            "s",
+        )?;
+        for f in &r.output.fields {
+            if !["velocity", "pressure", "density", "id"].contains(&f.as_str()) {
+                return Err(self.bad(
+                    "output.fields",
+                    format!("unknown field '{f}'"),
+                    "use any of velocity, pressure, density, id",
+                ));
+            }
+        }
+        let params = SimParams {
+            dim,
+            spacing,
+            h: smoothing_ratio as f32 * spacing,
+            rest_density: rest_density as f32,
+            mass: rest_density as f32 * spacing.powi(dim as i32),
+            sound_speed: c as f32,
+            eos: ph.eos.unwrap_or(Eos::IdealGas),
+            tait_gamma: ph.tait_gamma.unwrap_or(7.0) as f32,
+            viscosity: viscosity as f32,
+            artificial_viscosity: ph.artificial_viscosity.unwrap_or(0.0) as f32,
+            gravity: gravity.to_array(),
+            method: s.method.unwrap_or(Method::Bao2009),
+            correction,
+            time_step,
+            guard,
+        };
+        let name = r.name.clone().unwrap_or_else(|| {
+            self.path
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "scene".into())
+        });
+        let setup = Setup {
+            path: self.path.to_path_buf(),
+            dir: self
+                .path
+                .parent()
+                .map(Path::to_path_buf)
+                .unwrap_or_default(),
+            name,
+            text: text.to_string(),
+            domain,
+            fluids,
+            boundaries: r.boundary.clone(),
+            params,
+            smoothing_ratio: smoothing_ratio as f32,
+            preview_spacing,
+            boundary_cell: s.boundary_cell.unwrap_or(if dim == 2 { 0.5 } else { 1.0 }) as f32,
+            fps,
+            end,
+            output: r.output.clone(),
+        };
+        setup.check_correction_stability()?;
+        Ok(setup)
+    }
+}
+
+impl Setup {
+    /// The same scene at another particle spacing (h, mass and the Ω check follow).
+    pub fn with_spacing(&self, dx: f32) -> Result<Setup> {
+        let mut s = self.clone();
+        let p = &mut s.params;
+        p.spacing = dx;
+        p.h = self.smoothing_ratio * dx;
+        p.mass = p.rest_density * dx.powi(p.dim as i32);
+        s.check_correction_stability()?;
+        Ok(s)
+    }
+
+    /// Largest step the run can take (fixed dt, or eq 8's CFL bound at rest).
+    pub fn max_dt(&self) -> f64 {
+        match self.params.time_step {
+            TimeStep::Fixed { dt } => dt,
+            TimeStep::Adaptive { alpha, .. } => {
+                alpha * self.params.h as f64 / self.params.sound_speed as f64
+            }
+        }
+    }
+
+    /// Refuse a correction loop that cannot converge (κ_max ≥ 2, see `sph::stability`).
+    pub fn check_correction_stability(&self) -> Result<()> {
+        let p = &self.params;
+        if p.method != Method::Bao2009 || p.correction.iterations == 0 {
+            return Ok(());
+        }
+        let kernel = CubicSpline::new(p.h, p.dim);
+        let dt = self.max_dt();
+        let kappa = correction_kappa(
+            &kernel,
+            p.spacing,
+            p.sound_speed,
+            dt,
+            p.correction.relax_velocity,
+        );
+        if kappa >= 2.0 {
+            let omega_max = p.correction.relax_velocity as f64 * 2.0 / kappa;
+            return Err(Error::input(
+                &self.path,
+                "solver.correction.relax_velocity",
+                format!(
+                    "the pressure-correction loop diverges at this setting: κ = Ω c² δt² λ_max = {kappa:.2} ≥ 2 (Ω = {}, c = {}, δt = {dt:.3e}, dx = {})",
+                    p.correction.relax_velocity, p.sound_speed, p.spacing
+                ),
+                format!("lower relax_velocity below {:.3} (e.g. {:.2}) or reduce c·δt by a factor {:.2}", omega_max, 0.8 * omega_max, (kappa / 1.6).sqrt()),
+            ));
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,65 @@
+//! `pcsph run SCENE`.
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use crate::pipeline::{self, RunOptions};
+
+/// Arguments of `pcsph run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Scene file (TOML).
+    pub scene: PathBuf,
+    /// Run directory (default out/<scene name>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Particle spacing in metres (overrides the scene).
+    #[arg(long, conflicts_with = "preview")]
+    pub spacing: Option<f32>,
+    /// Run at the scene's coarse preview spacing.
+    #[arg(long)]
+    pub preview: bool,
+    /// End time in seconds (overrides the scene).
+    #[arg(long)]
+    pub until: Option<f64>,
+    /// No progress output.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// Run a scene and print a summary.
+pub fn run(a: &RunArgs) -> crate::Result<()> {
+    let setup = crate::scene::load(&a.scene)?;
+    if let Some(dx) = a.spacing {
+        if !(dx > 0.0) {
+            return Err(crate::Error::input(
+                "--spacing",
+                "",
+                format!("must be positive (got {dx})"),
+                "give the spacing in metres, e.g. --spacing 0.04",
+            ));
+        }
+    }
+    let opts = RunOptions {
+        out: a.out.clone(),
+        spacing: a.spacing,
+        preview: a.preview,
+        until: a.until,
+        quiet: a.quiet,
+    };
+    let res = pipeline::run(&setup, &opts);
+    match &res {
+        Ok(m) => eprintln!(
+            "completed: {} particles, {} steps, {} frames, {:.1} s wall ({:.3e} s/step)",
+            m.frames.last().map(|f| f.particles).unwrap_or(0),
+            m.steps,
+            m.frames.len(),
+            m.wall_s,
+            m.wall_s / m.steps.max(1) as f64
+        ),
+        Err(crate::Error::Unstable(d)) => eprintln!("run stopped: {d}"),
+        Err(_) => {}
+    }
+    res.map(|_| ())
+}

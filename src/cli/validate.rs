@@ -1,0 +1,209 @@
+//! `pcsph validate divergence|hydrostatic|dambreak`.
+
+use std::path::PathBuf;
+
+use clap::{Args, Subcommand};
+
+use crate::validate::{dambreak, divergence, hydrostatic};
+
+/// Arguments of `pcsph validate`.
+#[derive(Debug, Args)]
+pub struct ValidateArgs {
+    /// Which experiment.
+    #[command(subcommand)]
+    pub case: Case,
+}
+
+/// The validation cases.
+#[derive(Debug, Subcommand)]
+pub enum Case {
+    /// Experiment 1: the divergence test (Table 1).
+    Divergence {
+        /// Example a (block moving in x) or b (moving diagonally).
+        #[arg(long, default_value = "a")]
+        example: char,
+        /// Speed of sound.
+        #[arg(long, default_value_t = 40.0)]
+        c: f32,
+        /// Time step.
+        #[arg(long, default_value_t = 0.001)]
+        dt: f64,
+        /// Iterations to report, comma separated.
+        #[arg(long, value_delimiter = ',', default_values_t = vec![0u32, 1, 5, 20])]
+        iterations: Vec<u32>,
+        /// Ω (relax_velocity).
+        #[arg(long, default_value_t = 0.5)]
+        omega: f32,
+        /// Also write the Figure-1-like velocity plot here (PNG).
+        #[arg(long)]
+        png: Option<PathBuf>,
+        /// Write the report as JSON.
+        #[arg(long)]
+        json: Option<PathBuf>,
+    },
+    /// Water at rest in a tank, with and without correction.
+    Hydrostatic {
+        /// 2 or 3.
+        #[arg(long, default_value_t = 2)]
+        dim: usize,
+        /// Spacing (default 0.02 in 2D, 0.03 in 3D).
+        #[arg(long)]
+        spacing: Option<f32>,
+        /// Simulated seconds.
+        #[arg(long, default_value_t = 2.0)]
+        duration: f64,
+        /// Write the report as JSON.
+        #[arg(long)]
+        json: Option<PathBuf>,
+    },
+    /// Experiment 2: the 2D dam break with and without correction.
+    Dambreak {
+        /// Run coarser than the scenes' 0.02 m.
+        #[arg(long)]
+        spacing: Option<f32>,
+        /// End time (default: the scenes' 1.0 s).
+        #[arg(long)]
+        until: Option<f64>,
+        /// Write the report as JSON.
+        #[arg(long)]
+        json: Option<PathBuf>,
+    },
+}
+
+fn write_json(path: &Option<PathBuf>, v: &impl serde::Serialize) -> crate::Result<()> {
+    if let Some(p) = path {
+        let text = serde_json::to_string_pretty(v).expect("report serialises");
+        std::fs::write(p, text).map_err(|e| crate::Error::io(p, e))?;
+    }
+    Ok(())
+}
+
+fn fmt_opt(v: Option<f64>) -> String {
+    v.map(|x| format!("{x:10.3}"))
+        .unwrap_or_else(|| format!("{:>10}", "-"))
+}
+
+/// Run a validation case and print its table.
+pub fn run(a: &ValidateArgs) -> crate::Result<()> {
+    match &a.case {
+        Case::Divergence {
+            example,
+            c,
+            dt,
+            iterations,
+            omega,
+            png,
+            json,
+        } => {
+            if *example != 'a' && *example != 'b' {
+                return Err(crate::Error::input(
+                    "--example",
+                    "",
+                    format!("unknown example '{example}'"),
+                    "use --example a or --example b",
+                ));
+            }
+            let s = divergence::DivergenceSetup {
+                example: *example,
+                c: *c,
+                dt: *dt,
+                iterations: iterations.clone(),
+                relax_velocity: *omega,
+                ..Default::default()
+            };
+            let r = divergence::run(&s);
+            println!("divergence test, example {example}: c = {c}, dt = {dt}, Ω = {omega}, κ_max = {:.3} (converges iff < 2)", r.kappa_max);
+            println!(
+                "{:>5} {:>10} {:>10} {:>8} {:>8} | {:>12} {:>12} {:>8} {:>8}",
+                "iter", "max div", "paper", "ratio", "paper", "Σ div²", "paper", "ratio", "paper"
+            );
+            for (k, n) in r.iterations.iter().enumerate() {
+                let pm0 = r.paper_max_div.first().copied().flatten();
+                let ps0 = r.paper_sum_sq_div.first().copied().flatten();
+                let ratio = |v: Option<f64>, v0: Option<f64>| v.zip(v0).map(|(a, b)| a / b);
+                println!(
+                    "{n:>5} {:10.3} {} {:8.4} {} | {:12.2} {} {:8.4} {}",
+                    r.max_div[k],
+                    fmt_opt(r.paper_max_div[k]),
+                    r.max_div[k] / r.max_div[0],
+                    fmt_opt(ratio(r.paper_max_div[k], pm0)),
+                    r.sum_sq_div[k],
+                    fmt_opt(r.paper_sum_sq_div[k]),
+                    r.sum_sq_div[k] / r.sum_sq_div[0],
+                    fmt_opt(ratio(r.paper_sum_sq_div[k], ps0)),
+                );
+            }
+            if let Some(p) = png {
+                crate::export::plot_divergence(p, &r)?;
+            }
+            write_json(json, &r)
+        }
+        Case::Hydrostatic {
+            dim,
+            spacing,
+            duration,
+            json,
+        } => {
+            if *dim != 2 && *dim != 3 {
+                return Err(crate::Error::input(
+                    "--dim",
+                    "",
+                    format!("must be 2 or 3 (got {dim})"),
+                    "use --dim 2 or --dim 3",
+                ));
+            }
+            let mut s = hydrostatic::HydrostaticSetup::for_dim(*dim);
+            if let Some(dx) = spacing {
+                s.spacing = *dx;
+            }
+            s.duration = *duration;
+            let r = hydrostatic::run(&s)?;
+            println!(
+                "hydrostatic tank {dim}D: depth {} m, dx {} m, {} s",
+                r.depth, r.spacing, r.duration
+            );
+            println!(
+                "{:>10} {:>10} {:>10} {:>10} {:>10} {:>12}",
+                "corrected", "p error", "p bias", "drift dx", "mean dx", "kinetic J"
+            );
+            for run in &r.runs {
+                println!(
+                    "{:>10} {:>10.4} {:>10.4} {:>10.3} {:>10.3} {:>12.4e}",
+                    run.corrected,
+                    run.pressure_rel_error,
+                    run.pressure_bias,
+                    run.drift_dx,
+                    run.mean_drift_dx,
+                    run.kinetic_energy
+                );
+            }
+            write_json(json, &r)
+        }
+        Case::Dambreak {
+            spacing,
+            until,
+            json,
+        } => {
+            let runs = dambreak::run(*spacing, *until)?;
+            println!(
+                "{:<32} {:>9} {:>7} {:>9} {:>10} {:>10} {:>10} {:>8}",
+                "scene", "corrected", "c", "dt", "front rms", "p noise", "dV/V", "wall s"
+            );
+            for r in &runs {
+                println!(
+                    "{:<32} {:>9} {:>7.1} {:>9.1e} {:>10.3} {:>10.4} {:>10.2e} {:>8.1}",
+                    r.scene,
+                    r.corrected,
+                    r.c,
+                    r.dt,
+                    r.front_rms_error,
+                    r.pressure_noise,
+                    r.volume_change,
+                    r.wall_s
+                );
+            }
+            let j: Vec<_> = runs.iter().map(|r| r.json()).collect();
+            write_json(json, &serde_json::json!({ "runs": j }))
+        }
+    }
+}

@@ -1,0 +1,425 @@
+//! The only place that wires scene → terrain/geometry → boundary → solver → sinks.
+
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+
+use glam::Vec3A;
+
+use crate::boundary::grid::BoundaryGrid;
+use crate::boundary::shapes::{HalfSpace, SolidBox, Tank};
+use crate::boundary::{SignedDistance, Union};
+use crate::error::{Error, Result};
+use crate::export::frame::{Field, FieldData, FrameView, RunInfo};
+use crate::export::manifest::{FrameRecord, RunManifest};
+use crate::scene::{BoundarySpec, Setup};
+use crate::sph::kernel::CubicSpline;
+use crate::sph::solver::{Particles, Solver};
+
+/// How to run a scene.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Run directory (default `out/<scene name>`).
+    pub out: Option<PathBuf>,
+    /// Override the particle spacing.
+    pub spacing: Option<f32>,
+    /// Use the scene's preview spacing.
+    pub preview: bool,
+    /// Override the end time.
+    pub until: Option<f64>,
+    /// No progress output.
+    pub quiet: bool,
+}
+
+fn v3(v: &[f64], dim: usize) -> Vec3A {
+    Vec3A::new(
+        v[0] as f32,
+        v[1] as f32,
+        if dim == 3 { v[2] as f32 } else { 0.0 },
+    )
+}
+
+/// The union of the scene's solids (None when it has none).
+pub fn build_solid(setup: &Setup) -> Result<Option<Box<dyn SignedDistance>>> {
+    let dim = setup.params.dim;
+    let mut solids: Vec<Box<dyn SignedDistance>> = Vec::new();
+    for b in &setup.boundaries {
+        solids.push(match b {
+            BoundarySpec::Tank { min, max, open_top } => Box::new(Tank {
+                min: v3(min, dim),
+                max: v3(max, dim),
+                dim,
+                open_top: open_top.unwrap_or(true),
+            }),
+            BoundarySpec::Box { min, max } => Box::new(SolidBox {
+                min: v3(min, dim),
+                max: v3(max, dim),
+                dim,
+            }),
+            BoundarySpec::Plane { point, normal } => Box::new(HalfSpace {
+                point: v3(point, dim),
+                normal: v3(normal, dim).normalize(),
+            }),
+            BoundarySpec::Terrain(t) => t.solid(&setup.dir)?,
+            BoundarySpec::Mesh(m) => m.solid(&setup.dir)?,
+        });
+    }
+    Ok(match solids.len() {
+        0 => None,
+        1 => solids.pop(),
+        _ => Some(Box::new(Union(solids))),
+    })
+}
+
+/// Bake the boundary grid of a scene.
+pub fn build_boundary(setup: &Setup) -> Result<Option<BoundaryGrid>> {
+    let p = &setup.params;
+    let kernel = CubicSpline::new(p.h, p.dim);
+    let lattice = setup
+        .fluids
+        .first()
+        .map(|f| f.min)
+        .unwrap_or(setup.domain.0);
+    Ok(build_solid(setup)?.map(|s| {
+        BoundaryGrid::build(
+            s.as_ref(),
+            setup.domain.0,
+            setup.domain.1,
+            setup.boundary_cell * p.spacing,
+            &kernel,
+            lattice,
+            p.spacing,
+            Vec3A::from(p.gravity),
+        )
+    }))
+}
+
+/// Fill the fluid blocks with particles on a lattice, skipping points inside or against a
+/// solid, with hydrostatic density where requested.
+pub fn seed_particles(setup: &Setup, boundary: Option<&BoundaryGrid>) -> Result<Particles> {
+    let p = &setup.params;
+    let dx = p.spacing;
+    let up = p.up_axis();
+    let g = Vec3A::from(p.gravity).length();
+    let mut ps = Particles::default();
+    for (k, f) in setup.fluids.iter().enumerate() {
+        let mut n = [1usize; 3];
+        for (a, na) in n.iter_mut().enumerate().take(p.dim) {
+            *na = ((f.max[a] - f.min[a]) / dx).round() as usize;
+        }
+        if n.iter().take(p.dim).any(|&c| c == 0) {
+            return Err(Error::input(
+                &setup.path,
+                format!("fluid[{k}]"),
+                format!("the block is thinner than the particle spacing {dx} m"),
+                "enlarge the block or reduce solver.spacing",
+            ));
+        }
+        let before = ps.len();
+        for z in 0..n[2] {
+            for y in 0..n[1] {
+                for x in 0..n[0] {
+                    let mut pos =
+                        f.min + Vec3A::new(x as f32 + 0.5, y as f32 + 0.5, z as f32 + 0.5) * dx;
+                    if p.dim == 2 {
+                        pos.z = 0.0;
+                    }
+                    if let Some(b) = boundary {
+                        if b.sample(pos).phi < 0.25 * dx {
+                            continue;
+                        }
+                    }
+                    let rho = if f.hydrostatic {
+                        p.density_for_pressure(p.rest_density * g * (f.max[up] - pos[up]).max(0.0))
+                    } else {
+                        p.rest_density
+                    };
+                    ps.id.push(ps.x.len() as u32);
+                    ps.x.push(pos);
+                    ps.v.push(f.velocity);
+                    ps.rho.push(rho);
+                    ps.p.push(0.0);
+                }
+            }
+        }
+        if ps.len() == before {
+            return Err(Error::input(
+                &setup.path,
+                format!("fluid[{k}]"),
+                "every particle of the block lies inside a solid",
+                "move the block above the terrain or out of the obstacle",
+            ));
+        }
+    }
+    Ok(ps)
+}
+
+/// Build a ready-to-run solver for a scene.
+pub fn build_solver(setup: &Setup) -> Result<Solver> {
+    let boundary = build_boundary(setup)?;
+    let particles = seed_particles(setup, boundary.as_ref())?;
+    Ok(Solver::new(
+        setup.params,
+        particles,
+        boundary.map(Arc::new),
+        setup.domain,
+    ))
+}
+
+/// The requested fields of the solver's current state.
+pub fn frame_fields<'a>(solver: &'a Solver, names: &'a [String]) -> Vec<Field<'a>> {
+    let ps = &solver.particles;
+    names
+        .iter()
+        .filter_map(|n| {
+            let data = match n.as_str() {
+                "velocity" => FieldData::Vector(&ps.v),
+                "pressure" => FieldData::Scalar(&ps.p),
+                "density" => FieldData::Scalar(&ps.rho),
+                "id" => FieldData::UInt(&ps.id),
+                _ => return None,
+            };
+            Some(Field { name: n, data })
+        })
+        .collect()
+}
+
+fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let tmp = path.with_extension("tmp");
+    std::fs::write(&tmp, bytes).map_err(|e| Error::io(&tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
+}
+
+/// Progress reporting: a bar on a terminal, a line every 10 % otherwise.
+struct Progress {
+    bar: Option<indicatif::ProgressBar>,
+    total: usize,
+    last_decile: usize,
+    quiet: bool,
+}
+
+impl Progress {
+    fn new(total: usize, quiet: bool) -> Self {
+        let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
+            let b = indicatif::ProgressBar::new(total as u64);
+            b.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{spinner} [{elapsed_precise}] {bar:30} frame {pos}/{len} {msg} eta {eta}",
+                )
+                .expect("valid template"),
+            );
+            b
+        });
+        Progress {
+            bar,
+            total,
+            last_decile: 0,
+            quiet,
+        }
+    }
+
+    fn frame(&mut self, k: usize, msg: String) {
+        if let Some(b) = &self.bar {
+            b.set_position(k as u64);
+            b.set_message(msg);
+        } else if !self.quiet {
+            let decile = 10 * k / self.total.max(1);
+            if decile > self.last_decile || k == 0 {
+                self.last_decile = decile;
+                eprintln!("frame {k}/{} {msg}", self.total);
+            }
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+    }
+}
+
+/// Run a scene into a run directory. Returns the manifest; on instability the manifest is
+/// written with the diagnostic and `Error::Unstable` is returned.
+pub fn run(setup: &Setup, opts: &RunOptions) -> Result<RunManifest> {
+    let setup = match (opts.spacing, opts.preview) {
+        (Some(dx), _) => setup.with_spacing(dx)?,
+        (None, true) => setup.with_spacing(setup.preview_spacing)?,
+        _ => setup.clone(),
+    };
+    let end = opts.until.unwrap_or(setup.end);
+    let started = Instant::now();
+    let mut solver = build_solver(&setup)?;
+    let out = opts
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out").join(&setup.name));
+    prepare_out_dir(&out)?;
+    let info = RunInfo {
+        out_dir: out.clone(),
+        dim: setup.params.dim,
+        spacing: setup.params.spacing,
+        fps: setup.fps,
+        domain: setup.domain,
+        rest_density: setup.params.rest_density,
+        scene_name: setup.name.clone(),
+    };
+    let mut sinks = crate::export::make_sinks(&setup.output, &info)?;
+    for s in sinks.iter_mut() {
+        s.begin(&info)?;
+    }
+    let mut manifest = new_manifest(&setup, &solver);
+    let nframes = (end * setup.fps + 1e-9).floor() as usize;
+    let mut progress = Progress::new(nframes, opts.quiet);
+    let stats_path = out.join("stats.csv");
+    let mut stats = std::io::BufWriter::new(
+        std::fs::File::create(&stats_path).map_err(|e| Error::io(&stats_path, e))?,
+    );
+    writeln!(
+        stats,
+        "step,time,dt,particles,max_density_error,max_speed,iterations,first_max_dp,last_max_dp"
+    )
+    .map_err(|e| Error::io(&stats_path, e))?;
+
+    let mut result = Ok(());
+    'frames: for k in 0..=nframes {
+        let t_frame = k as f64 / setup.fps;
+        while solver.time < t_frame - 1e-9 {
+            let dt = solver.preferred_dt().min(t_frame - solver.time);
+            match solver.step(dt) {
+                Ok(rep) => {
+                    let (it, a, b) = rep
+                        .correction
+                        .map(|c| (c.iterations, c.first_max_dp, c.last_max_dp))
+                        .unwrap_or((0, 0.0, 0.0));
+                    let (de, vmax) = solver.extremes();
+                    let _ = writeln!(
+                        stats,
+                        "{},{:.9},{:.6e},{},{de:.6e},{vmax:.6e},{it},{a:.6e},{b:.6e}",
+                        solver.steps,
+                        solver.time,
+                        dt,
+                        solver.particles.len()
+                    );
+                }
+                Err(d) => {
+                    result = Err(d);
+                    break 'frames;
+                }
+            }
+            if (t_frame - solver.time).abs() < 1e-9 {
+                solver.time = t_frame;
+            }
+        }
+        let sum = solver.summary();
+        let t = Instant::now();
+        let view = FrameView {
+            index: k,
+            time: t_frame,
+            positions: &solver.particles.x,
+            fields: frame_fields(&solver, &setup.output.fields),
+        };
+        let mut files = Vec::new();
+        for s in sinks.iter_mut() {
+            files.extend(s.frame(&view)?);
+        }
+        solver.stages.add("export", t);
+        manifest.frames.push(FrameRecord {
+            index: k,
+            time: t_frame,
+            steps: solver.steps,
+            particles: sum.particles,
+            total_mass: sum.total_mass,
+            total_volume: sum.total_volume,
+            max_density_error: sum.max_density_error,
+            max_speed: sum.max_speed,
+            kinetic_energy: sum.kinetic_energy,
+            wall_s: started.elapsed().as_secs_f64(),
+            files,
+        });
+        update_manifest(&mut manifest, &solver, started);
+        write_atomic(
+            &out.join("run.json"),
+            serde_json::to_string_pretty(&manifest)
+                .expect("manifest serialises")
+                .as_bytes(),
+        )?;
+        progress.frame(k, format!("t = {t_frame:.3} s, step {}", solver.steps));
+    }
+    progress.finish();
+    let _ = stats.flush();
+    for s in sinks.iter_mut() {
+        s.finish()?;
+    }
+    update_manifest(&mut manifest, &solver, started);
+    match result {
+        Ok(()) => manifest.status = "completed".into(),
+        Err(ref d) => {
+            manifest.status = "unstable".into();
+            manifest.failure = Some((**d).clone());
+        }
+    }
+    write_atomic(
+        &out.join("run.json"),
+        serde_json::to_string_pretty(&manifest)
+            .expect("manifest serialises")
+            .as_bytes(),
+    )?;
+    result.map_err(Error::Unstable)?;
+    Ok(manifest)
+}
+
+fn prepare_out_dir(out: &Path) -> Result<()> {
+    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
+    for sub in ["vtk", "ply", "pov", "png"] {
+        let d = out.join(sub);
+        if d.exists() {
+            std::fs::remove_dir_all(&d).map_err(|e| Error::io(&d, e))?;
+        }
+    }
+    for f in ["frames.pvd", "run.json", "stats.csv"] {
+        let _ = std::fs::remove_file(out.join(f));
+    }
+    Ok(())
+}
+
+fn new_manifest(setup: &Setup, solver: &Solver) -> RunManifest {
+    let p = &setup.params;
+    let mut parameters = serde_json::to_value(p).expect("params serialise");
+    parameters["kernel"] = "cubic_spline".into();
+    parameters["smoothing_ratio"] = setup.smoothing_ratio.into();
+    parameters["boundary_cell"] = (setup.boundary_cell * p.spacing).into();
+    parameters["wall_model"] = "sdf_density_map".into();
+    RunManifest {
+        version: env!("CARGO_PKG_VERSION").into(),
+        scene_file: setup.path.display().to_string(),
+        scene: setup.text.clone(),
+        dim: p.dim,
+        method: p.method.name().into(),
+        parameters,
+        spacing: p.spacing as f64,
+        particle_mass: p.mass as f64,
+        fps: setup.fps,
+        domain_min: setup.domain.0.to_array().map(f64::from),
+        domain_max: setup.domain.1.to_array().map(f64::from),
+        fields: setup.output.fields.clone(),
+        formats: setup.output.formats.clone(),
+        frames: Vec::new(),
+        status: "running".into(),
+        steps: 0,
+        time: 0.0,
+        wall_s: 0.0,
+        removed_particles: 0,
+        stages: Default::default(),
+        wall_guard_hits: solver.wall_guard_hits,
+        failure: None,
+    }
+}
+
+fn update_manifest(m: &mut RunManifest, solver: &Solver, started: Instant) {
+    m.steps = solver.steps;
+    m.time = solver.time;
+    m.wall_s = started.elapsed().as_secs_f64();
+    m.stages = solver.stages.per_step();
+    m.wall_guard_hits = solver.wall_guard_hits;
+}

@@ -1,0 +1,181 @@
+//! The scene file as written (serde). Unknown keys are errors everywhere.
+
+use serde::{Deserialize, Serialize};
+
+use super::units::Quantity;
+use crate::export::spec::OutputSpec;
+use crate::geometry::MeshSpec;
+use crate::sph::params::{Eos, Method};
+use crate::terrain::TerrainSpec;
+
+/// Top level of a scene file.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawScene {
+    /// Scene name (default: the file stem).
+    pub name: Option<String>,
+    /// Free text.
+    pub description: Option<String>,
+    /// 2 or 3.
+    pub dim: usize,
+    /// The box the particles may occupy.
+    pub domain: RawDomain,
+    /// Water blocks.
+    #[serde(default)]
+    pub fluid: Vec<RawFluid>,
+    /// Solids.
+    #[serde(default)]
+    pub boundary: Vec<BoundarySpec>,
+    /// Physical constants.
+    pub physics: RawPhysics,
+    /// Numerical method.
+    pub solver: RawSolver,
+    /// Stability guard limits.
+    #[serde(default)]
+    pub guard: RawGuard,
+    /// Frame rate and end time.
+    pub frames: RawFrames,
+    /// Output formats and fields.
+    #[serde(default)]
+    pub output: OutputSpec,
+}
+
+/// `[domain]`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawDomain {
+    /// Minimum corner (dim components, m).
+    pub min: Vec<f64>,
+    /// Maximum corner.
+    pub max: Vec<f64>,
+}
+
+/// `[[fluid]]`: a block of water on a lattice.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawFluid {
+    /// Minimum corner (m).
+    pub min: Vec<f64>,
+    /// Maximum corner (m).
+    pub max: Vec<f64>,
+    /// Initial velocity (m/s).
+    pub velocity: Option<Vec<f64>>,
+    /// Start with hydrostatic density below the block's top (default true).
+    pub hydrostatic: Option<bool>,
+}
+
+/// `[[boundary]]`: one solid.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum BoundarySpec {
+    /// Fluid inside an axis-aligned box; solid outside.
+    Tank {
+        /// Inner minimum corner.
+        min: Vec<f64>,
+        /// Inner maximum corner.
+        max: Vec<f64>,
+        /// No lid (default true).
+        open_top: Option<bool>,
+    },
+    /// A solid box obstacle.
+    Box {
+        /// Minimum corner.
+        min: Vec<f64>,
+        /// Maximum corner.
+        max: Vec<f64>,
+    },
+    /// A half-space; solid opposite to `normal`.
+    Plane {
+        /// A point on the plane.
+        point: Vec<f64>,
+        /// Normal into the fluid.
+        normal: Vec<f64>,
+    },
+    /// A DEM terrain.
+    Terrain(TerrainSpec),
+    /// An obstacle mesh.
+    Mesh(MeshSpec),
+}
+
+/// `[physics]`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawPhysics {
+    /// ρ0 (default 1000 kg/m³).
+    pub rest_density: Option<Quantity>,
+    /// Gravity vector (default −9.81 along the vertical axis).
+    pub gravity: Option<Vec<f64>>,
+    /// Kinematic viscosity ν (default 1e-6 m²/s).
+    pub viscosity: Option<Quantity>,
+    /// Monaghan α (default 0).
+    pub artificial_viscosity: Option<f64>,
+    /// `ideal_gas` (default) or `tait`.
+    pub eos: Option<Eos>,
+    /// Speed of sound c (m/s).
+    pub sound_speed: Quantity,
+    /// Tait γ (default 7).
+    pub tait_gamma: Option<f64>,
+}
+
+/// `[solver]`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSolver {
+    /// `bao2009` (default) or `wcsph`.
+    pub method: Option<Method>,
+    /// Particle spacing dx.
+    pub spacing: Quantity,
+    /// Spacing used by `--preview` (default 2.5 dx).
+    pub preview_spacing: Option<Quantity>,
+    /// h / dx (default 1.3).
+    pub smoothing_ratio: Option<f64>,
+    /// Fixed time step; omit for eq 8.
+    pub dt: Option<Quantity>,
+    /// Eq 8's α (default 0.4).
+    pub cfl: Option<f64>,
+    /// Eq 8's β (default 0.125).
+    pub viscous_coeff: Option<f64>,
+    /// Eq 8's γ (default 0.25).
+    pub force_coeff: Option<f64>,
+    /// Boundary grid node spacing in units of dx (default 0.5 in 2D, 1.0 in 3D).
+    pub boundary_cell: Option<f64>,
+    /// The correction loop.
+    #[serde(default)]
+    pub correction: RawCorrection,
+}
+
+/// `[solver.correction]`.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawCorrection {
+    /// Iterations per step (default 5).
+    pub iterations: Option<u32>,
+    /// Early stop at max |∇·v| below this (1/s; default 0 = off).
+    pub tolerance: Option<f64>,
+    /// ω (default 0.5).
+    pub relax_pressure: Option<f64>,
+    /// Ω (default 0.5).
+    pub relax_velocity: Option<f64>,
+}
+
+/// `[guard]`.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawGuard {
+    /// max |ρ/ρ0 − 1| (default 0.1).
+    pub max_density_error: Option<f64>,
+    /// max |v| (default 2c).
+    pub max_speed: Option<Quantity>,
+    /// Deepest penetration in dx before failing (default 1).
+    pub max_penetration_dx: Option<f64>,
+}
+
+/// `[frames]`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawFrames {
+    /// Frames per second.
+    pub fps: f64,
+    /// End time (s).
+    pub end: Quantity,
+}

@@ -1,0 +1,130 @@
+//! The pressure correction of Bao, Zhang, Zheng & Wu (2009), eqs 11, 12 and 15.
+//!
+//! With positions fixed, each iteration n computes
+//! * (11) `δp_i = c² δt [Σ_j m (v_i − v_j)·∇_i W_ij + ρ0 v_i·∇Ψ_i]` (the wall's velocity enters the divergence),
+//! * (12) `p_i += ω δp_i`,
+//! * (15) `v_i −= Ω δt [Σ_j m (δp_i/ρ_i² + δp_j/ρ_j²) ∇_i W_ij + ρ0 (2 δp_i/ρ_i²) ∇Ψ_i]`.
+//!
+//! Eq 15 is printed in the paper as a difference form without the volume factor; the
+//! symmetric form used here is dimensionally consistent and, unlike the difference form,
+//! keeps a mirrored wall term (the paper allows "other form of the gradient of pressure").
+//! The correction depends on c and δt only through `c² δt²`.
+
+use glam::Vec3A;
+use rayon::prelude::*;
+
+use super::params::Correction;
+use super::terms::PairCtx;
+
+/// Per-iteration record of the divergence field before the iteration's velocity update.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IterationStats {
+    /// max_i |∇·v_i| (1/s).
+    pub max_div: f64,
+    /// Σ_i (∇·v_i)² (1/s²).
+    pub sum_sq_div: f64,
+}
+
+/// Divergence statistics `∇·v_i = −q_i/ρ_i` of a velocity field.
+pub fn divergence_stats(ctx: &PairCtx, v: &[Vec3A], rho: &[f32]) -> IterationStats {
+    let div: Vec<f64> = (0..v.len())
+        .into_par_iter()
+        .map(|i| -(ctx.compression(i, v) / rho[i]) as f64)
+        .collect();
+    IterationStats {
+        max_div: div.iter().fold(0.0f64, |m, d| m.max(d.abs())),
+        sum_sq_div: div.iter().map(|d| d * d).sum(),
+    }
+}
+
+/// Scratch space of the loop, kept between steps to avoid reallocation.
+#[derive(Debug, Default, Clone)]
+pub struct Scratch {
+    dp: Vec<f32>,
+}
+
+impl Scratch {
+    /// δp of the last iteration run.
+    pub fn last_dp(&self) -> &[f32] {
+        &self.dp
+    }
+}
+
+/// Outcome of one correction loop.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoopReport {
+    /// Iterations run.
+    pub iterations: u32,
+    /// max |δp| of the first iteration.
+    pub first_max_dp: f32,
+    /// max |δp| of the last iteration.
+    pub last_max_dp: f32,
+}
+
+/// Run the correction loop on `v` (and accumulate into `p`) with step `dt`.
+///
+/// `on_iteration(n, v)` is called before each iteration's update and once after the last
+/// (n = iterations), for diagnostics; pass a no-op in production.
+pub fn correct(
+    ctx: &PairCtx,
+    cfg: &Correction,
+    dt: f32,
+    v: &mut [Vec3A],
+    rho: &[f32],
+    p: &mut [f32],
+    scratch: &mut Scratch,
+    mut on_iteration: impl FnMut(u32, &[Vec3A]),
+) -> LoopReport {
+    let c2dt = ctx.params.sound_speed * ctx.params.sound_speed * dt;
+    let (omega, big_omega) = (cfg.relax_pressure, cfg.relax_velocity);
+    let rho0 = ctx.params.rest_density;
+    let m = ctx.params.mass;
+    scratch.dp.resize(v.len(), 0.0);
+    let mut report = LoopReport {
+        iterations: 0,
+        first_max_dp: 0.0,
+        last_max_dp: 0.0,
+    };
+    for n in 0..cfg.iterations {
+        on_iteration(n, v);
+        // (11) and (12): pressure correction from the current velocity field.
+        let dp = &mut scratch.dp;
+        let vv: &[Vec3A] = v;
+        dp.par_iter_mut()
+            .zip(p.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, (dpi, pi))| {
+                *dpi = c2dt * ctx.compression(i, vv);
+                *pi += omega * *dpi;
+            });
+        let max_dp = dp.par_iter().map(|d| d.abs()).reduce(|| 0.0, f32::max);
+        if n == 0 {
+            report.first_max_dp = max_dp;
+        }
+        report.last_max_dp = max_dp;
+        report.iterations = n + 1;
+        // (15): velocity correction, symmetric gradient of δp.
+        let dp: &[f32] = dp;
+        v.par_iter_mut().enumerate().for_each(|(i, vi)| {
+            let (js, fs) = ctx.nl.of(i);
+            let xi = ctx.x[i];
+            let ai = dp[i] / (rho[i] * rho[i]);
+            let mut s = Vec3A::ZERO;
+            for (&j, &f) in js.iter().zip(fs) {
+                let j = j as usize;
+                s += (f * (ai + dp[j] / (rho[j] * rho[j]))) * (xi - ctx.x[j]);
+            }
+            let grad = m * s + (rho0 * 2.0 * ai) * ctx.wall(i).grad_psi;
+            *vi -= (big_omega * dt) * grad;
+        });
+        if cfg.tolerance > 0.0 {
+            // δp = c²δt ρ |∇·v|: stop once the divergence is below the tolerance.
+            let max_div = max_dp / (c2dt * rho0);
+            if max_div < cfg.tolerance {
+                break;
+            }
+        }
+    }
+    on_iteration(report.iterations, v);
+    report
+}

@@ -1,0 +1,152 @@
+//! Validated numerical parameters of a run, as the solver sees them (no file formats here).
+
+use serde::{Deserialize, Serialize};
+
+/// Equation of state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Eos {
+    /// Eq 6: `p = c² (ρ − ρ0)`.
+    IdealGas,
+    /// Eq 7: `p = B ((ρ/ρ0)^γ − 1)`, `B = ρ0 c²/γ`.
+    Tait,
+}
+
+/// Pressure method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// Weakly compressible SPH: EOS pressure only.
+    Wcsph,
+    /// WCSPH plus the pressure correction of Bao et al. (2009), eqs 11, 12 and 15.
+    Bao2009,
+}
+
+impl Method {
+    /// Name as used in scene files and run.json.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Method::Wcsph => "wcsph",
+            Method::Bao2009 => "bao2009",
+        }
+    }
+}
+
+/// Settings of the pressure-correction loop (eqs 11, 12, 15).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Correction {
+    /// Maximum number of iterations per step.
+    pub iterations: u32,
+    /// Stop early once max |∇·v| (1/s) falls below this (0 = always run `iterations`).
+    pub tolerance: f32,
+    /// ω of eq 12: relaxation of the accumulated pressure (affects the reported pressure).
+    pub relax_pressure: f32,
+    /// Ω of eq 15: relaxation of the velocity correction (sets convergence and stability).
+    pub relax_velocity: f32,
+}
+
+/// Time-step control: a fixed dt, or eq 8 with coefficients α, β, γ.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum TimeStep {
+    /// A fixed step (s); shortened only to land on frame times.
+    Fixed {
+        /// Step size in seconds.
+        dt: f64,
+    },
+    /// Eq 8: `dt = min(α h/c, β h²/ν, γ √(h/|f|))`.
+    Adaptive {
+        /// CFL coefficient α.
+        alpha: f64,
+        /// Viscous coefficient β.
+        beta: f64,
+        /// Force coefficient γ.
+        gamma: f64,
+    },
+}
+
+/// Limits of the stability guard.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct GuardLimits {
+    /// Maximum |ρ/ρ0 − 1|.
+    pub max_density_error: f32,
+    /// Maximum |v| (m/s).
+    pub max_speed: f32,
+    /// Deepest allowed penetration into a solid, in units of the spacing, before the run fails
+    /// (shallower penetrations are projected back out and counted).
+    pub max_penetration_dx: f32,
+}
+
+/// Everything the solver needs besides particles and walls.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SimParams {
+    /// 2 or 3.
+    pub dim: usize,
+    /// Initial particle spacing dx (m).
+    pub spacing: f32,
+    /// Smoothing length h (m).
+    pub h: f32,
+    /// Rest density ρ0 (kg/m³).
+    pub rest_density: f32,
+    /// Particle mass (kg): ρ0 dx^d.
+    pub mass: f32,
+    /// Speed of sound c (m/s).
+    pub sound_speed: f32,
+    /// Equation of state.
+    pub eos: Eos,
+    /// Tait exponent γ.
+    pub tait_gamma: f32,
+    /// Kinematic viscosity ν (m²/s), physical.
+    pub viscosity: f32,
+    /// Monaghan artificial viscosity α (dimensionless), added as ν_art = α h c / (2(d+2)).
+    pub artificial_viscosity: f32,
+    /// Gravity (m/s²).
+    pub gravity: [f32; 3],
+    /// Pressure method.
+    pub method: Method,
+    /// Correction loop settings (used by `bao2009`).
+    pub correction: Correction,
+    /// Time-step control.
+    pub time_step: TimeStep,
+    /// Stability guard.
+    pub guard: GuardLimits,
+}
+
+impl SimParams {
+    /// Effective kinematic viscosity: physical plus artificial.
+    pub fn effective_viscosity(&self) -> f32 {
+        self.viscosity
+            + self.artificial_viscosity * self.h * self.sound_speed
+                / (2.0 * (self.dim as f32 + 2.0))
+    }
+
+    /// Pressure from density.
+    #[inline(always)]
+    pub fn pressure(&self, rho: f32) -> f32 {
+        let c2 = self.sound_speed * self.sound_speed;
+        match self.eos {
+            Eos::IdealGas => c2 * (rho - self.rest_density),
+            Eos::Tait => {
+                let b = self.rest_density * c2 / self.tait_gamma;
+                b * ((rho / self.rest_density).powf(self.tait_gamma) - 1.0)
+            }
+        }
+    }
+
+    /// Density that gives pressure `p` (inverse EOS, for hydrostatic initial states).
+    pub fn density_for_pressure(&self, p: f32) -> f32 {
+        let c2 = self.sound_speed * self.sound_speed;
+        match self.eos {
+            Eos::IdealGas => self.rest_density + p / c2,
+            Eos::Tait => {
+                let b = self.rest_density * c2 / self.tait_gamma;
+                self.rest_density * (1.0 + p / b).max(1e-6).powf(1.0 / self.tait_gamma)
+            }
+        }
+    }
+
+    /// Unit vector of "up" (against gravity), or the last axis if gravity is zero.
+    pub fn up_axis(&self) -> usize {
+        self.dim - 1
+    }
+}

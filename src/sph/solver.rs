@@ -1,0 +1,508 @@
+//! The solver state and one time step.
+//!
+//! A step (symplectic Euler with the correction between the velocity and position updates):
+//! 1. sort particles by cell, build neighbour lists, sample the walls;
+//! 2. `p = EOS(ρ)` (eq 6/7);
+//! 3. `v* = v + δt (−∇p/ρ + ν∇²v + g)` (eq 4);
+//! 4. `bao2009` only: the correction loop on v* (eqs 11, 12, 15) → v^{n+1}, and the reported
+//!    pressure `p + ω Σ δp`;
+//! 5. kinematic wall guard: remove the velocity component into a wall closer than dx/2;
+//! 6. `ρ += δt dρ/dt` from v^{n+1} (eq 5), `x += δt v^{n+1}`; particles that end up inside a
+//!    solid (φ < 0) are projected back to the surface and counted;
+//! 7. the stability guard.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use glam::Vec3A;
+use rayon::prelude::*;
+
+use super::bao2009_correction::{self, LoopReport, Scratch};
+use super::kernel::CubicSpline;
+use super::neighbors::{CellGrid, NeighborList};
+use super::params::{Method, SimParams, TimeStep};
+use super::stages::StageTimes;
+use super::terms::{self, PairCtx};
+use crate::boundary::grid::{BoundaryGrid, BoundarySample};
+use crate::error::Diagnostic;
+
+/// Particle state as structure of arrays (sorted by cell after every step).
+#[derive(Debug, Clone, Default)]
+pub struct Particles {
+    /// Positions.
+    pub x: Vec<Vec3A>,
+    /// Velocities.
+    pub v: Vec<Vec3A>,
+    /// Densities.
+    pub rho: Vec<f32>,
+    /// Pressures (after the correction, for output).
+    pub p: Vec<f32>,
+    /// Stable particle ids (index at creation).
+    pub id: Vec<u32>,
+}
+
+impl Particles {
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// True without particles.
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    fn permute(&mut self, perm: &[u32]) {
+        fn gather<T: Copy + Send + Sync>(v: &mut Vec<T>, perm: &[u32]) {
+            *v = perm.par_iter().map(|&k| v[k as usize]).collect();
+        }
+        gather(&mut self.x, perm);
+        gather(&mut self.v, perm);
+        gather(&mut self.rho, perm);
+        gather(&mut self.p, perm);
+        gather(&mut self.id, perm);
+    }
+}
+
+/// Per-step outcome.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepReport {
+    /// Step size used.
+    pub dt: f64,
+    /// Correction loop outcome (`bao2009`).
+    pub correction: Option<LoopReport>,
+}
+
+/// Whole-state diagnostics (f64 reductions in a fixed order).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Summary {
+    /// Particles.
+    pub particles: usize,
+    /// Σ m.
+    pub total_mass: f64,
+    /// Σ m/ρ.
+    pub total_volume: f64,
+    /// max |ρ/ρ0 − 1|.
+    pub max_density_error: f64,
+    /// max |v|.
+    pub max_speed: f64,
+    /// Σ ½ m v².
+    pub kinetic_energy: f64,
+}
+
+/// The solver.
+pub struct Solver {
+    /// Parameters.
+    pub params: SimParams,
+    /// Kernel.
+    pub kernel: CubicSpline,
+    /// Particle state.
+    pub particles: Particles,
+    /// Walls (None: no solid anywhere).
+    pub boundary: Option<Arc<BoundaryGrid>>,
+    /// Domain box: particles must stay inside.
+    pub domain: (Vec3A, Vec3A),
+    /// Simulated time.
+    pub time: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Kinematic wall guard activations (velocity clamps + position projections).
+    pub wall_guard_hits: u64,
+    /// Time spent per stage.
+    pub stages: StageTimes,
+    grid: CellGrid,
+    nl: NeighborList,
+    walls: Vec<BoundarySample>,
+    acc: Vec<Vec3A>,
+    drho: Vec<f32>,
+    scratch: Scratch,
+}
+
+/// Deterministic f64 sum of per-particle values (fixed chunking, whatever the thread count).
+pub fn det_sum(n: usize, f: impl Fn(usize) -> f64 + Sync) -> f64 {
+    const C: usize = 4096;
+    let parts: Vec<f64> = (0..n.div_ceil(C))
+        .into_par_iter()
+        .map(|c| (c * C..((c + 1) * C).min(n)).map(&f).sum())
+        .collect();
+    parts.iter().sum()
+}
+
+impl Solver {
+    /// A solver for `particles` in `domain` with optional walls.
+    pub fn new(
+        params: SimParams,
+        particles: Particles,
+        boundary: Option<Arc<BoundaryGrid>>,
+        domain: (Vec3A, Vec3A),
+    ) -> Self {
+        let kernel = CubicSpline::new(params.h, params.dim);
+        let pad = Vec3A::splat(kernel.support());
+        let (mut lo, mut hi) = (domain.0 - pad, domain.1 + pad);
+        if params.dim == 2 {
+            lo.z = 0.0;
+            hi.z = 0.0;
+        }
+        let grid = CellGrid::new(lo, hi, kernel.support(), params.dim);
+        let mut s = Solver {
+            params,
+            kernel,
+            particles,
+            boundary,
+            domain,
+            time: 0.0,
+            steps: 0,
+            wall_guard_hits: 0,
+            stages: StageTimes::default(),
+            grid,
+            nl: NeighborList::default(),
+            walls: Vec::new(),
+            acc: Vec::new(),
+            drho: Vec::new(),
+            scratch: Scratch::default(),
+        };
+        s.refresh_neighbors();
+        terms::equation_of_state(&s.params, &s.particles.rho, &mut s.particles.p);
+        s
+    }
+
+    /// Sort by cell, rebuild neighbour lists and wall samples for the current positions.
+    pub fn refresh_neighbors(&mut self) {
+        let t = Instant::now();
+        let perm = self.grid.sort(&self.particles.x);
+        self.particles.permute(&perm);
+        self.nl = NeighborList::build(&self.particles.x, &self.grid, &self.kernel);
+        self.stages.add("neighbors", t);
+        let t = Instant::now();
+        self.walls = match &self.boundary {
+            Some(b) => self.particles.x.par_iter().map(|&x| b.sample(x)).collect(),
+            None => Vec::new(),
+        };
+        self.stages.add("walls", t);
+    }
+
+    /// The neighbour lists of the current (sorted) state.
+    pub fn neighbors(&self) -> &NeighborList {
+        &self.nl
+    }
+
+    /// Context for the pair terms on the current state.
+    pub fn ctx(&self) -> PairCtx<'_> {
+        PairCtx {
+            x: &self.particles.x,
+            nl: &self.nl,
+            walls: &self.walls,
+            params: &self.params,
+        }
+    }
+
+    /// The step size eq 8 (or the fixed dt) asks for now.
+    pub fn preferred_dt(&self) -> f64 {
+        match self.params.time_step {
+            TimeStep::Fixed { dt } => dt,
+            TimeStep::Adaptive { alpha, beta, gamma } => {
+                let h = self.params.h as f64;
+                let vmax = self
+                    .particles
+                    .v
+                    .par_iter()
+                    .map(|v| v.length())
+                    .reduce(|| 0.0, f32::max) as f64;
+                let mut dt = alpha * h / (self.params.sound_speed as f64 + vmax);
+                let nu = self.params.effective_viscosity() as f64;
+                if nu > 0.0 {
+                    dt = dt.min(beta * h * h / nu);
+                }
+                let amax = if self.acc.is_empty() {
+                    Vec3A::from(self.params.gravity).length()
+                } else {
+                    self.acc
+                        .par_iter()
+                        .map(|a| a.length())
+                        .reduce(|| 0.0, f32::max)
+                } as f64;
+                if amax > 0.0 {
+                    dt = dt.min(gamma * (h / amax).sqrt());
+                }
+                dt
+            }
+        }
+    }
+
+    /// Advance by `dt`. On failure the state is left as it was after the failing step.
+    pub fn step(&mut self, dt: f64) -> Result<StepReport, Box<Diagnostic>> {
+        if self.steps > 0 {
+            self.refresh_neighbors();
+        }
+        let n = self.particles.len();
+        let dtf = dt as f32;
+        let t = Instant::now();
+        terms::equation_of_state(&self.params, &self.particles.rho, &mut self.particles.p);
+        self.stages.add("eos", t);
+
+        let t = Instant::now();
+        self.acc.resize(n, Vec3A::ZERO);
+        {
+            let Particles { x, v, rho, p, .. } = &mut self.particles;
+            let ctx = PairCtx {
+                x,
+                nl: &self.nl,
+                walls: &self.walls,
+                params: &self.params,
+            };
+            terms::accelerations(&ctx, v, rho, p, &mut self.acc);
+            v.par_iter_mut()
+                .zip(self.acc.par_iter())
+                .for_each(|(v, a)| *v += dtf * *a);
+        }
+        self.stages.add("forces", t);
+
+        let mut correction = None;
+        if self.params.method == Method::Bao2009 && self.params.correction.iterations > 0 {
+            let t = Instant::now();
+            let Particles { x, v, rho, p, .. } = &mut self.particles;
+            let ctx = PairCtx {
+                x,
+                nl: &self.nl,
+                walls: &self.walls,
+                params: &self.params,
+            };
+            let rep = bao2009_correction::correct(
+                &ctx,
+                &self.params.correction,
+                dtf,
+                v,
+                rho,
+                p,
+                &mut self.scratch,
+                |_, _| {},
+            );
+            self.stages.add_iterations("correction", t, rep.iterations);
+            correction = Some(rep);
+            if rep.iterations >= 3
+                && rep.last_max_dp > 2.0 * rep.first_max_dp
+                && rep.last_max_dp > 0.0
+            {
+                return Err(self.diagnose_correction(rep));
+            }
+        }
+
+        let t = Instant::now();
+        let hits_v = self.clamp_wall_velocities();
+        self.drho.resize(n, 0.0);
+        {
+            let ctx = PairCtx {
+                x: &self.particles.x,
+                nl: &self.nl,
+                walls: &self.walls,
+                params: &self.params,
+            };
+            terms::density_rate(&ctx, &self.particles.v, &mut self.drho);
+        }
+        self.stages.add("density", t);
+
+        let t = Instant::now();
+        let ps = &mut self.particles;
+        ps.rho
+            .par_iter_mut()
+            .zip(self.drho.par_iter())
+            .for_each(|(r, d)| *r += dtf * d);
+        ps.x.par_iter_mut()
+            .zip(ps.v.par_iter())
+            .for_each(|(x, v)| *x += dtf * *v);
+        let hits_x = self.project_out_of_solids()?;
+        self.wall_guard_hits += hits_v + hits_x;
+        self.time += dt;
+        self.steps += 1;
+        self.stages.add("integrate", t);
+
+        let t = Instant::now();
+        let res = self.guard();
+        self.stages.add("guard", t);
+        self.stages.count_step();
+        res.map(|_| StepReport { dt, correction })
+    }
+
+    /// Zero the velocity component into a wall for particles closer than dx/4 to it.
+    fn clamp_wall_velocities(&mut self) -> u64 {
+        if self.walls.is_empty() {
+            return 0;
+        }
+        let near = 0.25 * self.params.spacing;
+        let walls = &self.walls;
+        self.particles
+            .v
+            .par_iter_mut()
+            .enumerate()
+            .map(|(i, v)| {
+                let w = walls[i];
+                let vn = v.dot(w.normal);
+                if w.phi < near && vn < 0.0 {
+                    *v -= vn * w.normal;
+                    1u64
+                } else {
+                    0
+                }
+            })
+            .sum()
+    }
+
+    /// Project particles that moved into a solid back onto its surface; fail if one went
+    /// deeper than the allowed penetration.
+    fn project_out_of_solids(&mut self) -> Result<u64, Box<Diagnostic>> {
+        let Some(b) = &self.boundary else {
+            return Ok(0);
+        };
+        let limit = -self.params.guard.max_penetration_dx * self.params.spacing;
+        let deepest = self
+            .particles
+            .x
+            .par_iter_mut()
+            .enumerate()
+            .map(|(i, x)| {
+                let s = b.sample(*x);
+                if s.phi < 0.0 && s.phi >= limit {
+                    *x -= s.phi * s.normal;
+                }
+                (if s.phi < 0.0 { 1u64 } else { 0 }, s.phi, i)
+            })
+            .reduce(
+                || (0, f32::INFINITY, usize::MAX),
+                |a, b| {
+                    let worst = if b.1 < a.1 || (b.1 == a.1 && b.2 < a.2) {
+                        (b.1, b.2)
+                    } else {
+                        (a.1, a.2)
+                    };
+                    (a.0 + b.0, worst.0, worst.1)
+                },
+            );
+        if deepest.1 < limit {
+            let i = deepest.2;
+            return Err(self.diagnostic(
+                "entered_solid",
+                i,
+                deepest.1 as f64,
+                limit as f64,
+                "a particle went deeper into a solid than the wall guard can repair: the step is too \
+                 large for the speed (reduce dt or raise c) or the wall is thinner than the kernel support",
+            ));
+        }
+        Ok(deepest.0)
+    }
+
+    fn diagnostic(
+        &self,
+        check: &str,
+        i: usize,
+        value: f64,
+        limit: f64,
+        hint: &str,
+    ) -> Box<Diagnostic> {
+        let x = self.particles.x.get(i).copied().unwrap_or(Vec3A::NAN);
+        Box::new(Diagnostic {
+            step: self.steps,
+            time: self.time,
+            check: check.into(),
+            particle: self.particles.id.get(i).copied().unwrap_or(u32::MAX),
+            position: x.to_array(),
+            value,
+            limit,
+            message: format!("{check}: value {value:.4e} beyond limit {limit:.4e}; {hint}"),
+        })
+    }
+
+    fn diagnose_correction(&self, rep: LoopReport) -> Box<Diagnostic> {
+        let i = self.scratch_argmax_dp();
+        self.diagnostic(
+            "correction_diverged",
+            i,
+            rep.last_max_dp as f64,
+            2.0 * rep.first_max_dp as f64,
+            "the pressure-correction loop grew instead of converging: lower relax_velocity (Ω) or c·dt",
+        )
+    }
+
+    fn scratch_argmax_dp(&self) -> usize {
+        let dp = self.scratch.last_dp();
+        (0..dp.len()).fold(0, |b, i| if dp[i].abs() > dp[b].abs() { i } else { b })
+    }
+
+    /// The stability guard: non-finite values, density error, speed, domain.
+    fn guard(&self) -> Result<(), Box<Diagnostic>> {
+        let ps = &self.particles;
+        let rho0 = self.params.rest_density;
+        let lim = &self.params.guard;
+        let (lo, hi) = self.domain;
+        let tol = 0.5 * self.params.spacing;
+        // (severity class, value, index): the first failing class wins, then the worst value.
+        let worst = (0..ps.len())
+            .into_par_iter()
+            .map(|i| {
+                let (x, v, r) = (ps.x[i], ps.v[i], ps.rho[i]);
+                if !(x.is_finite() && v.is_finite() && r.is_finite()) {
+                    return (4u8, f64::INFINITY, i);
+                }
+                let out = (0..self.params.dim)
+                    .map(|a| (lo[a] - tol - x[a]).max(x[a] - hi[a] - tol))
+                    .fold(f32::MIN, f32::max);
+                if out > 0.0 {
+                    return (3, out as f64, i);
+                }
+                let de = (r / rho0 - 1.0).abs();
+                if de > lim.max_density_error {
+                    return (2, de as f64, i);
+                }
+                let sp = v.length();
+                if sp > lim.max_speed {
+                    return (1, sp as f64, i);
+                }
+                (0, 0.0, i)
+            })
+            .reduce(
+                || (0, 0.0, usize::MAX),
+                |a, b| {
+                    if (b.0, b.1) > (a.0, a.1) || ((b.0, b.1) == (a.0, a.1) && b.2 < a.2) {
+                        b
+                    } else {
+                        a
+                    }
+                },
+            );
+        match worst.0 {
+            0 => Ok(()),
+            4 => Err(self.diagnostic("non_finite", worst.2, f64::NAN, 0.0, "NaN or infinity in position, velocity or density")),
+            3 => Err(self.diagnostic("left_domain", worst.2, worst.1, 0.0, "a particle left the domain (distance outside shown): enlarge the domain or close it with walls")),
+            2 => Err(self.diagnostic("density", worst.2, worst.1, lim.max_density_error as f64, "density deviates too far from rest: raise c, shorten dt or enable the pressure correction")),
+            _ => Err(self.diagnostic("speed", worst.2, worst.1, lim.max_speed as f64, "a particle moves faster than the limit: the run is blowing up (reduce dt, raise c)")),
+        }
+    }
+
+    /// (max |ρ/ρ0 − 1|, max |v|) of the current state.
+    pub fn extremes(&self) -> (f64, f64) {
+        let ps = &self.particles;
+        let rho0 = self.params.rest_density;
+        let de = ps
+            .rho
+            .par_iter()
+            .map(|r| (r / rho0 - 1.0).abs())
+            .reduce(|| 0.0, f32::max);
+        let sp = ps.v.par_iter().map(|v| v.length()).reduce(|| 0.0, f32::max);
+        (de as f64, sp as f64)
+    }
+
+    /// Whole-state diagnostics.
+    pub fn summary(&self) -> Summary {
+        let ps = &self.particles;
+        let m = self.params.mass as f64;
+        let n = ps.len();
+        Summary {
+            particles: n,
+            total_mass: m * n as f64,
+            total_volume: det_sum(n, |i| m / ps.rho[i] as f64),
+            max_density_error: self.extremes().0,
+            max_speed: self.extremes().1,
+            kinetic_energy: det_sum(n, |i| 0.5 * m * ps.v[i].length_squared() as f64),
+        }
+    }
+}

@@ -1,0 +1,81 @@
+//! When does the correction loop converge? A Fourier analysis on the initial lattice.
+//!
+//! Near ρ0, eqs 11 + 15 (symmetric form) act on a velocity plane wave `v̂ e^{ik·x}` as
+//! `v̂ ← (1 − κ(k)) v̂` for its longitudinal part, with
+//! `κ(k) = Ω c² δt² V² |S(k)|²`, `S(k) = Σ_r F(|r|) sin(k·r) r` over lattice offsets r within
+//! the support (∇W(r) = F r) and V = dx^d the particle volume. The loop is a damped Richardson
+//! iteration: it converges iff `κ(k) < 2` for every k, i.e. `Ω c² δt² λ_max < 2` with
+//! `λ_max = V² max_k |S(k)|²`. Its slowest modes are the long waves (κ → 0), which is why
+//! many iterations are needed at small c·δt and why the paper's c·δt invariance holds.
+
+use glam::Vec3A;
+
+use super::kernel::CubicSpline;
+
+/// `λ_max = V² max_k |S(k)|²` (1/m²) of the correction operator on a square/cubic lattice of
+/// spacing `dx` for `kernel`.
+pub fn correction_eigen_bound(kernel: &CubicSpline, dx: f32) -> f64 {
+    let dim = kernel.dim();
+    let reach = (kernel.support() / dx).ceil() as i32;
+    let zr = if dim == 3 { reach } else { 0 };
+    let mut offsets = Vec::new();
+    for z in -zr..=zr {
+        for y in -reach..=reach {
+            for x in -reach..=reach {
+                let r = Vec3A::new(x as f32, y as f32, z as f32) * dx;
+                let f = kernel.grad_factor(r.length());
+                if r != Vec3A::ZERO && r.length() < kernel.support() {
+                    offsets.push((r, f));
+                }
+            }
+        }
+    }
+    // Sample the Brillouin zone [0, π/dx]^d (|S| is even in each component of k).
+    let samples = if dim == 3 { 24 } else { 96 };
+    let kz_n = if dim == 3 { samples } else { 0 };
+    let step = std::f64::consts::PI / dx as f64 / samples as f64;
+    let mut best = 0.0f64;
+    for a in 0..=samples {
+        for b in 0..=samples {
+            for c in 0..=kz_n {
+                let k = [a as f64 * step, b as f64 * step, c as f64 * step];
+                let mut s = [0.0f64; 3];
+                for (r, f) in &offsets {
+                    let phase = k[0] * r.x as f64 + k[1] * r.y as f64 + k[2] * r.z as f64;
+                    let w = *f as f64 * phase.sin();
+                    s[0] += w * r.x as f64;
+                    s[1] += w * r.y as f64;
+                    s[2] += w * r.z as f64;
+                }
+                best = best.max(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
+            }
+        }
+    }
+    let vol = (dx as f64).powi(dim as i32);
+    best * vol * vol
+}
+
+/// κ_max = Ω c² δt² λ_max; the loop converges iff this is below 2.
+pub fn correction_kappa(
+    kernel: &CubicSpline,
+    dx: f32,
+    c: f32,
+    dt: f64,
+    relax_velocity: f32,
+) -> f64 {
+    relax_velocity as f64 * (c as f64 * dt).powi(2) * correction_eigen_bound(kernel, dx)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bound_scales_with_inverse_h_squared() {
+        let k1 = CubicSpline::new(0.026, 2);
+        let k2 = CubicSpline::new(0.052, 2);
+        let a = correction_eigen_bound(&k1, 0.02);
+        let b = correction_eigen_bound(&k2, 0.04);
+        assert!((a / b - 4.0).abs() < 0.05, "{a} {b}");
+    }
+}

@@ -1,0 +1,120 @@
+//! Physics terms, each a gather over the neighbour list (particle i writes only its own
+//! entry, so results do not depend on the number of threads).
+//!
+//! Walls enter through the boundary integral Ψ_i = ∫_solid W(x_i − y) dy and its gradient
+//! ∇Ψ_i (pointing into the solid), with the wall's density taken as ρ0 and its pressure
+//! mirrored (p_b = p_i, ρ_b = ρ_i).
+
+use glam::Vec3A;
+use rayon::prelude::*;
+
+use super::neighbors::NeighborList;
+use super::params::SimParams;
+use crate::boundary::grid::BoundarySample;
+
+/// The data every term reads.
+pub struct PairCtx<'a> {
+    /// Sorted positions.
+    pub x: &'a [Vec3A],
+    /// Neighbour lists for `x`.
+    pub nl: &'a NeighborList,
+    /// Wall samples at `x` (empty when the scene has no walls).
+    pub walls: &'a [BoundarySample],
+    /// Run parameters.
+    pub params: &'a SimParams,
+}
+
+impl PairCtx<'_> {
+    /// Wall sample of particle i (a zero sample without walls).
+    #[inline(always)]
+    pub fn wall(&self, i: usize) -> BoundarySample {
+        self.walls.get(i).copied().unwrap_or(BoundarySample {
+            phi: f32::INFINITY,
+            normal: Vec3A::ZERO,
+            psi: 0.0,
+            grad_psi: Vec3A::ZERO,
+            hydro: Vec3A::ZERO,
+        })
+    }
+
+    /// `q_i = Σ_j m (v_i − v_j)·∇_i W_ij + ρ0 v_i·∇Ψ_i`, which is `−ρ_i ∇·v_i` (eq 5's right-hand
+    /// side, and eq 11's sum; static walls).
+    #[inline(always)]
+    pub fn compression(&self, i: usize, v: &[Vec3A]) -> f32 {
+        let (js, fs) = self.nl.of(i);
+        let (xi, vi) = (self.x[i], v[i]);
+        let mut s = 0.0f32;
+        for (&j, &f) in js.iter().zip(fs) {
+            let j = j as usize;
+            s += f * (vi - v[j]).dot(xi - self.x[j]);
+        }
+        self.params.mass * s + self.params.rest_density * vi.dot(self.wall(i).grad_psi)
+    }
+
+    /// Symmetric pressure-gradient term `Σ_j m (p_i/ρ_i² + p_j/ρ_j²) ∇_i W_ij` plus the wall's
+    /// `ρ0/ρ_i² ∫_solid (p_i + p_b(y)) ∇W dy = ρ0/ρ_i² (2 p_i ∇Ψ_i + ρ_i G_i)` with the wall
+    /// pressure extrapolated hydrostatically, `p_b(y) = p_i + ρ_i g·(y − x_i)` (as Adami et al.
+    /// 2012 do for wall particles), so that the wall also supplies the pressure gradient along
+    /// it that the missing neighbours would have. `dv/dt = −` this. The wall only pushes with
+    /// positive pressure: a negative p_i would glue free-surface particles to it.
+    #[inline(always)]
+    pub fn pressure_gradient(&self, i: usize, p: &[f32], rho: &[f32]) -> Vec3A {
+        let (js, fs) = self.nl.of(i);
+        let xi = self.x[i];
+        let inv_rho2 = 1.0 / (rho[i] * rho[i]);
+        let ai = p[i] * inv_rho2;
+        let mut s = Vec3A::ZERO;
+        for (&j, &f) in js.iter().zip(fs) {
+            let j = j as usize;
+            s += (f * (ai + p[j] / (rho[j] * rho[j]))) * (xi - self.x[j]);
+        }
+        let w = self.wall(i);
+        let wall = (self.params.rest_density * inv_rho2)
+            * ((2.0 * p[i].max(0.0)) * w.grad_psi + rho[i] * w.hydro);
+        self.params.mass * s + wall
+    }
+
+    /// Laminar viscosity `2(d+2) ν Σ_j (m/ρ_j) (v_ij·x_ij)/(r² + 0.01h²) ∇_i W_ij` (Monaghan's
+    /// form, momentum-conserving; free slip at walls).
+    #[inline(always)]
+    pub fn viscosity(&self, i: usize, v: &[Vec3A], rho: &[f32], nu: f32) -> Vec3A {
+        let (js, fs) = self.nl.of(i);
+        let (xi, vi) = (self.x[i], v[i]);
+        let eps = 0.01 * self.params.h * self.params.h;
+        let mut s = Vec3A::ZERO;
+        for (&j, &f) in js.iter().zip(fs) {
+            let j = j as usize;
+            let xij = xi - self.x[j];
+            let vij = vi - v[j];
+            s += (f * vij.dot(xij) / ((xij.length_squared() + eps) * rho[j])) * xij;
+        }
+        (2.0 * (self.params.dim as f32 + 2.0) * nu * self.params.mass) * s
+    }
+}
+
+/// Pressure from density for every particle (eq 6 or 7).
+pub fn equation_of_state(params: &SimParams, rho: &[f32], p: &mut [f32]) {
+    p.par_iter_mut()
+        .zip(rho.par_iter())
+        .for_each(|(p, &r)| *p = params.pressure(r));
+}
+
+/// Acceleration from pressure (eq 4), viscosity and gravity.
+pub fn accelerations(ctx: &PairCtx, v: &[Vec3A], rho: &[f32], p: &[f32], a: &mut [Vec3A]) {
+    let g = Vec3A::from(ctx.params.gravity);
+    let nu = ctx.params.effective_viscosity();
+    a.par_iter_mut().enumerate().for_each(|(i, a)| {
+        let mut acc = g - ctx.pressure_gradient(i, p, rho);
+        if nu > 0.0 {
+            acc += ctx.viscosity(i, v, rho, nu);
+        }
+        *a = acc;
+    });
+}
+
+/// Continuity (eq 5) with the wall term: `dρ_i/dt = Σ_j m (v_i − v_j)·∇_i W_ij + ρ0 v_i·∇Ψ_i`.
+pub fn density_rate(ctx: &PairCtx, v: &[Vec3A], drho: &mut [f32]) {
+    drho.par_iter_mut()
+        .enumerate()
+        .for_each(|(i, d)| *d = ctx.compression(i, v));
+}

@@ -1,0 +1,244 @@
+//! Water at rest in a tank: pressure against ρ0 g (H − z), drift and kinetic energy, with and
+//! without the pressure correction.
+
+use glam::Vec3A;
+use serde::Serialize;
+
+use super::measure::positions_by_id;
+use crate::boundary::grid::BoundaryGrid;
+use crate::boundary::shapes::Tank;
+use crate::error::{Error, Result};
+use crate::sph::kernel::CubicSpline;
+use crate::sph::params::{Correction, Eos, GuardLimits, Method, SimParams, TimeStep};
+use crate::sph::solver::{Particles, Solver};
+
+/// One run of the test.
+#[derive(Debug, Clone, Serialize)]
+pub struct HydrostaticRun {
+    /// With the Bao correction.
+    pub corrected: bool,
+    /// Mean |p̄ − ρ0 g (H − z̄)| / (ρ0 g H) over particles deeper than H/5, p̄ and z̄ averaged
+    /// over the last quarter of the run.
+    pub pressure_rel_error: f64,
+    /// Mean signed error of the same quantity (bias).
+    pub pressure_bias: f64,
+    /// Largest displacement of a particle from its start, in dx.
+    pub drift_dx: f64,
+    /// Mean displacement in dx.
+    pub mean_drift_dx: f64,
+    /// Kinetic energy at the end (J, or J/m in 2D).
+    pub kinetic_energy: f64,
+    /// Particles.
+    pub particles: usize,
+    /// Steps.
+    pub steps: u64,
+    /// Wall guard activations.
+    pub wall_guard_hits: u64,
+}
+
+/// The report.
+#[derive(Debug, Clone, Serialize)]
+pub struct HydrostaticReport {
+    /// 2 or 3.
+    pub dim: usize,
+    /// Water depth H (m).
+    pub depth: f64,
+    /// Spacing.
+    pub spacing: f64,
+    /// Simulated time.
+    pub duration: f64,
+    /// Runs.
+    pub runs: Vec<HydrostaticRun>,
+}
+
+/// Settings of the test.
+#[derive(Debug, Clone)]
+pub struct HydrostaticSetup {
+    /// 2 or 3.
+    pub dim: usize,
+    /// Spacing.
+    pub spacing: f32,
+    /// Tank width (and depth in 3D).
+    pub width: f32,
+    /// Water depth.
+    pub depth: f32,
+    /// Simulated time.
+    pub duration: f64,
+    /// Speed of sound.
+    pub c: f32,
+    /// Step.
+    pub dt: f64,
+}
+
+impl HydrostaticSetup {
+    /// Defaults for a dimension: 2D 0.5 × 0.5 m at dx 0.02; 3D 0.3 m cube of water at dx 0.03.
+    pub fn for_dim(dim: usize) -> Self {
+        if dim == 2 {
+            HydrostaticSetup {
+                dim,
+                spacing: 0.02,
+                width: 0.5,
+                depth: 0.5,
+                duration: 2.0,
+                c: 30.0,
+                dt: 2e-4,
+            }
+        } else {
+            HydrostaticSetup {
+                dim,
+                spacing: 0.03,
+                width: 0.3,
+                depth: 0.3,
+                duration: 2.0,
+                c: 30.0,
+                dt: 3e-4,
+            }
+        }
+    }
+
+    fn params(&self, corrected: bool) -> SimParams {
+        let dx = self.spacing;
+        let mut g = [0.0f32; 3];
+        g[self.dim - 1] = -9.81;
+        SimParams {
+            dim: self.dim,
+            spacing: dx,
+            h: 1.3 * dx,
+            rest_density: 1000.0,
+            mass: 1000.0 * dx.powi(self.dim as i32),
+            sound_speed: self.c,
+            eos: Eos::IdealGas,
+            tait_gamma: 7.0,
+            viscosity: 1e-6,
+            artificial_viscosity: std::env::var("AV")
+                .ok()
+                .and_then(|v| v.parse().ok())
+                .unwrap_or(0.02),
+            gravity: g,
+            method: if corrected {
+                Method::Bao2009
+            } else {
+                Method::Wcsph
+            },
+            correction: Correction {
+                iterations: 5,
+                tolerance: 0.0,
+                relax_pressure: 0.5,
+                relax_velocity: 0.5,
+            },
+            time_step: TimeStep::Fixed { dt: self.dt },
+            guard: GuardLimits {
+                max_density_error: 0.1,
+                max_speed: 2.0 * self.c,
+                max_penetration_dx: 1.0,
+            },
+        }
+    }
+}
+
+fn run_one(s: &HydrostaticSetup, corrected: bool) -> Result<HydrostaticRun> {
+    let p = s.params(corrected);
+    let up = s.dim - 1;
+    let mut hi = Vec3A::splat(s.width);
+    hi[up] = 2.0 * s.depth;
+    if s.dim == 2 {
+        hi.z = 0.0;
+    }
+    let tank = Tank {
+        min: Vec3A::ZERO,
+        max: hi,
+        dim: s.dim,
+        open_top: true,
+    };
+    let g3 = p.gravity;
+    let kernel = CubicSpline::new(p.h, s.dim);
+    let grid = BoundaryGrid::build(
+        &tank,
+        Vec3A::ZERO,
+        hi,
+        0.5 * s.spacing,
+        &kernel,
+        Vec3A::ZERO,
+        s.spacing,
+        Vec3A::from(g3),
+    );
+    let n = (s.width / s.spacing).round() as usize;
+    let nz = (s.depth / s.spacing).round() as usize;
+    let mut ps = Particles::default();
+    let g = 9.81f32;
+    for k in 0..if s.dim == 3 { n } else { 1 } {
+        for j in 0..if s.dim == 3 { n } else { nz } {
+            for i in 0..if s.dim == 3 { nz } else { n } {
+                let (a, b, c) = if s.dim == 3 { (k, j, i) } else { (i, j, 0) };
+                let mut x = Vec3A::new(a as f32 + 0.5, b as f32 + 0.5, c as f32 + 0.5) * s.spacing;
+                if s.dim == 2 {
+                    x.z = 0.0;
+                }
+                ps.id.push(ps.x.len() as u32);
+                ps.rho
+                    .push(p.density_for_pressure(p.rest_density * g * (s.depth - x[up])));
+                ps.x.push(x);
+                ps.v.push(Vec3A::ZERO);
+                ps.p.push(0.0);
+            }
+        }
+    }
+    let start = ps.x.clone();
+    let mut solver = Solver::new(p, ps, Some(std::sync::Arc::new(grid)), (Vec3A::ZERO, hi));
+    let steps = (s.duration / s.dt).round() as u64;
+    let avg_from = steps * 3 / 4;
+    let np = solver.particles.len();
+    let (mut p_sum, mut z_sum, mut count) = (vec![0.0f64; np], vec![0.0f64; np], 0u64);
+    for step in 0..steps {
+        solver.step(s.dt).map_err(Error::Unstable)?;
+        if step >= avg_from {
+            count += 1;
+            let ps = &solver.particles;
+            for i in 0..np {
+                let id = ps.id[i] as usize;
+                p_sum[id] += ps.p[i] as f64;
+                z_sum[id] += ps.x[i][up] as f64;
+            }
+        }
+    }
+    let scale = 1000.0 * g as f64 * s.depth as f64;
+    let (mut err, mut bias, mut m) = (0.0, 0.0, 0usize);
+    for id in 0..np {
+        let (pm, zm) = (p_sum[id] / count as f64, z_sum[id] / count as f64);
+        let depth = s.depth as f64 - zm;
+        if depth > 0.2 * s.depth as f64 {
+            let e = (pm - 1000.0 * g as f64 * depth) / scale;
+            err += e.abs();
+            bias += e;
+            m += 1;
+        }
+    }
+    let end = positions_by_id(&solver);
+    let drifts: Vec<f64> = end
+        .iter()
+        .zip(&start)
+        .map(|(a, b)| ((*a - *b).length() / s.spacing) as f64)
+        .collect();
+    Ok(HydrostaticRun {
+        corrected,
+        pressure_rel_error: err / m.max(1) as f64,
+        pressure_bias: bias / m.max(1) as f64,
+        drift_dx: drifts.iter().cloned().fold(0.0, f64::max),
+        mean_drift_dx: drifts.iter().sum::<f64>() / drifts.len() as f64,
+        kinetic_energy: solver.summary().kinetic_energy,
+        particles: np,
+        steps,
+        wall_guard_hits: solver.wall_guard_hits,
+    })
+}
+
+/// Run the test with and without correction.
+pub fn run(s: &HydrostaticSetup) -> Result<HydrostaticReport> {
+    Ok(HydrostaticReport {
+        dim: s.dim,
+        depth: s.depth as f64,
+        spacing: s.spacing as f64,
+        duration: s.duration,
+        runs: vec![run_one(s, true)?, run_one(s, false)?],
+    })
+}
