@@ -2,5 +2,10 @@
 //! Exporters know nothing of the solver's internals: they receive [`frame::FrameView`]s.
 
 pub mod frame;
+pub mod io;
 pub mod manifest;
+pub mod ply;
+pub mod pvd;
 pub mod spec;
+pub mod vtk;
+pub mod vtk_read;

@@ -1,6 +1,81 @@
-//! The `[output]` table of a scene: which formats and which fields to write.
+//! The `[output]` table of a scene: which formats and which fields to write, and how.
+//!
+//! ```toml
+//! [output]
+//! formats = ["vtu", "ply", "pov", "png"]    # any subset
+//! fields = ["velocity", "pressure", "density", "id"]
+//! vtu_compression = "zlib"                 # "none" (default) or "zlib"
+//! vtu_encoding = "raw"                     # "raw" appended binary (default) or inline "base64"
+//! ply_encoding = "binary"                  # "binary" (little-endian, default) or "ascii"
+//! pov_fluid = "blob"                       # "spheres" (default), "blob" or "mesh"
+//! pov_radius = 0.6                         # sphere/blob radius as a factor of the spacing
+//! blob_threshold = 0.6                     # blob iso level (component strength is 1)
+//! mesh_radius = 0.6                        # mesh: particle radius, factor of the spacing
+//! mesh_support = 4.0                       # mesh: kernel support, factor of the particle radius
+//! mesh_cube = 0.75                         # mesh: marching-cubes cell, factor of the particle radius
+//! mesh_iso = 0.6                           # mesh: iso-surface threshold
+//! shot = "wetbed"                          # render/ template for pov/scene.pov
+//! png_size = [800, 500]                    # 2D pressure plots, pixels
+//! pressure_range = [0.0, 5000.0]           # colour bar range (Pa); default: per-frame min/max
+//! ```
 
 use serde::{Deserialize, Serialize};
+
+/// Binary encoding of the `.vtu` data arrays (appended raw binary, UInt64 headers).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum VtuCompression {
+    /// Uncompressed appended raw binary.
+    #[default]
+    None,
+    /// zlib blocks (`compressor="vtkZLibDataCompressor"`).
+    Zlib,
+}
+
+/// Where the `.vtu` array bytes go.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum VtuEncoding {
+    /// One `<AppendedData encoding="raw">` block (smallest, fastest; ParaView, meshio).
+    #[default]
+    Raw,
+    /// Inline base64 (`format="binary"`): also readable by vtkio 0.6, whose XML parser
+    /// cannot skip raw bytes.
+    Base64,
+}
+
+/// Encoding and compression of a VTK XML file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct VtuFormat {
+    /// Appended raw or inline base64.
+    pub encoding: VtuEncoding,
+    /// None or zlib.
+    pub compression: VtuCompression,
+}
+
+/// PLY body encoding.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum PlyEncoding {
+    /// `binary_little_endian 1.0`.
+    #[default]
+    Binary,
+    /// `ascii 1.0`.
+    Ascii,
+}
+
+/// How the fluid is represented in the POV-Ray frame include.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum PovFluid {
+    /// A `union` of spheres, radius `pov_radius × spacing`.
+    #[default]
+    Spheres,
+    /// A metaball `blob`, component radius `pov_radius × spacing`.
+    Blob,
+    /// A `mesh2` surface with vertex normals (3D runs only; splashsurf reconstruction).
+    Mesh,
+}
 
 /// Output formats and fields chosen in the scene (`[output]`).
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -12,6 +87,45 @@ pub struct OutputSpec {
     /// Per-particle fields to write: any of `velocity`, `pressure`, `density`, `id`.
     #[serde(default = "default_fields")]
     pub fields: Vec<String>,
+    /// `.vtu` compression.
+    #[serde(default)]
+    pub vtu_compression: VtuCompression,
+    /// `.vtu` array encoding.
+    #[serde(default)]
+    pub vtu_encoding: VtuEncoding,
+    /// PLY encoding.
+    #[serde(default)]
+    pub ply_encoding: PlyEncoding,
+    /// POV-Ray fluid representation.
+    #[serde(default)]
+    pub pov_fluid: PovFluid,
+    /// Sphere / blob component radius as a factor of the particle spacing.
+    #[serde(default = "default_pov_radius")]
+    pub pov_radius: f32,
+    /// Blob threshold (each component has strength 1).
+    #[serde(default = "default_blob_threshold")]
+    pub blob_threshold: f32,
+    /// Surface mesh: particle radius as a factor of the spacing.
+    #[serde(default = "default_mesh_radius")]
+    pub mesh_radius: f32,
+    /// Surface mesh: kernel compact support as a factor of the particle radius.
+    #[serde(default = "default_mesh_support")]
+    pub mesh_support: f32,
+    /// Surface mesh: marching-cubes cell as a factor of the particle radius.
+    #[serde(default = "default_mesh_cube")]
+    pub mesh_cube: f32,
+    /// Surface mesh: iso-surface threshold.
+    #[serde(default = "default_mesh_iso")]
+    pub mesh_iso: f32,
+    /// Shot template in `render/` used for `pov/scene.pov` (`wetbed`, `terrain`, `casa2009`, `drop`).
+    #[serde(default)]
+    pub shot: Option<String>,
+    /// Size of the 2D pressure PNGs in pixels.
+    #[serde(default = "default_png_size")]
+    pub png_size: [u32; 2],
+    /// Colour-bar range of the pressure plots (Pa); `None`: each frame's min and max.
+    #[serde(default)]
+    pub pressure_range: Option<[f32; 2]>,
 }
 
 fn default_formats() -> Vec<String> {
@@ -22,11 +136,144 @@ fn default_fields() -> Vec<String> {
     vec!["velocity".into(), "pressure".into(), "density".into()]
 }
 
+fn default_pov_radius() -> f32 {
+    0.6
+}
+fn default_blob_threshold() -> f32 {
+    0.6
+}
+fn default_mesh_radius() -> f32 {
+    0.6
+}
+fn default_mesh_support() -> f32 {
+    4.0
+}
+fn default_mesh_cube() -> f32 {
+    0.75
+}
+fn default_mesh_iso() -> f32 {
+    0.6
+}
+fn default_png_size() -> [u32; 2] {
+    [800, 500]
+}
+
+/// Formats `make_sinks` knows.
+pub const FORMATS: [&str; 4] = ["vtu", "ply", "pov", "png"];
+/// Shot templates shipped in `render/`.
+pub const SHOTS: [&str; 4] = ["wetbed", "terrain", "casa2009", "drop"];
+
 impl Default for OutputSpec {
     fn default() -> Self {
         OutputSpec {
             formats: default_formats(),
             fields: default_fields(),
+            vtu_compression: VtuCompression::default(),
+            vtu_encoding: VtuEncoding::default(),
+            ply_encoding: PlyEncoding::default(),
+            pov_fluid: PovFluid::default(),
+            pov_radius: default_pov_radius(),
+            blob_threshold: default_blob_threshold(),
+            mesh_radius: default_mesh_radius(),
+            mesh_support: default_mesh_support(),
+            mesh_cube: default_mesh_cube(),
+            mesh_iso: default_mesh_iso(),
+            shot: None,
+            png_size: default_png_size(),
+            pressure_range: None,
         }
+    }
+}
+
+impl OutputSpec {
+    /// The `.vtu` encoding and compression.
+    pub fn vtu_format(&self) -> VtuFormat {
+        VtuFormat {
+            encoding: self.vtu_encoding,
+            compression: self.vtu_compression,
+        }
+    }
+
+    /// Whether `format` (`vtu`, `ply`, `pov`, `png`) is requested.
+    pub fn has(&self, format: &str) -> bool {
+        self.formats.iter().any(|f| f == format)
+    }
+
+    /// Check values that serde cannot: unknown formats and shots, non-positive factors, a
+    /// `png` or `mesh` request that does not fit the run's dimension. `file` names the scene.
+    pub fn validate(&self, file: &std::path::Path, dim: usize) -> crate::Result<()> {
+        let bad = |key: &str, problem: String, fix: &str| {
+            Err(crate::Error::input(
+                file,
+                format!("[output] {key}"),
+                problem,
+                fix,
+            ))
+        };
+        for f in &self.formats {
+            if !FORMATS.contains(&f.as_str()) {
+                return bad(
+                    "formats",
+                    format!("unknown format '{f}'"),
+                    "use any of \"vtu\", \"ply\", \"pov\", \"png\"",
+                );
+            }
+        }
+        for (key, v) in [
+            ("pov_radius", self.pov_radius),
+            ("blob_threshold", self.blob_threshold),
+            ("mesh_radius", self.mesh_radius),
+            ("mesh_support", self.mesh_support),
+            ("mesh_cube", self.mesh_cube),
+            ("mesh_iso", self.mesh_iso),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return bad(
+                    key,
+                    format!("{v} is not a positive number"),
+                    "give a value > 0",
+                );
+            }
+        }
+        if let Some(s) = &self.shot {
+            if !SHOTS.contains(&s.as_str()) {
+                return bad(
+                    "shot",
+                    format!("unknown shot template '{s}'"),
+                    "use one of \"wetbed\", \"terrain\", \"casa2009\", \"drop\"",
+                );
+            }
+        }
+        if self.has("png") && dim != 2 {
+            return bad(
+                "formats",
+                "\"png\" pressure plots are drawn for 2D runs only".into(),
+                "remove \"png\" or use vtu/pov for a 3D run",
+            );
+        }
+        if self.has("pov") && self.pov_fluid == PovFluid::Mesh && dim != 3 {
+            return bad(
+                "pov_fluid",
+                "\"mesh\" needs a 3D run".into(),
+                "use \"spheres\" or \"blob\" for a 2D run",
+            );
+        }
+        if self.png_size[0] < 100 || self.png_size[1] < 100 {
+            return bad(
+                "png_size",
+                format!("{:?} is too small", self.png_size),
+                "use at least [100, 100]",
+            );
+        }
+        if let Some([lo, hi]) = self.pressure_range {
+            if !(lo.is_finite() && hi.is_finite() && hi > lo) {
+                return bad(
+                    "pressure_range",
+                    format!("[{lo}, {hi}] is not an increasing range"),
+                    "give [min, max] with max > min",
+                );
+            }
+        }
+        Ok(())
     }
 }

@@ -1,0 +1,85 @@
+//! Synthetic frames shared by the export tests.
+#![allow(dead_code)]
+
+use glam::Vec3A;
+use pcsph::export::frame::{Field, FieldData, FrameView};
+
+/// Owned particle data for a synthetic frame.
+pub struct Synthetic {
+    pub positions: Vec<Vec3A>,
+    pub velocity: Vec<Vec3A>,
+    pub pressure: Vec<f32>,
+    pub density: Vec<f32>,
+    pub id: Vec<u32>,
+}
+
+/// `n` particles on a jittered block in [0, 1]³ (z = 0 when `dim == 2`) with awkward values
+/// (negative zero, subnormals, large and tiny numbers) so that bit-exactness is really tested.
+pub fn synthetic(n: usize, dim: usize, seed: u32) -> Synthetic {
+    let mut s = seed.wrapping_mul(2654435761).wrapping_add(12345);
+    let mut rnd = move || {
+        s ^= s << 13;
+        s ^= s >> 17;
+        s ^= s << 5;
+        (s as f32) / (u32::MAX as f32)
+    };
+    let mut out = Synthetic {
+        positions: Vec::with_capacity(n),
+        velocity: Vec::with_capacity(n),
+        pressure: Vec::with_capacity(n),
+        density: Vec::with_capacity(n),
+        id: Vec::with_capacity(n),
+    };
+    for i in 0..n {
+        let z = if dim == 2 { 0.0 } else { rnd() };
+        out.positions.push(Vec3A::new(rnd(), rnd(), z));
+        out.velocity
+            .push(Vec3A::new(rnd() - 0.5, -0.0, (rnd() - 0.5) * 1e-30));
+        out.pressure.push(match i % 4 {
+            0 => 1.0e-40,
+            1 => 12345.678,
+            2 => -0.0,
+            _ => rnd() * 5000.0,
+        });
+        out.density.push(1000.0 + rnd());
+        out.id.push((n - i) as u32 * 7);
+    }
+    out
+}
+
+impl Synthetic {
+    /// View with the given fields (names from velocity, pressure, density, id).
+    pub fn view<'a>(&'a self, index: usize, time: f64, fields: &[&'a str]) -> FrameView<'a> {
+        let fields = fields
+            .iter()
+            .map(|&name| Field {
+                name,
+                data: match name {
+                    "velocity" => FieldData::Vector(&self.velocity),
+                    "pressure" => FieldData::Scalar(&self.pressure),
+                    "density" => FieldData::Scalar(&self.density),
+                    "id" => FieldData::UInt(&self.id),
+                    _ => panic!("unknown test field {name}"),
+                },
+            })
+            .collect();
+        FrameView {
+            index,
+            time,
+            positions: &self.positions,
+            fields,
+        }
+    }
+}
+
+/// Bit patterns of 3-vectors.
+pub fn bits3(v: &[Vec3A]) -> Vec<[u32; 3]> {
+    v.iter()
+        .map(|p| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()])
+        .collect()
+}
+
+/// Bit patterns of floats.
+pub fn bits(v: &[f32]) -> Vec<u32> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
