@@ -1,0 +1,405 @@
+//! POV-Ray 3.7 output: per-frame fluid includes, terrain height fields, obstacle meshes.
+//!
+//! **Coordinates.** POV-Ray is left-handed with y up. A 3D run (right-handed, z up) maps to
+//! POV as `<x, z, y>`: swapping y and z turns z-up into y-up *and* right- into left-handed,
+//! so the picture is not mirrored. A 2D run (y up, z = 0) is written unchanged `<x, y, z>`.
+//! [`to_pov`] is the one place that does this; every writer here uses it.
+//!
+//! `pov/frame_NNNNN.inc` declares `FrameTime`, `FrameIndex`, `FluidCount` and `Fluid`, which
+//! is one of: a `union` of spheres, a `blob` of sphere components, or a `mesh2` surface (3D)
+//! reconstructed with splashsurf_lib, with splashsurf's area-weighted vertex normals.
+
+use std::fmt::Write as _;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use glam::Vec3A;
+use rayon::prelude::*;
+
+use super::frame::{FrameSink, FrameView, RunInfo};
+use super::io::{create_dir, frame_file_name, write_atomic, write_bytes_atomic};
+use super::spec::{OutputSpec, PovFluid};
+use crate::{Error, Result};
+
+/// Simulation coordinates → POV-Ray coordinates (see the module docs).
+pub fn to_pov(p: Vec3A, dim: usize) -> [f32; 3] {
+    if dim == 3 {
+        [p.x, p.z, p.y]
+    } else {
+        [p.x, p.y, p.z]
+    }
+}
+
+/// Particles per parallel formatting chunk.
+const CHUNK: usize = 16_384;
+
+/// Format `items` in parallel chunks (each chunk into its own string, kept in order).
+fn par_format<T: Sync>(items: &[T], f: impl Fn(&mut String, &T) + Sync) -> Vec<String> {
+    items
+        .par_chunks(CHUNK)
+        .map(|c| {
+            let mut s = String::with_capacity(c.len() * 48);
+            for it in c {
+                f(&mut s, it);
+            }
+            s
+        })
+        .collect()
+}
+
+fn vec3(s: &mut String, v: [f32; 3]) {
+    // Writing to a String cannot fail.
+    let _ = write!(s, "<{},{},{}>", v[0], v[1], v[2]);
+}
+
+/// Parameters of the fluid representation, resolved to metres.
+#[derive(Debug, Clone, Copy)]
+pub struct PovFluidParams {
+    /// Representation.
+    pub kind: PovFluid,
+    /// Sphere / blob component radius (m).
+    pub radius: f32,
+    /// Blob threshold.
+    pub blob_threshold: f32,
+    /// Surface mesh: particle radius (m).
+    pub mesh_radius: f32,
+    /// Surface mesh: compact support (m).
+    pub mesh_support: f32,
+    /// Surface mesh: marching-cubes cell (m).
+    pub mesh_cube: f32,
+    /// Surface mesh: iso level.
+    pub mesh_iso: f32,
+}
+
+impl PovFluidParams {
+    /// Resolve the factors of `spec` with the particle `spacing`.
+    pub fn new(spec: &OutputSpec, spacing: f32) -> Self {
+        let r = spec.mesh_radius * spacing;
+        PovFluidParams {
+            kind: spec.pov_fluid,
+            radius: spec.pov_radius * spacing,
+            blob_threshold: spec.blob_threshold,
+            mesh_radius: r,
+            mesh_support: spec.mesh_support * r,
+            mesh_cube: spec.mesh_cube * r,
+            mesh_iso: spec.mesh_iso,
+        }
+    }
+}
+
+/// Write `pov/frame_NNNNN.inc` for one frame. Returns the file size.
+pub fn write_frame_inc(
+    path: &Path,
+    frame: &FrameView,
+    dim: usize,
+    params: &PovFluidParams,
+) -> Result<u64> {
+    let n = frame.positions.len();
+    let mut head = format!(
+        "// pcsph frame {} at t = {:?} s: {n} particles as {:?}\n\
+         #declare FrameIndex = {};\n#declare FrameTime = {:?};\n#declare FluidCount = {n};\n",
+        frame.index, frame.time, params.kind, frame.index, frame.time
+    );
+    if n == 0 {
+        // Nothing to show, but `Fluid` must still be an object.
+        head.push_str("#declare Fluid = sphere { <0, -1e6, 0>, 1e-6 }\n");
+        return write_bytes_atomic(path, head.as_bytes());
+    }
+    let body: Vec<String> = match params.kind {
+        PovFluid::Spheres => {
+            let _ = writeln!(
+                head,
+                "#declare FluidRadius = {};\n#declare Fluid = union {{",
+                params.radius
+            );
+            let mut b = par_format(frame.positions, |s, p| {
+                s.push_str("sphere{");
+                vec3(s, to_pov(*p, dim));
+                s.push_str(",FluidRadius}\n");
+            });
+            b.push("}\n".into());
+            b
+        }
+        PovFluid::Blob => {
+            let _ = writeln!(
+                head,
+                "#declare FluidRadius = {};\n#declare Fluid = blob {{\nthreshold {}",
+                params.radius, params.blob_threshold
+            );
+            let mut b = par_format(frame.positions, |s, p| {
+                s.push_str("sphere{");
+                vec3(s, to_pov(*p, dim));
+                s.push_str(",FluidRadius,1}\n");
+            });
+            b.push("}\n".into());
+            b
+        }
+        PovFluid::Mesh => {
+            if dim != 3 {
+                return Err(Error::input(
+                    path,
+                    "[output] pov_fluid",
+                    "a surface mesh needs a 3D run",
+                    "use \"spheres\" or \"blob\" for 2D runs",
+                ));
+            }
+            let (v, nrm, t) = reconstruct_surface(path, frame.positions, params)?;
+            head.push_str("#declare Fluid = ");
+            mesh2_body(&v, Some(&nrm), &t, true)
+        }
+    };
+    write_atomic(path, |w| {
+        w.write_all(head.as_bytes())?;
+        for b in &body {
+            w.write_all(b.as_bytes())?;
+        }
+        Ok(())
+    })
+}
+
+/// Surface of the particles with splashsurf_lib: vertices, unit vertex normals and triangles,
+/// all in simulation coordinates. An empty surface is returned as empty vectors.
+pub fn reconstruct_surface(
+    path: &Path,
+    positions: &[Vec3A],
+    params: &PovFluidParams,
+) -> Result<(Vec<Vec3A>, Vec<Vec3A>, Vec<[u32; 3]>)> {
+    use splashsurf_lib::nalgebra::Vector3;
+    let pts: Vec<Vector3<f32>> = positions
+        .iter()
+        .map(|p| Vector3::new(p.x, p.y, p.z))
+        .collect();
+    let sp = splashsurf_lib::Parameters {
+        iso_surface_threshold: params.mesh_iso,
+        ..splashsurf_lib::Parameters::new(params.mesh_radius, params.mesh_support, params.mesh_cube)
+    };
+    let surf = splashsurf_lib::reconstruct_surface::<i64, f32>(&pts, &sp).map_err(|e| {
+        Error::input(
+            path,
+            "surface reconstruction",
+            format!("splashsurf failed: {e}"),
+            "check mesh_radius / mesh_support / mesh_cube in [output], or use pov_fluid = \"blob\"",
+        )
+    })?;
+    let m = &surf.mesh;
+    let normals = m.par_vertex_normals();
+    let v = m
+        .vertices
+        .iter()
+        .map(|p| Vec3A::new(p.x, p.y, p.z))
+        .collect();
+    let n = normals.iter().map(|p| Vec3A::new(p.x, p.y, p.z)).collect();
+    let t = m
+        .triangles
+        .iter()
+        .map(|t| [t[0] as u32, t[1] as u32, t[2] as u32])
+        .collect();
+    Ok((v, n, t))
+}
+
+/// The text of `mesh2 { ... }` for vertices already in POV coordinates. `solid` adds an
+/// `inside_vector` so that a closed mesh has an inside (needed for the water's interior).
+fn mesh2_body(
+    v: &[Vec3A],
+    normals: Option<&[Vec3A]>,
+    t: &[[u32; 3]],
+    sim_coords_3d: bool,
+) -> Vec<String> {
+    let dim = if sim_coords_3d { 3 } else { 2 };
+    let mut out = vec![format!("mesh2 {{\nvertex_vectors {{ {},\n", v.len())];
+    out.extend(par_format(v, |s, p| {
+        vec3(s, to_pov(*p, dim));
+        s.push_str(",\n");
+    }));
+    out.push("}\n".into());
+    if let Some(nrm) = normals {
+        out.push(format!("normal_vectors {{ {},\n", nrm.len()));
+        out.extend(par_format(nrm, |s, p| {
+            vec3(s, to_pov(*p, dim));
+            s.push_str(",\n");
+        }));
+        out.push("}\n".into());
+    }
+    out.push(format!("face_indices {{ {},\n", t.len()));
+    out.extend(par_format(t, |s, f| {
+        let _ = writeln!(s, "<{},{},{}>,", f[0], f[1], f[2]);
+    }));
+    out.push("}\n".into());
+    if !t.is_empty() {
+        out.push("inside_vector <0, 1, 0>\n".into());
+    }
+    out.push("}\n".into());
+    out
+}
+
+/// Write `#declare <name> = mesh2 { ... }` for an obstacle or terrain surface given in
+/// simulation coordinates of a `dim`-dimensional run. Returns the file size.
+pub fn write_pov_mesh(
+    path: &Path,
+    name: &str,
+    vertices: &[[f32; 3]],
+    triangles: &[[u32; 3]],
+    dim: usize,
+) -> Result<u64> {
+    if !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+        || !name.starts_with(|c: char| c.is_ascii_alphabetic())
+    {
+        return Err(Error::input(
+            path,
+            "mesh name",
+            format!("'{name}' is not a POV-Ray identifier"),
+            "use letters, digits and _ , starting with a letter",
+        ));
+    }
+    if let Some(t) = triangles
+        .iter()
+        .position(|t| t.iter().any(|&i| i as usize >= vertices.len()))
+    {
+        return Err(Error::input(
+            path,
+            format!("triangle {t}"),
+            format!("vertex index out of range (0..{})", vertices.len()),
+            "pass triangles that index the given vertices",
+        ));
+    }
+    if triangles.is_empty() {
+        return Err(Error::input(
+            path,
+            name,
+            "the mesh has no triangles",
+            "pass at least one triangle",
+        ));
+    }
+    let v: Vec<Vec3A> = vertices.iter().map(|&p| Vec3A::from(p)).collect();
+    let mut body = vec![format!("// pcsph mesh {name}\n#declare {name} = ")];
+    body.extend(mesh2_body(&v, None, triangles, dim == 3));
+    write_atomic(path, |w| {
+        for b in &body {
+            w.write_all(b.as_bytes())?;
+        }
+        Ok(())
+    })
+}
+
+/// A regular height grid in plain numbers (no dependency on the DEM type).
+#[derive(Debug, Clone, Copy)]
+pub struct HeightGrid<'a> {
+    /// Nodes along x.
+    pub nx: usize,
+    /// Nodes along y.
+    pub ny: usize,
+    /// Node spacing along x and y (m).
+    pub cell: [f32; 2],
+    /// Position of node (0, 0) (m).
+    pub origin: [f32; 2],
+    /// Heights (m), row-major: `z[j * nx + i]` is the node at `origin + (i, j) * cell`.
+    pub z: &'a [f32],
+}
+
+/// Write `terrain.png` (16-bit grayscale, north up: image row 0 is the largest y) and
+/// `terrain.inc` declaring `Terrain` as a smooth `height_field` scaled and moved to the
+/// simulation coordinates (3D, z up; in POV coordinates via [`to_pov`]). Also declares
+/// `TerrainMin` and `TerrainMax` (POV coordinates). Returns the two paths.
+pub fn write_terrain_pov(pov_dir: &Path, h: &HeightGrid) -> Result<(PathBuf, PathBuf)> {
+    let png = pov_dir.join("terrain.png");
+    let inc = pov_dir.join("terrain.inc");
+    let bad = |problem: String| {
+        Error::input(
+            &png,
+            "heightmap",
+            problem,
+            "fill nodata and pass nx × ny finite heights with positive cells",
+        )
+    };
+    if h.nx < 2 || h.ny < 2 || h.z.len() != h.nx * h.ny {
+        return Err(bad(format!(
+            "{} heights for a {}×{} grid (need at least 2×2)",
+            h.z.len(),
+            h.nx,
+            h.ny
+        )));
+    }
+    if !(h.cell[0] > 0.0 && h.cell[1] > 0.0) {
+        return Err(bad(format!("cell size {:?} is not positive", h.cell)));
+    }
+    if let Some(k) = h.z.iter().position(|z| !z.is_finite()) {
+        return Err(bad(format!("height {k} is not finite")));
+    }
+    let zmin = h.z.iter().copied().fold(f32::INFINITY, f32::min);
+    let zmax = h.z.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+    let range = if zmax > zmin { zmax - zmin } else { 1.0 };
+    let (w, hgt) = (h.nx as u32, h.ny as u32);
+    let img = image::ImageBuffer::<image::Luma<u16>, Vec<u16>>::from_fn(w, hgt, |x, r| {
+        let j = h.ny - 1 - r as usize;
+        let z = h.z[j * h.nx + x as usize];
+        image::Luma([(((z - zmin) / range) * 65535.0).round().clamp(0.0, 65535.0) as u16])
+    });
+    create_dir(pov_dir)?;
+    let mut bytes = Vec::new();
+    img.write_to(
+        &mut std::io::Cursor::new(&mut bytes),
+        image::ImageFormat::Png,
+    )
+    .map_err(|e| Error::io(&png, std::io::Error::other(e)))?;
+    write_bytes_atomic(&png, &bytes)?;
+    let sx = (h.nx - 1) as f32 * h.cell[0];
+    let sy = (h.ny - 1) as f32 * h.cell[1];
+    let lo = to_pov(Vec3A::new(h.origin[0], h.origin[1], zmin), 3);
+    let hi = to_pov(
+        Vec3A::new(h.origin[0] + sx, h.origin[1] + sy, zmin + range),
+        3,
+    );
+    let text = format!(
+        "// pcsph terrain: {nx}×{ny} nodes, cell {cx}×{cy} m, z {zmin}..{zmax} m\n\
+         // height_field spans <0,0,0>..<1,1,1> (x, height, z); image row 0 at z = 1 (north).\n\
+         #declare TerrainMin = <{l0},{l1},{l2}>;\n#declare TerrainMax = <{h0},{h1},{h2}>;\n\
+         #declare Terrain = height_field {{\n  png \"terrain.png\" smooth\n  \
+         scale <{sx}, {range}, {sy}>\n  translate TerrainMin\n}}\n",
+        nx = h.nx,
+        ny = h.ny,
+        cx = h.cell[0],
+        cy = h.cell[1],
+        l0 = lo[0],
+        l1 = lo[1],
+        l2 = lo[2],
+        h0 = hi[0],
+        h1 = hi[1],
+        h2 = hi[2],
+    );
+    write_bytes_atomic(&inc, text.as_bytes())?;
+    Ok((png, inc))
+}
+
+/// The POV-Ray sink: `pov/frame_NNNNN.inc`.
+pub struct PovSink {
+    out_dir: PathBuf,
+    dim: usize,
+    params: PovFluidParams,
+}
+
+impl PovSink {
+    /// A sink for a run of dimension `info.dim` writing into `info.out_dir/pov`.
+    pub fn new(spec: &OutputSpec, info: &RunInfo) -> Self {
+        PovSink {
+            out_dir: info.out_dir.clone(),
+            dim: info.dim,
+            params: PovFluidParams::new(spec, info.spacing),
+        }
+    }
+}
+
+impl FrameSink for PovSink {
+    fn begin(&mut self, _info: &RunInfo) -> Result<()> {
+        create_dir(&self.out_dir.join("pov"))
+    }
+
+    fn frame(&mut self, frame: &FrameView) -> Result<Vec<String>> {
+        let rel = format!("pov/{}", frame_file_name(frame.index, "inc"));
+        write_frame_inc(&self.out_dir.join(&rel), frame, self.dim, &self.params)?;
+        Ok(vec![rel])
+    }
+
+    fn finish(&mut self) -> Result<()> {
+        Ok(())
+    }
+}
