@@ -5,16 +5,14 @@ use clap::Args;
 /// Arguments of `pcsph check`.
 #[derive(Debug, Args)]
 pub struct CheckArgs {
-    /// Input path.
+    /// The run directory (with run.json).
     pub input: std::path::PathBuf,
 }
 
-/// Run `pcsph check`.
+/// Run `pcsph check`: re-read the run directory, print a summary, or fail (exit 1) naming the
+/// files and their problems.
 pub fn run(args: &CheckArgs) -> crate::Result<()> {
-    Err(crate::Error::input(
-        &args.input,
-        "",
-        "not implemented yet",
-        "wait for the next version",
-    ))
+    let report = crate::export::check::check_run(&args.input)?;
+    print!("{report}");
+    Ok(())
 }

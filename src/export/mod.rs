@@ -1,13 +1,57 @@
-//! Exporters: frames out to ParaView (.vtu + .pvd), PLY and POV-Ray, plus the run manifest.
+//! Exporters: frames out to ParaView (.vtu + .pvd), PLY, POV-Ray and 2D PNG plots, the
+//! readers that `pcsph check` uses, plus the run manifest.
 //! Exporters know nothing of the solver's internals: they receive [`frame::FrameView`]s.
+//!
+//! The pipeline calls [`make_sinks`] once, then `begin`, `frame` (for every frame, on every
+//! sink) and `finish` (also after a failure), and [`shot::write_scene_pov`] when `pov` output is on.
 
+pub mod check;
 pub mod frame;
 pub mod io;
 pub mod manifest;
 pub mod ply;
+pub mod png2d;
 pub mod pov;
 pub mod pvd;
 pub mod shot;
 pub mod spec;
 pub mod vtk;
 pub mod vtk_read;
+
+use frame::{FrameSink, RunInfo};
+use spec::OutputSpec;
+
+/// One sink per format requested in `spec` (`vtu` → [`vtk::VtuSink`], `ply` →
+/// [`ply::PlySink`], `pov` → [`pov::PovSink`], `png` → [`png2d::PngSink`]), in the order of
+/// `spec.formats`. Fails with an input error for an unknown format or a request that does not
+/// fit the run (see [`OutputSpec::validate`]).
+pub fn make_sinks(spec: &OutputSpec, info: &RunInfo) -> crate::Result<Vec<Box<dyn FrameSink>>> {
+    let scene = std::path::PathBuf::from(format!("{}.toml", info.scene_name));
+    spec.validate(&scene, info.dim)?;
+    if spec.has("png") && !spec.fields.iter().any(|f| f == "pressure") {
+        return Err(crate::Error::input(
+            &scene,
+            "[output] fields",
+            "\"png\" plots colour particles by pressure, which is not among the fields",
+            "add \"pressure\" to [output] fields",
+        ));
+    }
+    let mut sinks: Vec<Box<dyn FrameSink>> = Vec::new();
+    for f in &spec.formats {
+        match f.as_str() {
+            "vtu" => sinks.push(Box::new(vtk::VtuSink::new(
+                &info.out_dir,
+                spec.vtu_format(),
+            ))),
+            "ply" => sinks.push(Box::new(ply::PlySink::new(
+                &info.out_dir,
+                spec.ply_encoding,
+            ))),
+            "pov" => sinks.push(Box::new(pov::PovSink::new(spec, info))),
+            "png" => sinks.push(Box::new(png2d::PngSink::new(spec, info))),
+            // validate() has rejected anything else.
+            _ => {}
+        }
+    }
+    Ok(sinks)
+}

@@ -1,0 +1,514 @@
+//! `pcsph check`: re-read a run directory with the project's own readers and check it.
+//!
+//! Checks: `run.json` parses; frames are numbered 0, 1, 2, ... and frame k is at k / fps;
+//! every file a frame lists exists and parses (`.vtu`, `.ply` fully; `.inc` declares `Fluid`
+//! with the right particle count and is complete; `.png` decodes); each format in the
+//! manifest has a file for every frame; particle counts and times in the files agree with
+//! `run.json`; the manifest's fields are present; no NaN/inf; count × particle mass equals the
+//! recorded total mass, which is conserved unless particles left through open sides; particles
+//! lie inside the domain; `frames.pvd` lists exactly the `.vtu` frames with the right times.
+//! Solids need the boundary, which this module does not know: [`check_run_with_solid`] takes a
+//! signed-distance closure.
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+
+use glam::Vec3A;
+use rayon::prelude::*;
+
+use super::frame::ParticleFrame;
+use super::manifest::{FrameRecord, RunManifest};
+use super::ply::read_ply;
+use super::pvd::read_pvd;
+use super::vtk_read::read_vtu;
+use crate::{Error, Result};
+
+/// What a successful check found.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct CheckReport {
+    /// The run directory.
+    pub dir: PathBuf,
+    /// Frames in `run.json`.
+    pub frames: usize,
+    /// Files read and checked.
+    pub files: usize,
+    /// Bytes in those files.
+    pub bytes: u64,
+    /// Formats written.
+    pub formats: Vec<String>,
+    /// Particles in the first and the last frame.
+    pub particles: (usize, usize),
+    /// Time of the last frame (s).
+    pub last_time: f64,
+    /// Largest relative deviation of a frame's total mass from frame 0's.
+    pub mass_drift: f64,
+    /// `run.json` status.
+    pub status: String,
+    /// Things worth knowing that are not errors (stray files, removed particles).
+    pub warnings: Vec<String>,
+}
+
+impl std::fmt::Display for CheckReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(f, "{}: ok ({})", self.dir.display(), self.status)?;
+        writeln!(
+            f,
+            "  {} frames up to t = {} s, formats {}",
+            self.frames,
+            self.last_time,
+            self.formats.join(", ")
+        )?;
+        writeln!(
+            f,
+            "  {} files, {:.1} MB read back; particles {} → {}; mass drift {:.2e}",
+            self.files,
+            self.bytes as f64 / 1e6,
+            self.particles.0,
+            self.particles.1,
+            self.mass_drift
+        )?;
+        for w in &self.warnings {
+            writeln!(f, "  warning: {w}")?;
+        }
+        Ok(())
+    }
+}
+
+/// Read a particle frame by its extension (`.vtu` or `.ply`).
+pub fn read_frame(path: &Path) -> Result<ParticleFrame> {
+    match path.extension().and_then(|e| e.to_str()) {
+        Some("vtu") => read_vtu(path),
+        Some("ply") => read_ply(path),
+        _ => Err(Error::input(
+            path,
+            "",
+            "not a particle frame (.vtu or .ply)",
+            "pass a .vtu or .ply file",
+        )),
+    }
+}
+
+/// Indices of the particles deeper than `tol` inside a solid (`sdf` negative in solid).
+pub fn particles_in_solid(
+    positions: &[Vec3A],
+    sdf: &(dyn Fn(Vec3A) -> f32 + Sync),
+    tol: f32,
+) -> Vec<usize> {
+    positions
+        .par_iter()
+        .enumerate()
+        .filter(|(_, p)| sdf(**p) < -tol)
+        .map(|(i, _)| i)
+        .collect()
+}
+
+/// Check a run directory (see the module docs). On any problem: an input error listing every
+/// problem found, each naming its file.
+pub fn check_run(dir: &Path) -> Result<CheckReport> {
+    check_impl(dir, None)
+}
+
+/// [`check_run`], and also that no particle is deeper than `tol` inside a solid of the
+/// signed distance `sdf` (negative in solid).
+pub fn check_run_with_solid(
+    dir: &Path,
+    sdf: &(dyn Fn(Vec3A) -> f32 + Sync),
+    tol: f32,
+) -> Result<CheckReport> {
+    check_impl(dir, Some((sdf, tol)))
+}
+
+/// Read and parse `run.json`.
+pub fn read_manifest(dir: &Path) -> Result<RunManifest> {
+    let path = dir.join("run.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
+    serde_json::from_str(&text).map_err(|e| {
+        Error::input(
+            &path,
+            format!("line {} column {}", e.line(), e.column()),
+            format!("not a valid run manifest: {e}"),
+            "the run was cut off while writing run.json, or the file was edited: re-run",
+        )
+    })
+}
+
+/// Per-frame extension and directory of each per-frame format.
+const FRAME_FORMATS: [(&str, &str); 4] = [
+    ("vtu", "vtk"),
+    ("ply", "ply"),
+    ("pov", "pov"),
+    ("png", "png"),
+];
+
+struct Ctx<'a> {
+    dir: &'a Path,
+    m: &'a RunManifest,
+    problems: Vec<String>,
+    report: CheckReport,
+}
+
+impl Ctx<'_> {
+    fn problem(
+        &mut self,
+        file: &Path,
+        place: impl std::fmt::Display,
+        what: impl std::fmt::Display,
+        fix: &str,
+    ) {
+        self.problems
+            .push(Error::input(file, place, what, fix).to_string());
+    }
+
+    /// Check a particle frame read from `path` against its record.
+    fn particles(
+        &mut self,
+        path: &Path,
+        rec: &FrameRecord,
+        f: &ParticleFrame,
+        solid: Option<(&(dyn Fn(Vec3A) -> f32 + Sync), f32)>,
+    ) {
+        let fix = "the file is inconsistent with run.json: re-run the simulation";
+        if f.positions.len() != rec.particles {
+            self.problem(
+                path,
+                "",
+                format!(
+                    "{} particles, run.json says {}",
+                    f.positions.len(),
+                    rec.particles
+                ),
+                fix,
+            );
+        }
+        if let Some(t) = f.time {
+            if t != rec.time {
+                self.problem(
+                    path,
+                    "TimeValue",
+                    format!("time {t}, run.json says {}", rec.time),
+                    fix,
+                );
+            }
+        }
+        for name in &self.m.fields {
+            match f.field(name) {
+                None => self.problem(
+                    path,
+                    format!("field {name}"),
+                    "missing (run.json lists it)",
+                    fix,
+                ),
+                Some(v) if v.len() != f.positions.len() => self.problem(
+                    path,
+                    format!("field {name}"),
+                    format!("{} values for {} particles", v.len(), f.positions.len()),
+                    fix,
+                ),
+                Some(_) => {}
+            }
+        }
+        if let Some(i) = f.positions.iter().position(|p| !p.is_finite()) {
+            self.problem(
+                path,
+                format!("particle {i}"),
+                format!("position {:?} is not finite", f.positions[i]),
+                "the simulation produced NaN/inf: see run.json failure",
+            );
+        }
+        for (name, v) in &f.fields {
+            if let Some(i) = v.first_non_finite() {
+                self.problem(
+                    path,
+                    format!("field {name}, particle {i}"),
+                    "value is NaN or infinite",
+                    "the simulation produced NaN/inf: see run.json failure",
+                );
+            }
+        }
+        let lo = Vec3A::from(self.m.domain_min.map(|x| x as f32));
+        let hi = Vec3A::from(self.m.domain_max.map(|x| x as f32));
+        let tol = 1e-4 * (hi - lo).max_element().max(0.0) + 1e-6;
+        if let Some(i) = f
+            .positions
+            .iter()
+            .position(|p| p.is_finite() && (p.cmplt(lo - tol).any() || p.cmpgt(hi + tol).any()))
+        {
+            self.problem(
+                path,
+                format!("particle {i}"),
+                format!(
+                    "position {:?} is outside the domain {lo:?}..{hi:?}",
+                    f.positions[i]
+                ),
+                "particles must stay in the domain: check the walls / open sides",
+            );
+        }
+        if let Some((sdf, tol)) = solid {
+            let inside = particles_in_solid(&f.positions, sdf, tol);
+            if let Some(&i) = inside.first() {
+                self.problem(
+                    path,
+                    format!("particle {i}"),
+                    format!(
+                        "{} particles inside a solid (first at {:?}, distance {})",
+                        inside.len(),
+                        f.positions[i],
+                        sdf(f.positions[i])
+                    ),
+                    "particles entered a wall: check the boundary and the time step",
+                );
+            }
+        }
+    }
+
+    /// Check a `.inc` file: complete, declares `Fluid` and the particle count.
+    fn pov_inc(&mut self, path: &Path, rec: &FrameRecord) {
+        let fix = "the include is damaged: re-run the simulation";
+        let Ok(text) = std::fs::read_to_string(path) else {
+            return self.problem(path, "", "not readable as text", fix);
+        };
+        let count = text
+            .split("#declare FluidCount = ")
+            .nth(1)
+            .and_then(|s| s.split(';').next())
+            .and_then(|s| s.trim().parse::<usize>().ok());
+        if count != Some(rec.particles) {
+            self.problem(
+                path,
+                "FluidCount",
+                format!("{count:?}, run.json says {} particles", rec.particles),
+                fix,
+            );
+        }
+        let opens = text.bytes().filter(|&b| b == b'{').count();
+        let closes = text.bytes().filter(|&b| b == b'}').count();
+        if !text.contains("#declare Fluid = ") || opens != closes || !text.ends_with('\n') {
+            self.problem(
+                path,
+                "",
+                "incomplete: no Fluid declaration or unbalanced braces (truncated)",
+                fix,
+            );
+        }
+    }
+}
+
+fn check_impl(
+    dir: &Path,
+    solid: Option<(&(dyn Fn(Vec3A) -> f32 + Sync), f32)>,
+) -> Result<CheckReport> {
+    let m = read_manifest(dir)?;
+    let run_json = dir.join("run.json");
+    let mut c = Ctx {
+        dir,
+        m: &m,
+        problems: Vec::new(),
+        report: CheckReport {
+            dir: dir.to_path_buf(),
+            frames: m.frames.len(),
+            formats: m.formats.clone(),
+            status: m.status.clone(),
+            ..CheckReport::default()
+        },
+    };
+    if !(m.fps.is_finite() && m.fps > 0.0) {
+        return Err(Error::input(
+            &run_json,
+            "fps",
+            format!("{} is not a positive rate", m.fps),
+            "re-run",
+        ));
+    }
+    let mass0 = m.frames.first().map(|f| f.total_mass);
+    let fix = "run.json is inconsistent: re-run the simulation";
+    for (k, rec) in m.frames.iter().enumerate() {
+        let place = format!("frames[{k}]");
+        if rec.index != k {
+            c.problem(
+                &run_json,
+                &place,
+                format!(
+                    "index {}, expected {k} (frames are numbered from 0 without gaps)",
+                    rec.index
+                ),
+                fix,
+            );
+        }
+        let want = rec.index as f64 / m.fps;
+        if (rec.time - want).abs() > 1e-9 * want.abs().max(1.0) {
+            c.problem(
+                &run_json,
+                &place,
+                format!("time {} s, expected index / fps = {want} s", rec.time),
+                fix,
+            );
+        }
+        let mass = rec.particles as f64 * m.particle_mass;
+        if (mass - rec.total_mass).abs() > 1e-6 * mass.abs().max(1e-30) {
+            c.problem(
+                &run_json,
+                &place,
+                format!(
+                    "total mass {} kg, but {} particles × {} kg = {mass} kg",
+                    rec.total_mass, rec.particles, m.particle_mass
+                ),
+                fix,
+            );
+        }
+        if let Some(m0) = mass0 {
+            let drift = (rec.total_mass - m0).abs() / m0.abs().max(1e-30);
+            c.report.mass_drift = c.report.mass_drift.max(drift);
+            if m.removed_particles == 0 && drift > 1e-9 {
+                c.problem(&run_json, &place, format!("total mass {} kg differs from frame 0's {m0} kg, and no particles were removed", rec.total_mass), "mass must be conserved: this is a solver bug");
+            }
+        }
+        for (fmt, sub) in FRAME_FORMATS {
+            if m.formats.iter().any(|f| f == fmt) && !(fmt == "png" && m.dim != 2) {
+                let ext = if fmt == "pov" { "inc" } else { fmt };
+                let rel = format!("{sub}/{}", super::io::frame_file_name(rec.index, ext));
+                if !rec.files.contains(&rel) {
+                    c.problem(
+                        &run_json,
+                        &place,
+                        format!("format {fmt} is on but the frame lists no {rel}"),
+                        fix,
+                    );
+                }
+            }
+        }
+        for rel in &rec.files {
+            let path = dir.join(rel);
+            let size = match std::fs::metadata(&path) {
+                Ok(md) => md.len(),
+                Err(_) => {
+                    c.problem(
+                        &path,
+                        "",
+                        format!("missing (listed in run.json frame {k})"),
+                        "the frame was deleted or never written: re-run",
+                    );
+                    continue;
+                }
+            };
+            c.report.files += 1;
+            c.report.bytes += size;
+            match path.extension().and_then(|e| e.to_str()) {
+                Some("vtu") | Some("ply") => match read_frame(&path) {
+                    Ok(f) => c.particles(&path, rec, &f, solid),
+                    Err(e) => c.problems.push(e.to_string()),
+                },
+                Some("inc") => c.pov_inc(&path, rec),
+                Some("png") => {
+                    if let Err(e) = image::open(&path) {
+                        c.problem(
+                            &path,
+                            "",
+                            format!("not a readable PNG: {e}"),
+                            "the image is damaged: re-run",
+                        );
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+    if m.removed_particles > 0 {
+        c.report.warnings.push(format!(
+            "{} particles left through open sides",
+            m.removed_particles
+        ));
+    }
+    check_pvd(&mut c);
+    stray_frames(&mut c);
+    c.report.particles = (
+        m.frames.first().map_or(0, |f| f.particles),
+        m.frames.last().map_or(0, |f| f.particles),
+    );
+    c.report.last_time = m.frames.last().map_or(0.0, |f| f.time);
+    if c.problems.is_empty() {
+        Ok(c.report)
+    } else {
+        let n = c.problems.len();
+        let shown: Vec<&str> = c.problems.iter().take(20).map(|s| s.as_str()).collect();
+        let more = if n > 20 {
+            format!("\n  ... and {} more", n - 20)
+        } else {
+            String::new()
+        };
+        Err(Error::Input(format!(
+            "check of {} failed with {n} problem(s):\n  {}{more}",
+            dir.display(),
+            shown.join("\n  ")
+        )))
+    }
+}
+
+/// `frames.pvd` must list exactly the `.vtu` files of the frames, with their times.
+fn check_pvd(c: &mut Ctx) {
+    if !c.m.formats.iter().any(|f| f == "vtu") {
+        return;
+    }
+    let path = c.dir.join("frames.pvd");
+    let entries = match read_pvd(&path) {
+        Ok(e) => e,
+        Err(e) => return c.problems.push(e.to_string()),
+    };
+    let want: Vec<(f64, String)> =
+        c.m.frames
+            .iter()
+            .flat_map(|r| {
+                r.files
+                    .iter()
+                    .filter(|f| f.ends_with(".vtu"))
+                    .map(|f| (r.time, f.clone()))
+            })
+            .collect();
+    if entries.len() != want.len() {
+        c.problem(
+            &path,
+            "",
+            format!(
+                "{} datasets, run.json has {} .vtu frames",
+                entries.len(),
+                want.len()
+            ),
+            "rewrite: re-run the simulation",
+        );
+    }
+    for (k, (e, (t, f))) in entries.iter().zip(&want).enumerate() {
+        if e.time != *t || e.file != *f {
+            c.problem(
+                &path,
+                format!("DataSet {k}"),
+                format!("timestep {} file {}, run.json has {t} {f}", e.time, e.file),
+                "rewrite: re-run the simulation",
+            );
+        }
+    }
+}
+
+/// Frame files on disk that `run.json` does not list (left over from an earlier run).
+fn stray_frames(c: &mut Ctx) {
+    let listed: BTreeSet<&str> =
+        c.m.frames
+            .iter()
+            .flat_map(|r| r.files.iter().map(|s| s.as_str()))
+            .collect();
+    for (_, sub) in FRAME_FORMATS {
+        let Ok(rd) = std::fs::read_dir(c.dir.join(sub)) else {
+            continue;
+        };
+        let mut stray = 0;
+        for e in rd.flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            if name.starts_with("frame_") && !listed.contains(format!("{sub}/{name}").as_str()) {
+                stray += 1;
+            }
+        }
+        if stray > 0 {
+            c.report.warnings.push(format!(
+                "{stray} frame files in {sub}/ are not listed in run.json (from an earlier run?)"
+            ));
+        }
+    }
+}
