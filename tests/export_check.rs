@@ -21,7 +21,12 @@ const MASS: f64 = 0.25;
 fn write_run(dir: &Path, frames: usize) -> RunManifest {
     let spec = OutputSpec {
         formats: vec!["vtu".into(), "ply".into(), "pov".into(), "png".into()],
-        fields: vec!["velocity".into(), "pressure".into(), "density".into(), "id".into()],
+        fields: vec![
+            "velocity".into(),
+            "pressure".into(),
+            "density".into(),
+            "id".into(),
+        ],
         ..OutputSpec::default()
     };
     let info = RunInfo {
@@ -93,7 +98,11 @@ fn write_run(dir: &Path, frames: usize) -> RunManifest {
 }
 
 fn save(dir: &Path, m: &RunManifest) {
-    std::fs::write(dir.join("run.json"), serde_json::to_string_pretty(m).unwrap()).unwrap();
+    std::fs::write(
+        dir.join("run.json"),
+        serde_json::to_string_pretty(m).unwrap(),
+    )
+    .unwrap();
 }
 
 fn pcsph_check(dir: &Path) -> (i32, String, String) {
@@ -115,7 +124,12 @@ fn good_run_passes_and_pvd_times_are_index_over_fps() {
     let m = write_run(dir.path(), 4);
     assert_eq!(
         m.frames[2].files,
-        ["vtk/frame_00002.vtu", "ply/frame_00002.ply", "pov/frame_00002.inc", "png/frame_00002.png"]
+        [
+            "vtk/frame_00002.vtu",
+            "ply/frame_00002.ply",
+            "pov/frame_00002.inc",
+            "png/frame_00002.png"
+        ]
     );
     let pvd = read_pvd(&dir.path().join("frames.pvd")).unwrap();
     assert_eq!(pvd.len(), 4);
@@ -127,7 +141,10 @@ fn good_run_passes_and_pvd_times_are_index_over_fps() {
     assert_eq!(report.files, 16);
     let (code, out, err) = pcsph_check(dir.path());
     assert_eq!(code, 0, "stdout {out}\nstderr {err}");
-    assert!(out.contains("4 frames") && out.contains("16 files"), "{out}");
+    assert!(
+        out.contains("4 frames") && out.contains("16 files"),
+        "{out}"
+    );
 }
 
 #[test]
@@ -139,12 +156,19 @@ fn truncated_vtu_fails_with_exit_1_naming_the_file() {
     std::fs::write(&f, &bytes[..bytes.len() * 2 / 3]).unwrap();
     let (code, _, err) = pcsph_check(dir.path());
     assert_eq!(code, 1, "{err}");
-    assert!(err.contains("frame_00001.vtu") && err.contains("truncated"), "{err}");
+    assert!(
+        err.contains("frame_00001.vtu") && err.contains("truncated"),
+        "{err}"
+    );
 }
 
 #[test]
 fn truncated_ply_png_and_inc_fail() {
-    for rel in ["ply/frame_00002.ply", "png/frame_00002.png", "pov/frame_00002.inc"] {
+    for rel in [
+        "ply/frame_00002.ply",
+        "png/frame_00002.png",
+        "pov/frame_00002.inc",
+    ] {
         let dir = tempfile::tempdir().unwrap();
         write_run(dir.path(), 3);
         let f = dir.path().join(rel);
@@ -163,13 +187,19 @@ fn missing_frame_fails_with_exit_1() {
     std::fs::remove_file(dir.path().join("ply/frame_00002.ply")).unwrap();
     let (code, _, err) = pcsph_check(dir.path());
     assert_eq!(code, 1, "{err}");
-    assert!(err.contains("ply/frame_00002.ply") && err.contains("missing"), "{err}");
+    assert!(
+        err.contains("ply/frame_00002.ply") && err.contains("missing"),
+        "{err}"
+    );
 }
 
 #[test]
 fn inconsistent_manifest_fails() {
-    let cases: [(&str, fn(&mut RunManifest)); 5] = [
-        ("400 particles, run.json says 401", |m| m.frames[1].particles = 401),
+    type Edit = fn(&mut RunManifest);
+    let cases: [(&str, Edit); 5] = [
+        ("400 particles, run.json says 401", |m| {
+            m.frames[1].particles = 401
+        }),
         ("expected index / fps", |m| m.frames[2].time += 0.001),
         ("differs from frame 0", |m| m.frames[2].total_mass *= 1.01),
         ("outside the domain", |m| m.domain_max = [0.5, 1.0, 0.0]),

@@ -157,13 +157,16 @@ pub fn write_frame_inc(
     })
 }
 
+/// A triangle surface in simulation coordinates.
+pub type Surface = (Vec<Vec3A>, Vec<Vec3A>, Vec<[u32; 3]>);
+
 /// Surface of the particles with splashsurf_lib: vertices, unit vertex normals and triangles,
 /// all in simulation coordinates. An empty surface is returned as empty vectors.
 pub fn reconstruct_surface(
     path: &Path,
     positions: &[Vec3A],
     params: &PovFluidParams,
-) -> Result<(Vec<Vec3A>, Vec<Vec3A>, Vec<[u32; 3]>)> {
+) -> Result<Surface> {
     use splashsurf_lib::nalgebra::Vector3;
     let pts: Vec<Vector3<f32>> = positions
         .iter()

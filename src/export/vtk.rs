@@ -176,7 +176,7 @@ fn zlib_blocks(bytes: &[u8], out: &mut Vec<u8>) -> usize {
     let blocks: Vec<Vec<u8>> = bytes
         .par_chunks(ZLIB_BLOCK)
         .map(|b| {
-            let mut e = ZlibEncoder::new(Vec::with_capacity(b.len() / 2), Compression::new(5));
+            let mut e = ZlibEncoder::new(Vec::with_capacity(b.len() / 2), Compression::new(1));
             // Writing to a Vec cannot fail.
             let _ = e.write_all(b);
             e.finish().unwrap_or_default()
