@@ -277,3 +277,44 @@ impl OutputSpec {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    #[test]
+    fn parses_all_keys_and_defaults() {
+        let s: OutputSpec = toml::from_str(
+            "formats = [\"vtu\", \"pov\"]\nvtu_compression = \"zlib\"\nvtu_encoding = \"base64\"\n\
+             ply_encoding = \"ascii\"\npov_fluid = \"blob\"\nshot = \"casa2009\"\npressure_range = [0.0, 10.0]\n",
+        )
+        .unwrap();
+        assert_eq!(s.vtu_format().compression, VtuCompression::Zlib);
+        assert_eq!(s.vtu_encoding, VtuEncoding::Base64);
+        assert_eq!(s.ply_encoding, PlyEncoding::Ascii);
+        assert_eq!(s.pov_fluid, PovFluid::Blob);
+        assert_eq!(s.fields, default_fields());
+        s.validate(Path::new("a.toml"), 3).unwrap();
+        let d: OutputSpec = toml::from_str("").unwrap();
+        assert_eq!(d, OutputSpec::default());
+    }
+
+    #[test]
+    fn rejects_bad_values_naming_the_key() {
+        let p = Path::new("scene.toml");
+        let bad = |text: &str, dim: usize, key: &str| {
+            let s: OutputSpec = toml::from_str(text).unwrap();
+            let e = s.validate(p, dim).unwrap_err().to_string();
+            assert!(e.contains(key) && e.contains("scene.toml"), "{e}");
+        };
+        bad("formats = [\"obj\"]", 3, "formats");
+        bad("formats = [\"png\"]", 3, "formats");
+        bad("formats = [\"pov\"]\npov_fluid = \"mesh\"", 2, "pov_fluid");
+        bad("pov_radius = 0.0", 3, "pov_radius");
+        bad("shot = \"moon\"", 3, "shot");
+        bad("pressure_range = [5.0, 1.0]", 2, "pressure_range");
+        assert!(toml::from_str::<OutputSpec>("vtu_compression = \"lz4\"").is_err());
+        assert!(toml::from_str::<OutputSpec>("colour = 1").is_err());
+    }
+}
