@@ -199,8 +199,15 @@ fn draw_colour_bar(
         let y = bottom - (t * (bottom - top) as f32) as i32;
         area.draw(&PathElement::new(vec![(x1, y), (x1 + 4, y)], BLACK))
             .map_err(e)?;
+        let dec = if hi - lo >= 100.0 {
+            0
+        } else if hi - lo >= 1.0 {
+            2
+        } else {
+            4
+        };
         area.draw(&Text::new(
-            format!("{:.4}", lo + t * (hi - lo)),
+            format!("{:.dec$}", lo + t * (hi - lo)),
             (x1 + 6, y - 6),
             style.clone(),
         ))
