@@ -61,7 +61,7 @@ pub enum Case {
         /// Run coarser than the scenes' 0.02 m.
         #[arg(long)]
         spacing: Option<f32>,
-        /// End time (default: the scenes' 1.0 s).
+        /// End time (default: the scenes' 0.9 s).
         #[arg(long)]
         until: Option<f64>,
         /// Write the report as JSON.
