@@ -266,7 +266,11 @@ pub fn run(setup: &Setup, opts: &RunOptions) -> Result<RunManifest> {
     };
     let mut sinks = crate::export::make_sinks(&setup.output, &info)?;
     if setup.output.formats.iter().any(|f| f == "pov") {
-        crate::export::shot::write_scene_pov(&info, setup.output.shot.as_deref().unwrap_or("wetbed"), &out)?;
+        crate::export::shot::write_scene_pov(
+            &info,
+            setup.output.shot.as_deref().unwrap_or("wetbed"),
+            &out,
+        )?;
     }
     for s in sinks.iter_mut() {
         s.begin(&info)?;

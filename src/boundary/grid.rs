@@ -55,6 +55,7 @@ pub struct BoundaryGrid {
 impl BoundaryGrid {
     /// Bake `solid` over the box `[lo, hi]` (enlarged by the kernel support) with node spacing
     /// `cell`, using `kernel` for Ψ.
+    #[allow(clippy::too_many_arguments)]
     pub fn build(
         solid: &dyn SignedDistance,
         lo: Vec3A,

@@ -32,7 +32,7 @@ pub struct RunArgs {
 pub fn run(a: &RunArgs) -> crate::Result<()> {
     let setup = crate::scene::load(&a.scene)?;
     if let Some(dx) = a.spacing {
-        if !(dx > 0.0) {
+        if dx.is_nan() || dx <= 0.0 {
             return Err(crate::Error::input(
                 "--spacing",
                 "",

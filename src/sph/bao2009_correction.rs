@@ -65,6 +65,7 @@ pub struct LoopReport {
 ///
 /// `on_iteration(n, v)` is called before each iteration's update and once after the last
 /// (n = iterations), for diagnostics; pass a no-op in production.
+#[allow(clippy::too_many_arguments)]
 pub fn correct(
     ctx: &PairCtx,
     cfg: &Correction,
