@@ -18,6 +18,14 @@ pub trait SignedDistance: Send + Sync {
     /// Signed distance at `x` (metres; negative inside the solid).
     fn distance(&self, x: Vec3A) -> f32;
 
+    /// Signed distance that must be exact only where |φ| < `max`; elsewhere any value with the
+    /// right sign and magnitude ≥ `max` (lets the grid skip expensive exact queries far from
+    /// the surface). Default: [`SignedDistance::distance`].
+    fn distance_bounded(&self, x: Vec3A, max: f32) -> f32 {
+        let _ = max;
+        self.distance(x)
+    }
+
     /// Axis-aligned bounds of the solid's surface, if finite (used to size grids and caches).
     fn bounds(&self) -> Option<(Vec3A, Vec3A)> {
         None
@@ -36,6 +44,25 @@ impl SignedDistance for Union {
             .iter()
             .map(|s| s.distance(x))
             .fold(f32::INFINITY, f32::min)
+    }
+
+    fn distance_bounded(&self, x: Vec3A, max: f32) -> f32 {
+        self.0
+            .iter()
+            .map(|s| s.distance_bounded(x, max))
+            .fold(f32::INFINITY, f32::min)
+    }
+
+    fn bounds(&self) -> Option<(Vec3A, Vec3A)> {
+        let mut acc: Option<(Vec3A, Vec3A)> = None;
+        for s in &self.0 {
+            let (a, b) = s.bounds()?;
+            acc = Some(match acc {
+                None => (a, b),
+                Some((lo, hi)) => (lo.min(a), hi.max(b)),
+            });
+        }
+        acc
     }
 
     fn cache_key(&self) -> String {
