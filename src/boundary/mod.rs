@@ -6,8 +6,10 @@
 //! map in the sense of Koschier & Bender 2017). The solver only ever calls
 //! [`grid::BoundaryGrid::sample`].
 
+pub mod cache;
 pub mod grid;
 pub mod shapes;
+pub mod vti;
 
 use glam::Vec3A;
 
