@@ -323,7 +323,12 @@ mod tests {
         );
         let wall = g.sample(Vec3A::new(0.5, 0.0, 0.0));
         assert!((wall.psi - 0.5).abs() < 0.02, "{}", wall.psi);
-        assert!(wall.grad_psi.y < 0.0 && wall.grad_psi.x.abs() < 1e-3);
+        // Ghost-lattice quadrature between grid nodes: tangential part within 1 % of the normal one.
+        assert!(
+            wall.grad_psi.y < 0.0 && wall.grad_psi.x.abs() < 0.01 * wall.grad_psi.y.abs(),
+            "{:?}",
+            wall.grad_psi
+        );
         let corner = g.sample(Vec3A::new(0.0, 0.0, 0.0));
         assert!((corner.psi - 0.75).abs() < 0.02, "{}", corner.psi);
         let far = g.sample(Vec3A::new(0.5, 0.5, 0.0));
