@@ -68,10 +68,13 @@ impl BoundaryGrid {
     ) -> Self {
         let dim = kernel.dim();
         let pad = kernel.support() + 2.0 * cell;
-        let mut origin = lo - Vec3A::splat(pad);
+        // Nodes sit on the seed lattice's particle positions (lattice_origin + (k + ½) dx), so
+        // particles at rest sample Ψ and ∇Ψ exactly where the ghost sums were taken.
+        let anchor = lattice_origin + Vec3A::splat(0.5 * dx);
+        let mut origin = anchor + ((lo - Vec3A::splat(pad) - anchor) / cell).floor() * cell;
         let mut dims = [1usize; 3];
         for (a, d) in dims.iter_mut().enumerate().take(dim) {
-            *d = (((hi[a] - lo[a]) + 2.0 * pad) / cell).ceil() as usize + 1;
+            *d = ((hi[a] + pad - origin[a]) / cell).ceil() as usize + 1;
         }
         if dim == 2 {
             origin.z = 0.0;

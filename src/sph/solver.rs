@@ -114,6 +114,7 @@ pub struct Solver {
     nl: NeighborList,
     walls: Vec<BoundarySample>,
     acc: Vec<Vec3A>,
+    p_wall: Vec<f32>,
     drho: Vec<f32>,
     scratch: Scratch,
 }
@@ -158,6 +159,7 @@ impl Solver {
             nl: NeighborList::default(),
             walls: Vec::new(),
             acc: Vec::new(),
+            p_wall: Vec::new(),
             drho: Vec::new(),
             scratch: Scratch::default(),
         };
@@ -250,7 +252,8 @@ impl Solver {
                 walls: &self.walls,
                 params: &self.params,
             };
-            terms::accelerations(&ctx, v, rho, p, &mut self.acc);
+            terms::wall_pressure(&ctx, p, &self.kernel, &mut self.p_wall);
+            terms::accelerations(&ctx, v, rho, p, &self.p_wall, &mut self.acc);
             v.par_iter_mut()
                 .zip(self.acc.par_iter())
                 .for_each(|(v, a)| *v += dtf * *a);

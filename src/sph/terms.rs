@@ -52,13 +52,15 @@ impl PairCtx<'_> {
     }
 
     /// Symmetric pressure-gradient term `Σ_j m (p_i/ρ_i² + p_j/ρ_j²) ∇_i W_ij` plus the wall's
-    /// `ρ0/ρ_i² ∫_solid (p_i + p_b(y)) ∇W dy = ρ0/ρ_i² (2 p_i ∇Ψ_i + ρ_i G_i)` with the wall
-    /// pressure extrapolated hydrostatically, `p_b(y) = p_i + ρ_i g·(y − x_i)` (as Adami et al.
-    /// 2012 do for wall particles), so that the wall also supplies the pressure gradient along
-    /// it that the missing neighbours would have. `dv/dt = −` this. The wall only pushes with
-    /// positive pressure: a negative p_i would glue free-surface particles to it.
+    /// `ρ0/ρ_i² ∫_solid (p_i + p_b(y)) ∇W dy = ρ0/ρ_i² ((p_i + p_w,i) ∇Ψ_i + ρ_i G_i)`, where the
+    /// wall pressure is the Shepard average of the neighbourhood's pressure `p_w,i` extrapolated
+    /// hydrostatically into the wall, `p_b(y) = p_w,i + ρ_i g·(y − x_i)` (Adami et al. 2012 do
+    /// the same for wall particles). Mirroring the particle's own p_i instead feeds its pressure
+    /// straight back into its wall force and grows a wall-layer instability (measured: kinetic
+    /// energy ×100 every 0.05 s in a closed compressed tank). `dv/dt = −` this. The wall only
+    /// pushes: negative pressures would glue free-surface particles to it.
     #[inline(always)]
-    pub fn pressure_gradient(&self, i: usize, p: &[f32], rho: &[f32]) -> Vec3A {
+    pub fn pressure_gradient(&self, i: usize, p: &[f32], rho: &[f32], p_wall: &[f32]) -> Vec3A {
         let (js, fs) = self.nl.of(i);
         let xi = self.x[i];
         let inv_rho2 = 1.0 / (rho[i] * rho[i]);
@@ -68,10 +70,32 @@ impl PairCtx<'_> {
             let j = j as usize;
             s += (f * (ai + p[j] / (rho[j] * rho[j]))) * (xi - self.x[j]);
         }
-        let w = self.wall(i);
-        let wall = (self.params.rest_density * inv_rho2)
-            * ((2.0 * p[i].max(0.0)) * w.grad_psi + rho[i] * w.hydro);
-        self.params.mass * s + wall
+        let mut out = self.params.mass * s;
+        if let Some(&pw) = p_wall.get(i) {
+            let w = self.wall(i);
+            out += (self.params.rest_density * inv_rho2)
+                * ((p[i] + pw).max(0.0) * w.grad_psi + rho[i] * w.hydro);
+        }
+        out
+    }
+
+    /// Shepard-averaged pressure of i's neighbourhood (i included).
+    #[inline]
+    pub fn shepard_pressure(
+        &self,
+        i: usize,
+        p: &[f32],
+        kernel: &super::kernel::CubicSpline,
+    ) -> f32 {
+        let (js, _) = self.nl.of(i);
+        let w0 = kernel.w(0.0);
+        let (mut num, mut den) = (w0 * p[i], w0);
+        for &j in js {
+            let w = kernel.w((self.x[i] - self.x[j as usize]).length());
+            num += w * p[j as usize];
+            den += w;
+        }
+        num / den
     }
 
     /// Laminar viscosity `2(d+2) ν Σ_j (m/ρ_j) (v_ij·x_ij)/(r² + 0.01h²) ∇_i W_ij` (Monaghan's
@@ -99,12 +123,41 @@ pub fn equation_of_state(params: &SimParams, rho: &[f32], p: &mut [f32]) {
         .for_each(|(p, &r)| *p = params.pressure(r));
 }
 
+/// Wall pressure p_w,i per particle: the Shepard average for particles near a wall, nothing
+/// elsewhere (an empty vector when the scene has no walls).
+pub fn wall_pressure(
+    ctx: &PairCtx,
+    p: &[f32],
+    kernel: &super::kernel::CubicSpline,
+    out: &mut Vec<f32>,
+) {
+    if ctx.walls.is_empty() {
+        out.clear();
+        return;
+    }
+    out.resize(p.len(), 0.0);
+    out.par_iter_mut().enumerate().for_each(|(i, pw)| {
+        *pw = if ctx.walls[i].psi > 0.0 {
+            ctx.shepard_pressure(i, p, kernel)
+        } else {
+            0.0
+        };
+    });
+}
+
 /// Acceleration from pressure (eq 4), viscosity and gravity.
-pub fn accelerations(ctx: &PairCtx, v: &[Vec3A], rho: &[f32], p: &[f32], a: &mut [Vec3A]) {
+pub fn accelerations(
+    ctx: &PairCtx,
+    v: &[Vec3A],
+    rho: &[f32],
+    p: &[f32],
+    p_wall: &[f32],
+    a: &mut [Vec3A],
+) {
     let g = Vec3A::from(ctx.params.gravity);
     let nu = ctx.params.effective_viscosity();
     a.par_iter_mut().enumerate().for_each(|(i, a)| {
-        let mut acc = g - ctx.pressure_gradient(i, p, rho);
+        let mut acc = g - ctx.pressure_gradient(i, p, rho, p_wall);
         if nu > 0.0 {
             acc += ctx.viscosity(i, v, rho, nu);
         }
