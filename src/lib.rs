@@ -4,7 +4,8 @@
 //!
 //! Stages (see the README's design section): [`scene`] → [`terrain`] / [`geometry`] →
 //! [`boundary`] → [`sph`] → [`export`]; [`pipeline`] wires them, [`validate`] holds the
-//! paper's experiments.
+//! paper's experiments; [`workflow`] makes scenes from DEMs and estimates their cost, and
+//! [`run_dir`] reads and checks finished runs (for users' own tests).
 //!
 //! Conventions: SI units; particle state in `f32`, reductions in `f64`. 2D runs live in the
 //! z = 0 plane of the same 3D code path (gravity along −y); 3D runs have z up (gravity along −z).
@@ -16,9 +17,11 @@ pub mod error;
 pub mod export;
 pub mod geometry;
 pub mod pipeline;
+pub mod run_dir;
 pub mod scene;
 pub mod sph;
 pub mod terrain;
 pub mod validate;
+pub mod workflow;
 
 pub use error::{Diagnostic, Error, Result};

@@ -27,6 +27,8 @@ enum Cmd {
     Terrain(cli::terrain::TerrainArgs),
     /// Bake a scene's signed-distance boundary and write it for ParaView.
     Sdf(cli::sdf::SdfArgs),
+    /// Make a scene from a DEM, estimate its cost, draw its preview.
+    Scene(cli::scene::SceneArgs),
     /// Re-read a run directory and check it.
     Check(cli::check::CheckArgs),
 }
@@ -49,6 +51,7 @@ fn main() {
         Cmd::Terrain(a) => cli::terrain::run(a),
         Cmd::Sdf(a) => cli::sdf::run(a),
         Cmd::Check(a) => cli::check::run(a),
+        Cmd::Scene(a) => cli::scene::run(a),
     };
     if let Err(e) = res {
         eprintln!("error: {e}");

@@ -2,6 +2,7 @@
 
 pub mod check;
 pub mod run;
+pub mod scene;
 pub mod sdf;
 pub mod terrain;
 pub mod validate;

@@ -16,8 +16,8 @@ use crate::{Error, Result};
 
 static FONT: OnceLock<bool> = OnceLock::new();
 
-/// Register the bundled font as `sans-serif` (once per process).
-fn register_font() -> bool {
+/// Register the bundled font as `sans-serif` (once per process); false if it failed.
+pub fn register_font() -> bool {
     *FONT.get_or_init(|| {
         plotters::style::register_font(
             "sans-serif",
@@ -54,7 +54,7 @@ pub fn colour_map(t: f32) -> RGBColor {
 }
 
 /// Draw into an RGB buffer of `size` with `draw`, then encode as PNG and write atomically.
-fn render_png(
+pub fn render_png(
     path: &Path,
     size: (u32, u32),
     draw: impl FnOnce(

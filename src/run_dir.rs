@@ -1,0 +1,183 @@
+//! Typed access to a finished run directory (see the run-directory contract in the README):
+//! its manifest, frame times, each frame's particles and fields (read lazily, on request), and
+//! the checks of `pcsph check` as functions, for a user's own integration tests.
+//!
+//! ```no_run
+//! use pcsph::run_dir::RunDir;
+//!
+//! # fn main() -> pcsph::Result<()> {
+//! let run = RunDir::open("out/my_shot")?;
+//! run.check()?; // files, counts, times, NaN, mass, domain: as `pcsph check`
+//! // The water front (largest x of any particle) passes the gauge at x = 6 m by t = 1.5 s ...
+//! let t = run.first_time_past(0, 6.0)?.expect("the front never reached the gauge");
+//! assert!(t <= 1.5, "front reached x = 6 m only at t = {t} s");
+//! // ... and no particle is deeper than a tenth of the spacing inside the terrain.
+//! let tol = 0.1 * run.manifest().spacing as f32;
+//! for k in 0..run.len() {
+//!     assert!(run.particles_in_solid(k, tol)?.is_empty(), "frame {k}: particles in the terrain");
+//! }
+//! # Ok(())
+//! # }
+//! ```
+
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use glam::Vec3A;
+
+use crate::boundary::SignedDistance;
+use crate::error::{Error, Result};
+use crate::export::check::{self, CheckReport};
+use crate::export::frame::ParticleFrame;
+use crate::export::manifest::{FrameRecord, RunManifest};
+
+/// An opened run directory.
+pub struct RunDir {
+    path: PathBuf,
+    manifest: RunManifest,
+    solid: OnceLock<Option<Box<dyn SignedDistance>>>,
+}
+
+impl std::fmt::Debug for RunDir {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RunDir")
+            .field("path", &self.path)
+            .field("frames", &self.manifest.frames.len())
+            .field("status", &self.manifest.status)
+            .finish()
+    }
+}
+
+impl RunDir {
+    /// Open a run directory: reads and parses `run.json` (nothing else yet).
+    pub fn open(path: impl AsRef<Path>) -> Result<RunDir> {
+        let path = path.as_ref().to_path_buf();
+        let manifest = check::read_manifest(&path)?;
+        Ok(RunDir {
+            path,
+            manifest,
+            solid: OnceLock::new(),
+        })
+    }
+
+    /// The directory.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// `run.json`.
+    pub fn manifest(&self) -> &RunManifest {
+        &self.manifest
+    }
+
+    /// Whether the run completed (`status == "completed"`).
+    pub fn completed(&self) -> bool {
+        self.manifest.status == "completed"
+    }
+
+    /// Number of frames.
+    pub fn len(&self) -> usize {
+        self.manifest.frames.len()
+    }
+
+    /// Whether the run has no frames.
+    pub fn is_empty(&self) -> bool {
+        self.manifest.frames.is_empty()
+    }
+
+    /// Frame times (s), frame k at k / fps.
+    pub fn times(&self) -> Vec<f64> {
+        self.manifest.frames.iter().map(|f| f.time).collect()
+    }
+
+    /// The frame table row of frame `k`.
+    pub fn record(&self, k: usize) -> Result<&FrameRecord> {
+        self.manifest.frames.get(k).ok_or_else(|| {
+            Error::input(
+                self.path.join("run.json"),
+                format!("frame {k}"),
+                format!("the run has {} frames", self.len()),
+                format!("ask for a frame below {}", self.len()),
+            )
+        })
+    }
+
+    /// Read frame `k`'s particles and fields from its `.vtu` (or else its `.ply`).
+    pub fn frame(&self, k: usize) -> Result<ParticleFrame> {
+        let rec = self.record(k)?;
+        let file = ["vtu", "ply"]
+            .iter()
+            .find_map(|ext| rec.files.iter().find(|f| f.ends_with(&format!(".{ext}"))))
+            .ok_or_else(|| {
+                Error::input(
+                    self.path.join("run.json"),
+                    format!("frames[{k}]"),
+                    "the frame has no .vtu or .ply file (only those carry particles)",
+                    "add \"vtu\" or \"ply\" to [output] formats and re-run",
+                )
+            })?;
+        check::read_frame(&self.path.join(file))
+    }
+
+    /// The checks of `pcsph check` (files, counts, times, NaN/inf, mass, domain, `.pvd`).
+    pub fn check(&self) -> Result<CheckReport> {
+        check::check_run(&self.path)
+    }
+
+    /// [`RunDir::check`], and also that no particle of any frame is deeper than `tol` inside
+    /// the scene's solids.
+    pub fn check_with_solids(&self, tol: f32) -> Result<CheckReport> {
+        match self.solid()? {
+            Some(s) => check::check_run_with_solid(&self.path, &|x| s.distance(x), tol),
+            None => self.check(),
+        }
+    }
+
+    /// The scene's solids (terrain, meshes, walls), rebuilt from the scene text stored in
+    /// `run.json`. Relative DEM/mesh paths are resolved against the directory of the scene
+    /// file as recorded (`scene_file`), so open the run from where it was started or use an
+    /// absolute scene path. `None` when the scene has no solid.
+    pub fn solid(&self) -> Result<Option<&dyn SignedDistance>> {
+        if let Some(s) = self.solid.get() {
+            return Ok(s.as_deref());
+        }
+        let setup =
+            crate::scene::parse(Path::new(&self.manifest.scene_file), &self.manifest.scene)?;
+        let s = crate::pipeline::build_solid(&setup)?;
+        Ok(self.solid.get_or_init(|| s).as_deref())
+    }
+
+    /// Indices of frame `k`'s particles deeper than `tol` inside the scene's solids.
+    pub fn particles_in_solid(&self, k: usize, tol: f32) -> Result<Vec<usize>> {
+        let f = self.frame(k)?;
+        Ok(match self.solid()? {
+            Some(s) => check::particles_in_solid(&f.positions, &|x| s.distance(x), tol),
+            None => Vec::new(),
+        })
+    }
+
+    /// The water front of frame `k` along `axis` (0 = x, 1 = y, 2 = z): the largest
+    /// coordinate of any particle (None for an empty frame).
+    pub fn front_position(&self, k: usize, axis: usize) -> Result<Option<f32>> {
+        Ok(front_position(&self.frame(k)?, axis))
+    }
+
+    /// Time of the first frame whose front along `axis` is past `gauge` (None if no frame's is).
+    pub fn first_time_past(&self, axis: usize, gauge: f32) -> Result<Option<f64>> {
+        for k in 0..self.len() {
+            if front_position(&self.frame(k)?, axis).is_some_and(|x| x > gauge) {
+                return Ok(Some(self.manifest.frames[k].time));
+            }
+        }
+        Ok(None)
+    }
+}
+
+/// The largest coordinate along `axis` of any particle of `frame` (None if it is empty).
+pub fn front_position(frame: &ParticleFrame, axis: usize) -> Option<f32> {
+    frame
+        .positions
+        .iter()
+        .map(|p: &Vec3A| p[axis.min(2)])
+        .fold(None, |m, x| Some(m.map_or(x, |m: f32| m.max(x))))
+}

@@ -1,0 +1,399 @@
+//! What a scene will cost before it runs: particle count, memory, seconds per step and total
+//! run time on this machine, from a short measured probe; and warnings where the scene models
+//! more than it needs.
+//!
+//! The probe builds the solver at the scene's spacing, on the full scene when it has at most
+//! [`CostOptions::max_probe_particles`] particles, otherwise on a horizontal sub-block of the
+//! water (full depth, centred in each block) with the domain shrunk around it; it takes one
+//! untimed step and times [`CostOptions::probe_steps`] steps, and writes one frame of the
+//! scene's formats to a temporary directory. The estimate extrapolates linearly in particles
+//! (step cost, export) and in boundary grid nodes (set-up), and multiplies by the number of
+//! steps, `Σ_frames ⌈(1/fps)/dt⌉`.
+
+use std::time::Instant;
+
+use glam::Vec3A;
+use rayon::prelude::*;
+
+use crate::error::Result;
+use crate::export::frame::RunInfo;
+use crate::pipeline;
+use crate::scene::{BoundarySpec, Setup};
+use crate::sph::params::TimeStep;
+
+/// How to estimate.
+#[derive(Debug, Clone)]
+pub struct CostOptions {
+    /// Simulated time (default: the scene's end).
+    pub until: Option<f64>,
+    /// Timed probe steps (after one untimed step).
+    pub probe_steps: usize,
+    /// Largest probe; bigger scenes are probed on a sub-block.
+    pub max_probe_particles: usize,
+}
+
+impl Default for CostOptions {
+    fn default() -> Self {
+        CostOptions {
+            until: None,
+            probe_steps: 4,
+            max_probe_particles: 40_000,
+        }
+    }
+}
+
+/// The estimate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CostEstimate {
+    /// Particle spacing (m).
+    pub spacing: f64,
+    /// Particles the scene will seed.
+    pub particles: usize,
+    /// Boundary grid nodes.
+    pub boundary_nodes: usize,
+    /// Estimated peak memory (bytes).
+    pub memory_bytes: u64,
+    /// Steps to the end time.
+    pub steps: u64,
+    /// Frames written (including frame 0).
+    pub frames: usize,
+    /// Particles in the probe.
+    pub probe_particles: usize,
+    /// Whether the probe was the full scene.
+    pub probe_full: bool,
+    /// Measured probe seconds per step.
+    pub probe_seconds_per_step: f64,
+    /// Estimated seconds per step of the scene.
+    pub seconds_per_step: f64,
+    /// Estimated set-up seconds (boundary grid, seeding).
+    pub setup_seconds: f64,
+    /// Estimated export seconds per frame.
+    pub export_seconds_per_frame: f64,
+    /// Estimated total wall seconds.
+    pub total_seconds: f64,
+    /// Where the scene models more than it needs.
+    pub warnings: Vec<String>,
+}
+
+fn human_bytes(b: u64) -> String {
+    let b = b as f64;
+    if b > 1e9 {
+        format!("{:.2} GB", b / 1e9)
+    } else if b > 1e6 {
+        format!("{:.1} MB", b / 1e6)
+    } else {
+        format!("{:.0} kB", b / 1e3)
+    }
+}
+
+/// Seconds as `1 h 02 min`, `3 min 20 s` or `12.3 s`.
+pub fn human_seconds(s: f64) -> String {
+    if s >= 3600.0 {
+        format!(
+            "{} h {:02} min",
+            (s / 3600.0) as u64,
+            ((s % 3600.0) / 60.0) as u64
+        )
+    } else if s >= 120.0 {
+        format!("{} min {:02} s", (s / 60.0) as u64, (s % 60.0) as u64)
+    } else {
+        format!("{s:.1} s")
+    }
+}
+
+impl std::fmt::Display for CostEstimate {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(f, "cost at spacing {} m:", self.spacing)?;
+        writeln!(f, "  particles:      {}", self.particles)?;
+        writeln!(
+            f,
+            "  memory:         ~{} ({} boundary grid nodes)",
+            human_bytes(self.memory_bytes),
+            self.boundary_nodes
+        )?;
+        writeln!(
+            f,
+            "  probe:          {} particles ({}), {:.3e} s/step measured",
+            self.probe_particles,
+            if self.probe_full {
+                "the full scene"
+            } else {
+                "a sub-block"
+            },
+            self.probe_seconds_per_step
+        )?;
+        writeln!(f, "  per step:       {:.3e} s", self.seconds_per_step)?;
+        writeln!(
+            f,
+            "  run:            {} steps, {} frames: ~{} (set-up {:.1} s, export {:.2} s/frame)",
+            self.steps,
+            self.frames,
+            human_seconds(self.total_seconds),
+            self.setup_seconds,
+            self.export_seconds_per_frame
+        )?;
+        for w in &self.warnings {
+            writeln!(f, "  warning: {w}")?;
+        }
+        Ok(())
+    }
+}
+
+/// Number of particles [`pipeline::seed_particles`] would place (lattice points of the fluid
+/// blocks not inside or against a solid), counted against the exact solid.
+pub fn count_particles(setup: &Setup) -> Result<usize> {
+    let solid = pipeline::build_solid(setup)?;
+    let p = &setup.params;
+    let dx = p.spacing;
+    let mut total = 0;
+    for f in &setup.fluids {
+        let mut n = [1usize; 3];
+        for (a, na) in n.iter_mut().enumerate().take(p.dim) {
+            *na = ((f.max[a] - f.min[a]) / dx).round() as usize;
+        }
+        total += (0..n[0] * n[1] * n[2])
+            .into_par_iter()
+            .filter(|&k| {
+                let (x, y, z) = (k % n[0], (k / n[0]) % n[1], k / (n[0] * n[1]));
+                let mut pos =
+                    f.min + Vec3A::new(x as f32 + 0.5, y as f32 + 0.5, z as f32 + 0.5) * dx;
+                if p.dim == 2 {
+                    pos.z = 0.0;
+                }
+                solid
+                    .as_ref()
+                    .is_none_or(|s| s.distance_bounded(pos, dx) >= 0.25 * dx)
+            })
+            .count();
+    }
+    Ok(total)
+}
+
+/// Boundary grid nodes over the scene's domain (padded by the kernel support).
+pub fn boundary_nodes(setup: &Setup) -> usize {
+    let p = &setup.params;
+    let cell = setup.boundary_cell * p.spacing;
+    let pad = 2.0 * p.h + cell;
+    (0..p.dim)
+        .map(|a| (((setup.domain.1[a] - setup.domain.0[a] + 2.0 * pad) / cell).ceil() as usize) + 1)
+        .product()
+}
+
+/// Steps from 0 to `end`, landing exactly on every frame.
+pub fn step_count(setup: &Setup, end: f64) -> u64 {
+    let dt = setup.max_dt();
+    let frames = (end * setup.fps + 1e-9).floor() as u64;
+    let per_frame = ((1.0 / setup.fps) / dt - 1e-9).ceil().max(1.0) as u64;
+    frames * per_frame
+}
+
+/// The scene shrunk horizontally to about `target` particles (each fluid block scaled about
+/// its centre, full depth; the domain shrunk around the blocks).
+fn sub_block(setup: &Setup, particles: usize, target: usize) -> Setup {
+    let dim = setup.params.dim;
+    let up = dim - 1;
+    let s =
+        ((target as f64 / particles.max(1) as f64).powf(1.0 / (dim - 1) as f64)).min(1.0) as f32;
+    let mut sub = setup.clone();
+    let margin = 4.0 * setup.params.h;
+    let (mut lo, mut hi) = (Vec3A::splat(f32::INFINITY), Vec3A::splat(f32::NEG_INFINITY));
+    for f in &mut sub.fluids {
+        let c = 0.5 * (f.min + f.max);
+        for a in 0..dim {
+            if a != up {
+                let half = (0.5 * (f.max[a] - f.min[a]) * s).max(2.0 * setup.params.spacing);
+                f.min[a] = c[a] - half;
+                f.max[a] = c[a] + half;
+            }
+        }
+        lo = lo.min(f.min);
+        hi = hi.max(f.max);
+    }
+    for a in 0..dim {
+        if a != up {
+            sub.domain.0[a] = (lo[a] - margin).max(setup.domain.0[a]);
+            sub.domain.1[a] = (hi[a] + margin).min(setup.domain.1[a]);
+        }
+    }
+    sub
+}
+
+/// The largest speed the water can reach in the run and its fall height.
+fn reach(setup: &Setup, end: f64) -> (Vec3A, Vec3A) {
+    let up = setup.params.up_axis();
+    let g = Vec3A::from(setup.params.gravity).length() as f64;
+    let (mut lo, mut hi) = (Vec3A::splat(f32::INFINITY), Vec3A::splat(f32::NEG_INFINITY));
+    for f in &setup.fluids {
+        let drop = (f.max[up] - setup.domain.0[up]).max(0.0) as f64;
+        let r = ((f.velocity.length() as f64 + (2.0 * g * drop).sqrt()) * end) as f32;
+        lo = lo.min(f.min - Vec3A::splat(r));
+        hi = hi.max(f.max + Vec3A::splat(r));
+    }
+    (lo.max(setup.domain.0), hi.min(setup.domain.1))
+}
+
+/// Where the scene models more than it needs.
+pub fn warnings(setup: &Setup, end: f64) -> Result<Vec<String>> {
+    let mut w = Vec::new();
+    let dim = setup.params.dim;
+    let up = setup.params.up_axis();
+    let (rlo, rhi) = reach(setup, end);
+    let area = |lo: Vec3A, hi: Vec3A| -> f64 {
+        (0..dim)
+            .filter(|&a| a != up)
+            .map(|a| (hi[a] - lo[a]).max(0.0) as f64)
+            .product()
+    };
+    let (dlo, dhi) = setup.domain;
+    let (ad, ar) = (area(dlo, dhi), area(rlo, rhi));
+    if ad > 2.0 * ar {
+        w.push(format!(
+            "the domain's footprint is {:.1}× what the water can reach in {end} s (|v|·T + √(2gH)·T): shrink [domain] to about {:?} .. {:?}",
+            ad / ar.max(1e-12),
+            &rlo.to_array()[..dim],
+            &rhi.to_array()[..dim]
+        ));
+    }
+    for b in &setup.boundaries {
+        if let BoundarySpec::Terrain(t) = b {
+            let (hm, _) = t.heightmap(&setup.dir)?;
+            let cell = hm.dx.min(hm.dy);
+            let dx = setup.params.spacing as f64;
+            if cell < 0.25 * dx {
+                w.push(format!(
+                    "terrain '{}' has {:.4} m cells, {:.0}× finer than the spacing {dx} m ({} x {} samples): set cell = {dx} in its [[boundary]] entry",
+                    t.file, cell, dx / cell, hm.nx, hm.ny
+                ));
+            }
+        }
+    }
+    let o = &setup.output;
+    let used: Vec<&str> = if o.has("vtu") || o.has("ply") {
+        vec!["velocity", "pressure", "density", "id"]
+    } else if o.has("png") {
+        vec!["pressure"]
+    } else {
+        vec![]
+    };
+    let unused: Vec<&String> = o
+        .fields
+        .iter()
+        .filter(|f| !used.contains(&f.as_str()))
+        .collect();
+    if !unused.is_empty() {
+        w.push(format!(
+            "fields {unused:?} are requested but no output format writes them (formats {:?}): drop them from [output] fields or add \"vtu\"",
+            o.formats
+        ));
+    }
+    Ok(w)
+}
+
+/// Estimate the cost of running `setup` (at its own spacing) on this machine.
+pub fn estimate(setup: &Setup, opts: &CostOptions) -> Result<CostEstimate> {
+    let end = opts.until.unwrap_or(setup.end);
+    let particles = count_particles(setup)?;
+    let nodes = boundary_nodes(setup);
+    let probe_full = particles <= opts.max_probe_particles;
+    let probe_setup = if probe_full {
+        setup.clone()
+    } else {
+        sub_block(setup, particles, opts.max_probe_particles)
+    };
+    let t0 = Instant::now();
+    let mut solver = pipeline::build_solver(&probe_setup)?;
+    let build_s = t0.elapsed().as_secs_f64();
+    let np = solver.particles.len().max(1);
+    let dt = setup.max_dt();
+    let step = |solver: &mut crate::sph::solver::Solver| -> Result<()> {
+        let d = match setup.params.time_step {
+            TimeStep::Fixed { .. } => dt,
+            TimeStep::Adaptive { .. } => solver.preferred_dt(),
+        };
+        solver.step(d).map(|_| ()).map_err(crate::Error::Unstable)
+    };
+    step(&mut solver)?;
+    let t1 = Instant::now();
+    for _ in 0..opts.probe_steps.max(1) {
+        step(&mut solver)?;
+    }
+    let probe_sps = t1.elapsed().as_secs_f64() / opts.probe_steps.max(1) as f64;
+    // One frame of the scene's formats, into a temporary directory.
+    let tmp = std::env::temp_dir().join(format!(
+        "pcsph-cost-{}-{}",
+        std::process::id(),
+        t0.elapsed().as_nanos()
+    ));
+    let info = RunInfo {
+        out_dir: tmp.clone(),
+        dim: setup.params.dim,
+        spacing: setup.params.spacing,
+        fps: setup.fps,
+        domain: probe_setup.domain,
+        rest_density: setup.params.rest_density,
+        scene_name: setup.name.clone(),
+    };
+    let t2 = Instant::now();
+    let export_probe = (|| -> Result<f64> {
+        let mut sinks = crate::export::make_sinks(&setup.output, &info)?;
+        for s in sinks.iter_mut() {
+            s.begin(&info)?;
+        }
+        let t = Instant::now();
+        let view = crate::export::frame::FrameView {
+            index: 0,
+            time: 0.0,
+            positions: &solver.particles.x,
+            fields: pipeline::frame_fields(&solver, &setup.output.fields),
+        };
+        for s in sinks.iter_mut() {
+            s.frame(&view)?;
+        }
+        let e = t.elapsed().as_secs_f64();
+        for s in sinks.iter_mut() {
+            s.finish()?;
+        }
+        Ok(e)
+    })();
+    let _ = std::fs::remove_dir_all(&tmp);
+    let export_probe = export_probe.unwrap_or_else(|_| t2.elapsed().as_secs_f64());
+
+    let scale = particles as f64 / np as f64;
+    let seconds_per_step = probe_sps * scale;
+    let setup_seconds = if probe_full {
+        build_s
+    } else {
+        build_s * (nodes as f64 / boundary_nodes(&probe_setup).max(1) as f64).max(scale)
+    };
+    let export_seconds_per_frame = export_probe * scale;
+    let steps = step_count(setup, end);
+    let frames = (end * setup.fps + 1e-9).floor() as usize + 1;
+    let total_seconds =
+        setup_seconds + steps as f64 * seconds_per_step + frames as f64 * export_seconds_per_frame;
+    // Memory: particle state and scratch (~160 B), neighbour pairs (8 B each, the lattice
+    // count within 2h), boundary grid nodes (φ, ∇φ, Ψ, ∇Ψ, G: 56 B).
+    let p = &setup.params;
+    let r = 2.0 * p.h as f64 / p.spacing as f64;
+    let pairs = if p.dim == 3 {
+        4.0 / 3.0 * std::f64::consts::PI * r.powi(3)
+    } else {
+        std::f64::consts::PI * r * r
+    };
+    let memory_bytes = (particles as f64 * (160.0 + 8.0 * pairs) + nodes as f64 * 56.0) as u64;
+    Ok(CostEstimate {
+        spacing: p.spacing as f64,
+        particles,
+        boundary_nodes: nodes,
+        memory_bytes,
+        steps,
+        frames,
+        probe_particles: np,
+        probe_full,
+        probe_seconds_per_step: probe_sps,
+        seconds_per_step,
+        setup_seconds,
+        export_seconds_per_frame,
+        total_seconds,
+        warnings: warnings(setup, end)?,
+    })
+}
