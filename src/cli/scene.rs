@@ -63,6 +63,9 @@ pub struct FromDemArgs {
     /// Vertical exaggeration.
     #[arg(long)]
     pub exaggeration: Option<f64>,
+    /// Sample spacing of a 16-bit PNG DEM in metres (default 1), e.g. `92.7` or `92.7,92.7`.
+    #[arg(long, value_name = "DX[,DY]")]
+    pub png_cell: Option<String>,
     /// Skip the cost estimate.
     #[arg(long)]
     pub no_cost: bool,
@@ -175,6 +178,14 @@ fn from_dem_cmd(a: &FromDemArgs) -> Result<()> {
             .map(|z| numbers(z, "--z-range", 2).map(|v| [v[0], v[1]]))
             .transpose()?,
         exaggeration: a.exaggeration,
+        png_cell: match a.png_cell.as_deref() {
+            Some(c) if !c.contains(',') => {
+                let v = numbers(c, "--png-cell", 1)?;
+                Some([v[0], v[0]])
+            }
+            Some(c) => numbers(c, "--png-cell", 2).map(|v| Some([v[0], v[1]]))?,
+            None => None,
+        },
     };
     let g = from_dem::write(&req)?;
     println!("wrote {}", a.out.display());

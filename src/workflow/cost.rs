@@ -5,7 +5,7 @@
 //! The probe builds the solver at the scene's spacing, on the full scene when it has at most
 //! [`CostOptions::max_probe_particles`] particles, otherwise on a horizontal sub-block of the
 //! water (full depth, centred in each block) with the domain shrunk around it; it takes one
-//! untimed step and times [`CostOptions::probe_steps`] steps, and writes one frame of the
+//! untimed steps and takes the median of [`CostOptions::probe_steps`] steps, and writes one frame of the
 //! scene's formats to a temporary directory. The estimate extrapolates linearly in particles
 //! (step cost, export) and in boundary grid nodes (set-up), and multiplies by the number of
 //! steps, `Σ_frames ⌈(1/fps)/dt⌉`.
@@ -26,7 +26,7 @@ use crate::sph::params::TimeStep;
 pub struct CostOptions {
     /// Simulated time (default: the scene's end).
     pub until: Option<f64>,
-    /// Timed probe steps (after one untimed step).
+    /// Timed probe steps (after three untimed steps; the median is used).
     pub probe_steps: usize,
     /// Largest probe; bigger scenes are probed on a sub-block.
     pub max_probe_particles: usize,
@@ -36,7 +36,7 @@ impl Default for CostOptions {
     fn default() -> Self {
         CostOptions {
             until: None,
-            probe_steps: 4,
+            probe_steps: 5,
             max_probe_particles: 40_000,
         }
     }
@@ -103,7 +103,7 @@ pub fn human_seconds(s: f64) -> String {
 
 impl std::fmt::Display for CostEstimate {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        writeln!(f, "cost at spacing {} m:", self.spacing)?;
+        writeln!(f, "cost at spacing {} m:", self.spacing as f32)?;
         writeln!(f, "  particles:      {}", self.particles)?;
         writeln!(
             f,
@@ -310,14 +310,23 @@ pub fn estimate(setup: &Setup, opts: &CostOptions) -> Result<CostEstimate> {
             TimeStep::Fixed { .. } => dt,
             TimeStep::Adaptive { .. } => solver.preferred_dt(),
         };
-        solver.step(d).map(|_| ()).map_err(crate::Error::Unstable)
+        solver.step(d).map_err(crate::Error::Unstable)?;
+        // The run also reduces the extremes for stats.csv after every step.
+        std::hint::black_box(solver.extremes());
+        Ok(())
     };
-    step(&mut solver)?;
-    let t1 = Instant::now();
-    for _ in 0..opts.probe_steps.max(1) {
+    for _ in 0..3 {
         step(&mut solver)?;
     }
-    let probe_sps = t1.elapsed().as_secs_f64() / opts.probe_steps.max(1) as f64;
+    // The median step: robust against a neighbour process stealing a core for a moment.
+    let mut times: Vec<f64> = (0..opts.probe_steps.max(1))
+        .map(|_| {
+            let t = Instant::now();
+            step(&mut solver).map(|_| t.elapsed().as_secs_f64())
+        })
+        .collect::<Result<_>>()?;
+    times.sort_by(f64::total_cmp);
+    let probe_sps = times[times.len() / 2];
     // One frame of the scene's formats, into a temporary directory.
     let tmp = std::env::temp_dir().join(format!(
         "pcsph-cost-{}-{}",

@@ -133,6 +133,8 @@ pub struct FromDem {
     pub z_range: Option<[f64; 2]>,
     /// Vertical exaggeration.
     pub exaggeration: Option<f64>,
+    /// Horizontal sample spacing of a 16-bit PNG DEM in metres (default 1).
+    pub png_cell: Option<[f64; 2]>,
 }
 
 /// A generated scene.
@@ -265,7 +267,7 @@ pub fn generate(req: &FromDem) -> Result<Generated> {
             "give the elevations of PNG values 0 and 65535, e.g. --z-range 454,4810",
         ));
     }
-    let raw = terrain::read_dem(dem, Some(format), req.z_range, None)?;
+    let raw = terrain::read_dem(dem, Some(format), req.z_range, req.png_cell)?;
     let (rlo, rhi) = raw.z_range().unwrap_or((0.0, 0.0));
     let metric = terrain::ops::to_metric(&raw);
     let (mex, mey) = metric.extent();
@@ -274,6 +276,7 @@ pub fn generate(req: &FromDem) -> Result<Generated> {
     let mut spec = TerrainSpec::new(relative_path(dem, &out_dir).to_string_lossy());
     spec.format = Some(format);
     spec.z_range = req.z_range;
+    spec.png_cell = req.png_cell;
     spec.exaggeration = req.exaggeration;
     if let Some(c) = req.crop {
         let tol = 1e-6 * mex.max(mey);

@@ -1,0 +1,224 @@
+//! User workflows end to end: `pcsph scene from-dem` on the shipped DEMs, its error cases, the
+//! cost estimate against a measured preview run, `pcsph scene preview`, and `RunDir` checks.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use pcsph::run_dir::RunDir;
+use pcsph::workflow::cost::{estimate, CostOptions};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_pcsph"))
+}
+
+fn dem(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/dem")
+        .join(name)
+}
+
+fn run_ok(cmd: &mut Command) -> String {
+    let out = cmd.output().expect("pcsph runs");
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(out.status.success(), "{cmd:?} failed:\n{text}");
+    text
+}
+
+fn run_fails(cmd: &mut Command, want: &str) {
+    let out = cmd.output().expect("pcsph runs");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{cmd:?}: {err}");
+    assert!(err.contains(want) && err.contains("Fix:"), "{cmd:?}: {err}");
+}
+
+#[test]
+fn from_dem_reads_every_format_and_loads_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases: [(&str, &[&str]); 4] = [
+        ("landlab_SRTMGL3_boulder_co.asc", &[]),
+        ("gz_dem_nodata_mtsthelens_int16.tif", &[]),
+        (
+            "gz_dem_squared_float32.tif",
+            &["--crop", "500,500,3000,3000"],
+        ),
+        (
+            "alps-montblanc_16bit.png",
+            &["--z-range", "454,4810", "--png-cell", "92.7"],
+        ),
+    ];
+    for (name, extra) in cases {
+        let out = dir.path().join(format!("{name}.toml"));
+        let text = run_ok(
+            bin()
+                .args(["scene", "from-dem"])
+                .arg(dem(name))
+                .arg("--out")
+                .arg(&out)
+                .args([
+                    "--water",
+                    "inflow:4,3,5,4,0.2",
+                    "--until",
+                    "0.5",
+                    "--no-cost",
+                ])
+                .args(extra),
+        );
+        assert!(text.contains("wrote"), "{text}");
+        let setup = pcsph::scene::load(&out).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(setup.params.dim, 3);
+        let toml = std::fs::read_to_string(&out).unwrap();
+        for key in [
+            "type = \"terrain\"",
+            "shot = \"terrain\"",
+            "method = \"bao2009\"",
+            "# The DEM:",
+        ] {
+            assert!(toml.contains(key), "{name}: no {key} in\n{toml}");
+        }
+        // The domain holds the water and is not bigger than the terrain.
+        let f = &setup.fluids[0];
+        assert!(f.min.cmpge(setup.domain.0).all() && f.max.cmple(setup.domain.1).all());
+        assert!(setup.domain.1.x <= 10.0 + 1e-3 && setup.domain.1.y <= 10.0 + 1e-3);
+    }
+}
+
+#[test]
+fn from_dem_refuses_bad_combinations() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("bad.toml");
+    let base = |water: &str| {
+        let mut c = bin();
+        c.args(["scene", "from-dem"])
+            .arg(dem("landlab_hugo_site.asc"))
+            .arg("--out")
+            .arg(&out)
+            .args(["--water", water, "--no-cost"]);
+        c
+    };
+    run_fails(&mut base("box:1,1,-1,2,2,-0.5"), "inside the terrain");
+    run_fails(
+        &mut base("fill-below:0.2").args(["--spacing", "0.5"]),
+        "larger than the water",
+    );
+    run_fails(
+        &mut base("fill-below:0.2").args(["--crop", "0,0,900,300"]),
+        "not inside the DEM",
+    );
+    run_fails(&mut base("fill-below:-1"), "not above the lowest terrain");
+    run_fails(&mut base("lake:3"), "unknown water body");
+    run_fails(
+        bin()
+            .args(["scene", "from-dem"])
+            .arg(dem("alps-montblanc_16bit.png"))
+            .arg("--out")
+            .arg(&out)
+            .args(["--water", "fill-below:1"]),
+        "--z-range",
+    );
+    assert!(!out.exists(), "a refused scene must not be written");
+}
+
+/// The shipped workflow: from-dem → run --preview → RunDir checks, and the cost estimate
+/// against the measured run (a ratio, measured side by side on the same machine).
+#[test]
+fn dem_shot_end_to_end_with_cost_estimate() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("hugo_drop.toml");
+    let until = "0.4";
+    let text = run_ok(
+        bin()
+            .args(["scene", "from-dem"])
+            .arg(dem("landlab_hugo_site.asc"))
+            .arg("--out")
+            .arg(&scene)
+            .args(["--water", "box:5.5,2.5,0.3,7,4,0.6", "--spacing", "0.03"])
+            .args(["--velocity", "0.5,0,0", "--until", until]),
+    );
+    assert!(
+        text.contains("particles:") && text.contains("per step:"),
+        "{text}"
+    );
+    let png = dir.path().join("preview.png");
+    run_ok(
+        bin()
+            .args(["scene", "preview"])
+            .arg(&scene)
+            .arg("--png")
+            .arg(&png),
+    );
+    let img = image::open(&png).unwrap();
+    assert_eq!((img.width(), img.height()), (900, 700));
+
+    let setup = pcsph::scene::load(&scene).unwrap();
+    let preview = setup.with_spacing(setup.preview_spacing).unwrap();
+    let est = estimate(
+        &preview,
+        &CostOptions {
+            until: Some(until.parse().unwrap()),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let out = dir.path().join("run");
+    run_ok(
+        bin()
+            .arg("run")
+            .arg(&scene)
+            .args(["--preview", "--until", until, "-q", "--out"])
+            .arg(&out),
+    );
+    let run = RunDir::open(&out).unwrap();
+    let m = run.manifest();
+    let ratio = est.total_seconds / m.wall_s;
+    eprintln!(
+        "cost estimate {:.2} s ({} particles, {} steps, {:.3e} s/step, set-up {:.2} s) vs measured {:.2} s ({} particles, {} steps, {:.3e} s/step): ratio {ratio:.2}",
+        est.total_seconds,
+        est.particles,
+        est.steps,
+        est.seconds_per_step,
+        est.setup_seconds,
+        m.wall_s,
+        m.frames[0].particles,
+        m.steps,
+        m.wall_s / m.steps as f64
+    );
+    assert_eq!(
+        est.particles, m.frames[0].particles,
+        "seeded particle count"
+    );
+    assert_eq!(est.steps, m.steps, "step count");
+    assert!(
+        (1.0 / 1.5..=1.5).contains(&ratio),
+        "estimate {:.2} s vs measured {:.2} s",
+        est.total_seconds,
+        m.wall_s
+    );
+
+    // The user's checks.
+    assert!(run.completed());
+    let report = run.check().unwrap();
+    assert_eq!(report.frames, run.len());
+    assert_eq!(run.times().last().copied(), Some(0.4));
+    let dx = m.spacing as f32;
+    for k in 0..run.len() {
+        let inside = run.particles_in_solid(k, 0.5 * dx).unwrap();
+        assert!(
+            inside.is_empty(),
+            "frame {k}: {} particles in the terrain",
+            inside.len()
+        );
+    }
+    run.check_with_solids(0.5 * dx).unwrap();
+    let x0 = run.front_position(0, 0).unwrap().unwrap();
+    assert!((x0 - 7.0).abs() < dx, "front at t = 0: {x0}");
+    // Moving at 0.5 m/s and spreading as it lands, the front passes x = 7.2 m by 0.4 s.
+    let t = run.first_time_past(0, 7.2).unwrap();
+    assert!(t.is_some_and(|t| t <= 0.4), "front at 7.2 m: {t:?}");
+    let f = run.frame(run.len() - 1).unwrap();
+    assert_eq!(f.positions.len(), m.frames[0].particles);
+    assert!(f.field("velocity").is_some());
+}
