@@ -101,11 +101,11 @@ fn from_dem_refuses_bad_combinations() {
     };
     run_fails(&mut base("box:1,1,-1,2,2,-0.5"), "inside the terrain");
     run_fails(
-        &mut base("fill-below:0.2").args(["--spacing", "0.5"]),
+        base("fill-below:0.2").args(["--spacing", "0.5"]),
         "larger than the water",
     );
     run_fails(
-        &mut base("fill-below:0.2").args(["--crop", "0,0,900,300"]),
+        base("fill-below:0.2").args(["--crop", "0,0,900,300"]),
         "not inside the DEM",
     );
     run_fails(&mut base("fill-below:-1"), "not above the lowest terrain");

@@ -20,7 +20,7 @@ pub struct SceneArgs {
 #[derive(Debug, Subcommand)]
 pub enum SceneCmd {
     /// Write a complete, commented scene from a DEM and a water body, and print its cost.
-    FromDem(FromDemArgs),
+    FromDem(Box<FromDemArgs>),
     /// Estimate a scene's particle count, memory and run time from a short measured probe.
     Cost(CostArgs),
     /// Draw a top-down picture of a scene: terrain, water and domain.
