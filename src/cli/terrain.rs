@@ -43,26 +43,8 @@ pub struct TerrainArgs {
 }
 
 fn numbers<const N: usize>(s: &str, flag: &str) -> Result<[f64; N]> {
-    let v: Vec<f64> = s
-        .split(',')
-        .map(|t| t.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .map_err(|_| {
-            Error::input(
-                flag,
-                "",
-                format!("'{s}' is not {N} comma-separated numbers"),
-                format!("give {flag} with {N} numbers, e.g. 0,1"),
-            )
-        })?;
-    v.try_into().map_err(|_| {
-        Error::input(
-            flag,
-            "",
-            format!("'{s}' does not have {N} numbers"),
-            format!("give {N} comma-separated numbers"),
-        )
-    })
+    let v = crate::workflow::from_dem::numbers(s, flag, N)?;
+    Ok(std::array::from_fn(|k| v[k]))
 }
 
 /// The spec the command line describes.
