@@ -159,12 +159,15 @@ pub fn seed_particles(setup: &Setup, boundary: Option<&BoundaryGrid>) -> Result<
 pub fn build_solver(setup: &Setup) -> Result<Solver> {
     let boundary = build_boundary(setup)?;
     let particles = seed_particles(setup, boundary.as_ref())?;
-    Ok(Solver::new(
+    let mut solver = Solver::new(
         setup.params,
         particles,
         boundary.map(Arc::new),
         setup.domain,
-    ))
+    );
+    solver.surface_tension = setup.surface_tension;
+    solver.open_sides = setup.open_sides;
+    Ok(solver)
 }
 
 /// The requested fields of the solver's current state.
@@ -397,6 +400,8 @@ fn new_manifest(setup: &Setup, solver: &Solver) -> RunManifest {
     parameters["smoothing_ratio"] = setup.smoothing_ratio.into();
     parameters["boundary_cell"] = (setup.boundary_cell * p.spacing).into();
     parameters["wall_model"] = "sdf_density_map".into();
+    parameters["surface_tension"] = setup.surface_tension.into();
+    parameters["open_sides"] = serde_json::to_value(setup.open_sides).expect("bools serialise");
     RunManifest {
         version: env!("CARGO_PKG_VERSION").into(),
         scene_file: setup.path.display().to_string(),
@@ -429,4 +434,5 @@ fn update_manifest(m: &mut RunManifest, solver: &Solver, started: Instant) {
     m.wall_s = started.elapsed().as_secs_f64();
     m.stages = solver.stages.per_step();
     m.wall_guard_hits = solver.wall_guard_hits;
+    m.removed_particles = solver.removed_particles;
 }

@@ -1,10 +1,10 @@
-//! `pcsph validate divergence|hydrostatic|dambreak`.
+//! `pcsph validate divergence|hydrostatic|dambreak|drop`.
 
 use std::path::PathBuf;
 
 use clap::{Args, Subcommand};
 
-use crate::validate::{dambreak, divergence, hydrostatic};
+use crate::validate::{dambreak, divergence, drop, hydrostatic};
 
 /// Arguments of `pcsph validate`.
 #[derive(Debug, Args)]
@@ -62,6 +62,18 @@ pub enum Case {
         #[arg(long)]
         spacing: Option<f32>,
         /// End time (default: the scenes' 0.9 s).
+        #[arg(long)]
+        until: Option<f64>,
+        /// Write the report as JSON.
+        #[arg(long)]
+        json: Option<PathBuf>,
+    },
+    /// Experiment 3: the surface-tension cube drop in zero gravity, against Lamb and Laplace.
+    Drop {
+        /// Spacing (default: the paper's 0.0002 m, 15625 particles; 0.0005 for a quick run).
+        #[arg(long)]
+        spacing: Option<f32>,
+        /// End time (default 0.1 s).
         #[arg(long)]
         until: Option<f64>,
         /// Write the report as JSON.
@@ -204,6 +216,42 @@ pub fn run(a: &ValidateArgs) -> crate::Result<()> {
             }
             let j: Vec<_> = runs.iter().map(|r| r.json()).collect();
             write_json(json, &serde_json::json!({ "runs": j }))
+        }
+        Case::Drop {
+            spacing,
+            until,
+            json,
+        } => {
+            if let Some(dx) = spacing {
+                if !(*dx > 0.0) {
+                    return Err(crate::Error::input(
+                        "--spacing",
+                        "",
+                        format!("must be positive (got {dx})"),
+                        "give the spacing in metres, e.g. --spacing 0.0005",
+                    ));
+                }
+            }
+            let r = drop::run(*spacing, *until)?;
+            let rep = &r.report;
+            println!(
+                "cube drop: {} particles, dx {} m, {} steps, {:.3e} s/step",
+                r.particles, r.spacing, r.steps, r.s_per_step
+            );
+            println!(
+                "period (l = 4 cubic measure) {:.5} s vs Lamb l = 4 {:.5} s, l = 2 {:.5} s; extrema at {:?}",
+                rep.period_s, rep.lamb_l4_period_s, rep.lamb_l2_period_s,
+                r.extrema.iter().map(|t| (t * 1e4).round() / 1e4).collect::<Vec<_>>()
+            );
+            println!(
+                "inertia anisotropy: max {:.2e}, period {:.5} s; cubic measure {:.4} -> {:.4}",
+                r.aniso_max, r.period_l2_s, r.cubic.0, r.cubic.1
+            );
+            println!(
+                "sphericity {:.4} (cube at t = 0: {:.4}); inside pressure {:.2} Pa vs 2σ/R = {:.2} Pa (rel. error {:+.3}); volume change {:+.3e}",
+                rep.sphericity, r.sphericity_0, r.pressure.0, r.pressure.1, rep.laplace_rel_error, rep.volume_change
+            );
+            write_json(json, rep)
         }
     }
 }

@@ -63,6 +63,10 @@ pub struct Setup {
     pub end: f64,
     /// Outputs.
     pub output: OutputSpec,
+    /// Surface tension σ (N/m); 0 = off.
+    pub surface_tension: f32,
+    /// Open domain sides `[axis][0 = min, 1 = max]`.
+    pub open_sides: [[bool; 2]; 3],
 }
 
 /// Read and validate a scene file.
@@ -267,6 +271,45 @@ impl Validator<'_> {
                 g
             }
         };
+        let surface_tension = match &ph.surface_tension {
+            Some(q) => {
+                let v = self.quantity("physics.surface_tension", q, Kind::SurfaceTension)?;
+                if !(v >= 0.0 && v.is_finite()) {
+                    return Err(self.bad(
+                        "physics.surface_tension",
+                        format!("must be zero or positive (got {v})"),
+                        "give σ in N/m (water: 0.0728)",
+                    ));
+                }
+                v as f32
+            }
+            None => 0.0,
+        };
+        let mut open_sides = [[false; 2]; 3];
+        for o in &r.domain.open {
+            let axes: &[&str] = if dim == 3 { &["x", "y", "z"] } else { &["x", "y"] };
+            let parsed = o.split_at_checked(1).and_then(|(a, s)| {
+                let axis = axes.iter().position(|&n| n == a)?;
+                let side = ["-", "+"].iter().position(|&n| n == s)?;
+                Some((axis, side))
+            });
+            match parsed {
+                Some((a, side)) => open_sides[a][side] = true,
+                None => {
+                    return Err(self.bad(
+                        "domain.open",
+                        format!("unknown side '{o}'"),
+                        format!(
+                            "use any of {}",
+                            axes.iter()
+                                .flat_map(|a| [format!("\"{a}-\""), format!("\"{a}+\"")])
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ),
+                    ))
+                }
+            }
+        }
         let s = &r.solver;
         let spacing = self.positive(
             "solver.spacing",
@@ -403,6 +446,8 @@ impl Validator<'_> {
             fps,
             end,
             output: r.output.clone(),
+            surface_tension,
+            open_sides,
         };
         setup.check_correction_stability()?;
         Ok(setup)

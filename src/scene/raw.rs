@@ -48,6 +48,10 @@ pub struct RawDomain {
     pub min: Vec<f64>,
     /// Maximum corner.
     pub max: Vec<f64>,
+    /// Open sides (`"x-"`, `"x+"`, `"y-"`, `"y+"`, `"z-"`, `"z+"`): particles leaving there are
+    /// removed and counted instead of failing the run (default: none).
+    #[serde(default)]
+    pub open: Vec<String>,
 }
 
 /// `[[fluid]]`: a block of water on a lattice.
@@ -115,6 +119,8 @@ pub struct RawPhysics {
     pub sound_speed: Quantity,
     /// Tait γ (default 7).
     pub tait_gamma: Option<f64>,
+    /// Surface tension σ (N/m) of the colour-field model (eqs 16–17); default off.
+    pub surface_tension: Option<Quantity>,
 }
 
 /// `[solver]`.

@@ -11,4 +11,5 @@ pub mod params;
 pub mod solver;
 pub mod stability;
 pub mod stages;
+pub mod surface_tension;
 pub mod terms;

@@ -22,6 +22,7 @@ use super::kernel::CubicSpline;
 use super::neighbors::{CellGrid, NeighborList};
 use super::params::{Method, SimParams, TimeStep};
 use super::stages::StageTimes;
+use super::surface_tension::SurfaceScratch;
 use super::terms::{self, PairCtx};
 use crate::boundary::grid::{BoundaryGrid, BoundarySample};
 use crate::error::Diagnostic;
@@ -110,6 +111,13 @@ pub struct Solver {
     pub wall_guard_hits: u64,
     /// Time spent per stage.
     pub stages: StageTimes,
+    /// Surface tension σ (N/m) of eqs 16–17; 0 = off (`sph::surface_tension`).
+    pub surface_tension: f32,
+    /// Open domain sides `[axis][0 = min, 1 = max]`: particles leaving there are removed.
+    pub open_sides: [[bool; 2]; 3],
+    /// Particles removed through open sides so far.
+    pub removed_particles: u64,
+    st: SurfaceScratch,
     grid: CellGrid,
     nl: NeighborList,
     walls: Vec<BoundarySample>,
@@ -155,6 +163,10 @@ impl Solver {
             steps: 0,
             wall_guard_hits: 0,
             stages: StageTimes::default(),
+            surface_tension: 0.0,
+            open_sides: [[false; 2]; 3],
+            removed_particles: 0,
+            st: SurfaceScratch::default(),
             grid,
             nl: NeighborList::default(),
             walls: Vec::new(),
@@ -254,6 +266,10 @@ impl Solver {
             };
             terms::wall_pressure(&ctx, p, &self.kernel, &mut self.p_wall);
             terms::accelerations(&ctx, v, rho, p, &self.p_wall, &mut self.acc);
+            if self.surface_tension > 0.0 {
+                let (k, sigma) = (&self.kernel, self.surface_tension);
+                super::surface_tension::add_acceleration(&ctx, rho, k, sigma, &mut self.st, &mut self.acc);
+            }
             v.par_iter_mut()
                 .zip(self.acc.par_iter())
                 .for_each(|(v, a)| *v += dtf * *a);
@@ -315,6 +331,7 @@ impl Solver {
             .for_each(|(x, v)| *x += dtf * *v);
         let hits_x = self.project_out_of_solids()?;
         self.wall_guard_hits += hits_v + hits_x;
+        self.remove_through_open_sides();
         self.time += dt;
         self.steps += 1;
         self.stages.add("integrate", t);
@@ -324,6 +341,40 @@ impl Solver {
         self.stages.add("guard", t);
         self.stages.count_step();
         res.map(|_| StepReport { dt, correction })
+    }
+
+    /// Remove the particles beyond an open side of the domain (by more than dx/2, the guard's
+    /// tolerance) from every array, keeping the order (so ids stay attached and results do not
+    /// depend on the thread count); the neighbour lists are rebuilt when anything was removed.
+    fn remove_through_open_sides(&mut self) {
+        if !self.open_sides.iter().flatten().any(|&o| o) {
+            return;
+        }
+        let (lo, hi) = self.domain;
+        let tol = 0.5 * self.params.spacing;
+        let (open, dim) = (self.open_sides, self.params.dim);
+        let gone = |x: Vec3A| {
+            (0..dim).any(|a| {
+                (open[a][0] && x[a] < lo[a] - tol) || (open[a][1] && x[a] > hi[a] + tol)
+            })
+        };
+        let ps = &mut self.particles;
+        let keep: Vec<bool> = ps.x.par_iter().map(|&x| !gone(x) || !x.is_finite()).collect();
+        let kept = keep.iter().filter(|&&k| k).count();
+        if kept == ps.len() {
+            return;
+        }
+        fn retain<T: Copy>(v: &mut Vec<T>, keep: &[bool]) {
+            let mut k = keep.iter();
+            v.retain(|_| *k.next().unwrap_or(&true));
+        }
+        retain(&mut ps.x, &keep);
+        retain(&mut ps.v, &keep);
+        retain(&mut ps.rho, &keep);
+        retain(&mut ps.p, &keep);
+        retain(&mut ps.id, &keep);
+        self.removed_particles += (keep.len() - kept) as u64;
+        self.refresh_neighbors();
     }
 
     /// Zero the velocity component into a wall for particles closer than dx/4 to it.

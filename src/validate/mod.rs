@@ -2,6 +2,7 @@
 
 pub mod dambreak;
 pub mod divergence;
+pub mod drop;
 pub mod hydrostatic;
 pub mod measure;
 pub mod reference;

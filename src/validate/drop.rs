@@ -1,0 +1,291 @@
+//! Experiment 3 of the paper: a 5 mm cube of water in zero gravity relaxes to a sphere under
+//! surface tension (eqs 16–17) and oscillates. Measured against Lamb's free-drop modes
+//! `ω_l² = l(l−1)(l+2) σ/(ρ R³)` and Laplace's jump `Δp = 2σ/R`.
+//!
+//! Shape measures, every step, about the centroid:
+//! * `cubic = Σ(x⁴+y⁴+z⁴)/Σ r⁴ − 3/5`: the l = 4 cubic harmonic (0 for a sphere, 9/19 − 3/5 = −0.126
+//!   for a solid cube). A cube keeps its cubic symmetry, so its inertia tensor stays isotropic
+//!   and the l = 4 mode is the one the cube excites; its period is `period_s`.
+//! * `aniso = (I_max − I_min)/I_mean` from the principal moments of inertia (the l = 2 mode;
+//!   only numerical asymmetry excites it here); its period is printed when it has one.
+//!
+//! A period is twice the mean time between successive extrema of a measure (extrema are
+//! local over ±1 ms, so lattice noise does not count). `sphericity = 1 − rms(r_s − r̄_s)/r̄_s`
+//! over surface particles (colour-field |n| h above the surface-tension threshold) at the end;
+//! the inside pressure is the EOS pressure of particles within R/2 of the centroid,
+//! time-averaged over the last 30 % of the run.
+
+use std::path::Path;
+use std::time::Instant;
+
+use glam::Vec3A;
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+use crate::pipeline::build_solver;
+use crate::scene;
+use crate::sph::surface_tension::{colour_field, SurfaceScratch, NORMAL_THRESHOLD};
+
+/// The shipped scene (embedded so the command works from any directory).
+pub const SCENE: &str = include_str!("../../scenes/drop.toml");
+
+/// The JSON report (keys as documented).
+#[derive(Debug, Clone, Serialize)]
+pub struct DropReport {
+    /// Measured oscillation period of the l = 4 (cubic) shape measure (s); NaN if < 2 extrema.
+    pub period_s: f64,
+    /// Lamb's l = 2 period (s).
+    pub lamb_l2_period_s: f64,
+    /// Lamb's l = 4 period (s).
+    pub lamb_l4_period_s: f64,
+    /// Final sphericity (1 = sphere).
+    pub sphericity: f64,
+    /// (Δp − 2σ/R)/(2σ/R).
+    pub laplace_rel_error: f64,
+    /// (V_end − V_0)/V_0 with V = Σ m/ρ.
+    pub volume_change: f64,
+}
+
+/// Everything measured (the JSON report plus details for the table).
+#[derive(Debug, Clone)]
+pub struct DropRun {
+    /// The report.
+    pub report: DropReport,
+    /// Particles.
+    pub particles: usize,
+    /// Spacing (m).
+    pub spacing: f64,
+    /// Steps.
+    pub steps: u64,
+    /// Wall-clock seconds per step.
+    pub s_per_step: f64,
+    /// Period of the inertia anisotropy (l = 2), if it oscillates.
+    pub period_l2_s: f64,
+    /// Max |aniso| over the run.
+    pub aniso_max: f64,
+    /// Cubic measure at t = 0 and at the end.
+    pub cubic: (f64, f64),
+    /// Sphericity at t = 0.
+    pub sphericity_0: f64,
+    /// Time-averaged inside pressure (Pa) and 2σ/R.
+    pub pressure: (f64, f64),
+    /// Times of the extrema of the cubic measure (s).
+    pub extrema: Vec<f64>,
+    /// (t, cubic, aniso) samples.
+    pub series: Vec<(f64, f64, f64)>,
+}
+
+/// Lamb's period of mode l for radius r.
+pub fn lamb_period(l: f64, sigma: f64, rho: f64, r: f64) -> f64 {
+    let w2 = l * (l - 1.0) * (l + 2.0) * sigma / (rho * r * r * r);
+    2.0 * std::f64::consts::PI / w2.sqrt()
+}
+
+/// Eigenvalues of a symmetric 3×3 matrix (ascending), analytic.
+fn sym_eigen(a: [[f64; 3]; 3]) -> [f64; 3] {
+    let p1 = a[0][1].powi(2) + a[0][2].powi(2) + a[1][2].powi(2);
+    let q = (a[0][0] + a[1][1] + a[2][2]) / 3.0;
+    if p1 <= 1e-30 * q.abs().max(1e-300) {
+        let mut e = [a[0][0], a[1][1], a[2][2]];
+        e.sort_by(f64::total_cmp);
+        return e;
+    }
+    let p2 = (a[0][0] - q).powi(2) + (a[1][1] - q).powi(2) + (a[2][2] - q).powi(2) + 2.0 * p1;
+    let p = (p2 / 6.0).sqrt();
+    let mut b = a;
+    for (i, row) in b.iter_mut().enumerate() {
+        for (j, v) in row.iter_mut().enumerate() {
+            *v = (*v - if i == j { q } else { 0.0 }) / p;
+        }
+    }
+    let det = b[0][0] * (b[1][1] * b[2][2] - b[1][2] * b[2][1])
+        - b[0][1] * (b[1][0] * b[2][2] - b[1][2] * b[2][0])
+        + b[0][2] * (b[1][0] * b[2][1] - b[1][1] * b[2][0]);
+    let phi = (det / 2.0).clamp(-1.0, 1.0).acos() / 3.0;
+    let e1 = q + 2.0 * p * phi.cos();
+    let e3 = q + 2.0 * p * (phi + 2.0 * std::f64::consts::PI / 3.0).cos();
+    let e2 = 3.0 * q - e1 - e3;
+    let mut e = [e1, e2, e3];
+    e.sort_by(f64::total_cmp);
+    e
+}
+
+/// (cubic, aniso) of a set of positions.
+pub fn shape_measures(x: &[Vec3A]) -> (f64, f64) {
+    let n = x.len().max(1) as f64;
+    let c = x
+        .iter()
+        .fold([0.0f64; 3], |s, p| [s[0] + p.x as f64, s[1] + p.y as f64, s[2] + p.z as f64]);
+    let c = [c[0] / n, c[1] / n, c[2] / n];
+    let (mut s4, mut r4) = (0.0f64, 0.0f64);
+    let mut m = [[0.0f64; 3]; 3];
+    for p in x {
+        let d = [p.x as f64 - c[0], p.y as f64 - c[1], p.z as f64 - c[2]];
+        let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+        s4 += d[0].powi(4) + d[1].powi(4) + d[2].powi(4);
+        r4 += r2 * r2;
+        for i in 0..3 {
+            for j in 0..3 {
+                m[i][j] += (if i == j { r2 } else { 0.0 }) - d[i] * d[j];
+            }
+        }
+    }
+    let e = sym_eigen(m);
+    let mean = (e[0] + e[1] + e[2]) / 3.0;
+    (s4 / r4.max(1e-300) - 0.6, (e[2] - e[0]) / mean.max(1e-300))
+}
+
+/// Times of the local extrema of `ys` (strict over ±`w` samples, not at the ends).
+pub fn extrema(ts: &[f64], ys: &[f64], w: usize) -> Vec<f64> {
+    let mut out = Vec::new();
+    if ys.len() < 2 * w + 1 {
+        return out;
+    }
+    for k in w..ys.len() - w {
+        let win = &ys[k - w..=k + w];
+        let y = ys[k];
+        let is_max = win.iter().enumerate().all(|(q, &v)| q == w || v < y);
+        let is_min = win.iter().enumerate().all(|(q, &v)| q == w || v > y);
+        if is_max || is_min {
+            out.push(ts[k]);
+        }
+    }
+    out
+}
+
+fn period_from(ext: &[f64]) -> f64 {
+    if ext.len() < 2 {
+        return f64::NAN;
+    }
+    2.0 * (ext[ext.len() - 1] - ext[0]) / (ext.len() - 1) as f64
+}
+
+/// Run the drop at `spacing` (default: the scene's 0.0002 m) until `until` (default 0.1 s).
+pub fn run(spacing: Option<f32>, until: Option<f64>) -> Result<DropRun> {
+    let path = Path::new("scenes/drop.toml");
+    let mut setup = scene::parse(path, SCENE)?;
+    if let Some(dx) = spacing {
+        setup = setup.with_spacing(dx)?;
+    }
+    let until = until.unwrap_or(0.1);
+    if !(until > 0.0 && until.is_finite()) {
+        return Err(Error::input(
+            "--until",
+            "",
+            format!("must be positive (got {until})"),
+            "give the end time in seconds, e.g. --until 0.1",
+        ));
+    }
+    let sigma = setup.surface_tension as f64;
+    let rho0 = setup.params.rest_density as f64;
+    let f = &setup.fluids[0];
+    let side = (f.max - f.min).x as f64;
+    let radius = (3.0 * side.powi(3) / (4.0 * std::f64::consts::PI)).cbrt();
+    let dt = setup.max_dt();
+    let mut solver = build_solver(&setup)?;
+    let v0 = solver.summary().total_volume;
+    let surface = |s: &crate::sph::solver::Solver| -> f64 {
+        let mut sc = SurfaceScratch::default();
+        colour_field(&s.ctx(), &s.particles.rho, &s.kernel, &mut sc);
+        let lim = NORMAL_THRESHOLD / s.params.h;
+        let x = &s.particles.x;
+        let n = x.len() as f64;
+        let c = x.iter().fold(Vec3A::ZERO, |a, &p| a + p) / n as f32;
+        let rs: Vec<f64> = (0..x.len())
+            .filter(|&i| sc.normal[i].length() > 2.0 * lim)
+            .map(|i| (x[i] - c).length() as f64)
+            .collect();
+        let m = rs.iter().sum::<f64>() / rs.len().max(1) as f64;
+        let var = rs.iter().map(|r| (r - m).powi(2)).sum::<f64>() / rs.len().max(1) as f64;
+        1.0 - var.sqrt() / m.max(1e-300)
+    };
+    let sphericity_0 = surface(&solver);
+    let mut series = vec![{
+        let (a, b) = shape_measures(&solver.particles.x);
+        (0.0, a, b)
+    }];
+    let nsteps = (until / dt).round().max(1.0) as u64;
+    let avg_from = (0.7 * nsteps as f64) as u64;
+    let (mut p_sum, mut p_n) = (0.0f64, 0u64);
+    let started = Instant::now();
+    for k in 1..=nsteps {
+        solver.step(dt).map_err(Error::Unstable)?;
+        let (a, b) = shape_measures(&solver.particles.x);
+        series.push((k as f64 * dt, a, b));
+        if k >= avg_from {
+            let x = &solver.particles.x;
+            let c = x.iter().fold(Vec3A::ZERO, |s, &p| s + p) / x.len() as f32;
+            let (mut s, mut m) = (0.0f64, 0u64);
+            for (i, p) in x.iter().enumerate() {
+                if ((*p - c).length() as f64) < 0.5 * radius {
+                    s += solver.params.pressure(solver.particles.rho[i]) as f64;
+                    m += 1;
+                }
+            }
+            if m > 0 {
+                p_sum += s / m as f64;
+                p_n += 1;
+            }
+        }
+    }
+    let s_per_step = started.elapsed().as_secs_f64() / nsteps as f64;
+    let ts: Vec<f64> = series.iter().map(|s| s.0).collect();
+    let cubic: Vec<f64> = series.iter().map(|s| s.1).collect();
+    let aniso: Vec<f64> = series.iter().map(|s| s.2).collect();
+    let w = ((1e-3 / dt).round() as usize).max(2);
+    let ext = extrema(&ts, &cubic, w);
+    let ext2 = extrema(&ts, &aniso, w);
+    let laplace = 2.0 * sigma / radius;
+    let p_in = p_sum / p_n.max(1) as f64;
+    let v1 = solver.summary().total_volume;
+    Ok(DropRun {
+        report: DropReport {
+            period_s: period_from(&ext),
+            lamb_l2_period_s: lamb_period(2.0, sigma, rho0, radius),
+            lamb_l4_period_s: lamb_period(4.0, sigma, rho0, radius),
+            sphericity: surface(&solver),
+            laplace_rel_error: (p_in - laplace) / laplace,
+            volume_change: (v1 - v0) / v0,
+        },
+        particles: solver.particles.len(),
+        spacing: solver.params.spacing as f64,
+        steps: solver.steps,
+        s_per_step,
+        period_l2_s: period_from(&ext2),
+        aniso_max: aniso.iter().fold(0.0, |a, &b| a.max(b.abs())),
+        cubic: (cubic[0], *cubic.last().unwrap_or(&f64::NAN)),
+        sphericity_0,
+        pressure: (p_in, laplace),
+        extrema: ext,
+        series,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn eigenvalues_and_lamb_periods() {
+        let e = sym_eigen([[2.0, 1.0, 0.0], [1.0, 2.0, 0.0], [0.0, 0.0, 5.0]]);
+        assert!((e[0] - 1.0).abs() < 1e-12 && (e[1] - 3.0).abs() < 1e-12 && (e[2] - 5.0).abs() < 1e-12);
+        // METHOD.md: l = 2 ≈ 0.045 s, l = 4 ≈ 0.015 s for R = 3.10 mm.
+        let r = 3.10e-3;
+        assert!((lamb_period(2.0, 0.0728, 1000.0, r) - 0.045).abs() < 1e-3);
+        assert!((lamb_period(4.0, 0.0728, 1000.0, r) - 0.015).abs() < 5e-4);
+    }
+
+    #[test]
+    fn cube_has_negative_cubic_measure_and_no_anisotropy() {
+        let mut x = Vec::new();
+        for i in 0..10 {
+            for j in 0..10 {
+                for k in 0..10 {
+                    x.push(Vec3A::new(i as f32, j as f32, k as f32));
+                }
+            }
+        }
+        let (c, a) = shape_measures(&x);
+        assert!(c < -0.1 && a.abs() < 1e-9, "{c} {a}");
+    }
+}
