@@ -267,8 +267,8 @@ impl Solver {
             terms::wall_pressure(&ctx, p, &self.kernel, &mut self.p_wall);
             terms::accelerations(&ctx, v, rho, p, &self.p_wall, &mut self.acc);
             if self.surface_tension > 0.0 {
-                let (k, sigma) = (&self.kernel, self.surface_tension);
-                super::surface_tension::add_acceleration(&ctx, rho, k, sigma, &mut self.st, &mut self.acc);
+                let st = (self.surface_tension, Default::default());
+                super::surface_tension::add_acceleration(&ctx, rho, &self.kernel, st, &mut self.st, &mut self.acc);
             }
             v.par_iter_mut()
                 .zip(self.acc.par_iter())

@@ -6,11 +6,20 @@
 //! 1. colour `c_i = Σ_j (m/ρ_j) W_ij` (i included, so an interior particle has c ≈ 1) and
 //!    normal `n_i = ∇c_i = Σ_j (m/ρ_j) ∇_i W_ij` (i excluded: ∇W(0) = 0). n points into the
 //!    fluid.
-//! 2. Laplacian in Morris' difference form `∇²c_i = 2 Σ_j (m/ρ_j) (c_i − c_j) F_ij`
-//!    (F_ij = W'(r)/r < 0; exact for quadratic fields on a full neighbourhood: for
-//!    c = |x|², 2 Σ V r² (−F) → 2d), then eq 16 `f_s,i = −σ (∇²c_i/|n_i|) n_i`, only where
-//!    `|n_i| > threshold / h` (surface particles; `threshold` = 0.1 by default, interior
-//!    particles on a disordered lattice have |n| h ≈ 0.01–0.05), zero elsewhere.
+//! 2. the curvature and eq 16 `f_s,i = σ κ_i n_i` with `κ = −∇²c/|n|`, only where
+//!    `|n_i| > threshold / h` (surface particles; threshold 0.1; interior particles on a
+//!    disordered lattice have |n| h ≈ 0.01–0.05), zero elsewhere. Two discretisations
+//!    ([`Curvature`]):
+//!    * as printed, with Morris' Laplacian `∇²c_i = 2 Σ_j (m/ρ_j) (c_i − c_j) F_ij`
+//!      (F_ij = W'(r)/r < 0; exact for quadratic fields on a full neighbourhood: for c = |x|²,
+//!      2 Σ V r² (−F) → 2d);
+//!    * **used by the solver**: `κ = −∇·n̂`, `∇·n̂_i = Σ_j (m/ρ_j)(n̂_j − n̂_i)·∇_i W_ij` over
+//!      neighbours with a defined normal. Since `∇²c/|n| = ∇·n̂ + n̂·∇|n|/|n|`, this drops the
+//!      normal-gradient term. With a one-sided colour field (no air particles) that term does
+//!      not average out across the interface: it is positive on the outer half of the
+//!      transition and pushes the outermost particles off. Measured on the cube drop at
+//!      dx = 0.5 mm: with the Laplacian form a corner particle was ejected and left the domain
+//!      at t = 0.074 s; the divergence form ran stably to 0.1 s.
 //! 3. Eq 17 smoothing `f_i ← Σ_j f_s,j W_ij / Σ_j W_ij` (i included), then the acceleration
 //!    `f_i / ρ_i` is added to the forces.
 //!
@@ -65,13 +74,24 @@ pub fn colour_field(ctx: &PairCtx, rho: &[f32], kernel: &CubicSpline, s: &mut Su
         });
 }
 
+/// How the curvature `κ = −∇²c/|n|` of eq 16 is discretised.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Curvature {
+    /// `κ = −∇·n̂ = −Σ_j (m/ρ_j) (n̂_j − n̂_i)·∇_i W_ij` over neighbours with |n_j| h above half
+    /// the threshold (Morris 2000). The solver's choice.
+    #[default]
+    NormalDivergence,
+    /// Eq 16 as printed with Morris' Laplacian `∇²c_i = 2 Σ_j (m/ρ_j)(c_i − c_j) F_ij`.
+    Laplacian,
+}
+
 /// The smoothed surface-tension acceleration (eqs 16, 17) for coefficient `sigma` (N/m),
 /// added to `acc`.
 pub fn add_acceleration(
     ctx: &PairCtx,
     rho: &[f32],
     kernel: &CubicSpline,
-    sigma: f32,
+    (sigma, form): (f32, Curvature),
     s: &mut SurfaceScratch,
     acc: &mut [Vec3A],
 ) {
@@ -81,6 +101,7 @@ pub fn add_acceleration(
     let min_n = NORMAL_THRESHOLD / ctx.params.h;
     s.force.resize(n, Vec3A::ZERO);
     let (colour, normal) = (&s.colour, &s.normal);
+    let div_form = form == Curvature::NormalDivergence;
     s.force.par_iter_mut().enumerate().for_each(|(i, f)| {
         let nv = normal[i];
         let len = nv.length();
@@ -89,6 +110,22 @@ pub fn add_acceleration(
             return;
         }
         let (js, fs) = ctx.nl.of(i);
+        let xi = ctx.x[i];
+        if div_form {
+            let ni = nv / len;
+            let mut div = 0.0f32;
+            for (&j, &fij) in js.iter().zip(fs) {
+                let j = j as usize;
+                let nj = normal[j];
+                let lj = nj.length();
+                if lj > 0.5 * min_n {
+                    div += (fij / rho[j]) * (nj / lj - ni).dot(xi - ctx.x[j]);
+                }
+            }
+            // ∇·n̂ = Σ V (n̂_j − n̂_i)·∇W; f = σ κ n with κ = −∇·n̂.
+            *f = (-sigma * m * div) * nv;
+            return;
+        }
         let ci = colour[i];
         let mut lap = 0.0f32;
         for (&j, &fij) in js.iter().zip(fs) {
