@@ -29,6 +29,8 @@ enum Cmd {
     Sdf(cli::sdf::SdfArgs),
     /// Re-read a run directory and check it.
     Check(cli::check::CheckArgs),
+    /// Write the "CASA 2009" obstacle heightmap (experiment 6) as an ESRI ASCII grid.
+    Casa2009(cli::casa2009::Casa2009Args),
 }
 
 fn main() {
@@ -49,6 +51,7 @@ fn main() {
         Cmd::Terrain(a) => cli::terrain::run(a),
         Cmd::Sdf(a) => cli::sdf::run(a),
         Cmd::Check(a) => cli::check::run(a),
+        Cmd::Casa2009(a) => cli::casa2009::run(a),
     };
     if let Err(e) = res {
         eprintln!("error: {e}");

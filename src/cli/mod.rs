@@ -1,5 +1,6 @@
 //! Command implementations behind `main.rs` (each subcommand: a clap `Args` struct and `run`).
 
+pub mod casa2009;
 pub mod check;
 pub mod run;
 pub mod sdf;

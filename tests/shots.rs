@@ -1,0 +1,159 @@
+//! The shipped shots at their preview spacing, briefly: the run completes, `pcsph check`
+//! accepts the run directory, the corrected method keeps the total volume within 1 %, and no
+//! particle ends up inside a solid. Also the open-side removal and the obstacle generator.
+
+use std::path::Path;
+use std::process::Command;
+
+use pcsph::boundary::SignedDistance;
+use pcsph::export::manifest::RunManifest;
+
+fn pcsph(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_pcsph"))
+        .args(args)
+        .output()
+        .expect("binary runs")
+}
+
+fn ok(out: &std::process::Output, what: &str) {
+    assert!(
+        out.status.success(),
+        "{what} failed: {}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+fn shot(scene: &str, until: &str) -> RunManifest {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let o = out.to_str().unwrap();
+    ok(
+        &pcsph(&["run", scene, "--preview", "--until", until, "--out", o, "-q"]),
+        scene,
+    );
+    ok(&pcsph(&["check", o]), "pcsph check");
+    let m: RunManifest =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    assert_eq!(m.status, "completed");
+    assert!(m.frames.len() >= 2, "{scene}: {} frames", m.frames.len());
+    assert!(out.join("pov/scene.pov").exists());
+    let v0 = m.frames[0].total_volume;
+    for f in &m.frames {
+        let dv = (f.total_volume - v0) / v0;
+        assert!(dv.abs() < 0.01, "{scene}: volume change {dv} at t = {}", f.time);
+    }
+    let setup = pcsph::scene::load(Path::new(scene)).unwrap();
+    if let Some(solid) = pcsph::pipeline::build_solid(&setup).unwrap() {
+        let tol = 0.1 * setup.preview_spacing;
+        pcsph::export::check::check_run_with_solid(&out, &|x| solid.distance(x), tol)
+            .unwrap_or_else(|e| panic!("{scene}: {e}"));
+    }
+    m
+}
+
+#[test]
+fn drop_preview() {
+    let m = shot("scenes/drop.toml", "0.02");
+    assert_eq!(m.parameters["surface_tension"].as_f64().unwrap() as f32, 0.0728);
+}
+
+#[test]
+fn wetbed_preview() {
+    shot("scenes/wetbed.toml", "0.08");
+}
+
+#[test]
+fn casa2009_preview() {
+    shot("scenes/casa2009.toml", "0.08");
+}
+
+#[test]
+fn casa2009_obstacle_is_reproducible() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("c.asc");
+    ok(
+        &pcsph(&["casa2009", "--out", f.to_str().unwrap()]),
+        "pcsph casa2009",
+    );
+    assert_eq!(
+        std::fs::read_to_string(&f).unwrap(),
+        std::fs::read_to_string("terrains/casa2009.asc").unwrap(),
+        "terrains/casa2009.asc is stale: regenerate it with pcsph casa2009 --out terrains/casa2009.asc"
+    );
+}
+
+const OPEN: &str = r#"
+dim = 2
+[domain]
+min = [0.0, 0.0]
+max = [0.6, 0.4]
+open = ["x+"]
+[[fluid]]
+min = [0.0, 0.0]
+max = [0.3, 0.3]
+[[boundary]]
+type = "plane"
+point = [0.0, 0.0]
+normal = [0.0, 1.0]
+[[boundary]]
+type = "plane"
+point = [0.0, 0.0]
+normal = [1.0, 0.0]
+[physics]
+sound_speed = 30
+artificial_viscosity = 0.02
+[solver]
+spacing = 0.02
+dt = 2e-4
+[frames]
+fps = 20
+end = 0.5
+[output]
+formats = ["ply"]
+fields = ["velocity", "id"]
+"#;
+
+/// A dam break through an open side: particles are removed and counted, `pcsph check`
+/// accepts the mass loss, the ids of the remaining particles are unique, and the result is the
+/// same with 1 and 2 threads.
+#[test]
+fn open_side_removes_particles_deterministically() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("open.toml");
+    std::fs::write(&scene, OPEN).unwrap();
+    let mut runs = Vec::new();
+    for threads in ["1", "2"] {
+        let out = dir.path().join(format!("run{threads}"));
+        let o = out.to_str().unwrap();
+        ok(
+            &pcsph(&["--threads", threads, "run", scene.to_str().unwrap(), "--out", o, "-q"]),
+            "open-side run",
+        );
+        ok(&pcsph(&["check", o]), "pcsph check");
+        let m: RunManifest =
+            serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+        assert!(m.removed_particles > 0, "nothing left through x+");
+        let last = m.frames.last().unwrap();
+        assert_eq!(
+            last.particles as u64 + m.removed_particles,
+            m.frames[0].particles as u64
+        );
+        let ply = out.join(&last.files[0]);
+        let f = pcsph::export::check::read_frame(&ply).unwrap();
+        assert_eq!(f.positions.len(), last.particles);
+        runs.push((m.removed_particles, std::fs::read(ply).unwrap()));
+    }
+    assert!(runs[0] == runs[1], "results differ between 1 and 2 threads");
+}
+
+#[test]
+fn bad_open_side_is_an_input_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("bad.toml");
+    std::fs::write(&scene, OPEN.replace("open = [\"x+\"]", "open = [\"z+\"]")).unwrap();
+    let o = pcsph(&["run", scene.to_str().unwrap(), "--out", dir.path().join("r").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("domain.open") && e.contains("z+"), "{e}");
+}
