@@ -242,12 +242,24 @@ impl Progress {
     }
 }
 
+/// The scene at its preview spacing. A fixed dt is scaled by preview/full spacing, so the
+/// preview keeps the full run's CFL number c·δt/h and the correction loop's κ = Ω c²δt² λ_max
+/// (∝ (c·δt/h)²): at the full run's dt a coarse preview would have a correction 10–20× weaker
+/// (measured: 2 % volume growth in 0.04 s on the wet-bed preview instead of < 0.1 %).
+pub fn preview_setup(setup: &Setup) -> Result<Setup> {
+    let mut s = setup.with_spacing(setup.preview_spacing)?;
+    if let crate::sph::params::TimeStep::Fixed { dt } = &mut s.params.time_step {
+        *dt *= (setup.preview_spacing / setup.params.spacing) as f64;
+    }
+    Ok(s)
+}
+
 /// Run a scene into a run directory. Returns the manifest; on instability the manifest is
 /// written with the diagnostic and `Error::Unstable` is returned.
 pub fn run(setup: &Setup, opts: &RunOptions) -> Result<RunManifest> {
     let setup = match (opts.spacing, opts.preview) {
         (Some(dx), _) => setup.with_spacing(dx)?,
-        (None, true) => setup.with_spacing(setup.preview_spacing)?,
+        (None, true) => preview_setup(setup)?,
         _ => setup.clone(),
     };
     let end = opts.until.unwrap_or(setup.end);

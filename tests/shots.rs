@@ -29,7 +29,16 @@ fn shot(scene: &str, until: &str) -> RunManifest {
     let out = dir.path().join("run");
     let o = out.to_str().unwrap();
     ok(
-        &pcsph(&["run", scene, "--preview", "--until", until, "--out", o, "-q"]),
+        &pcsph(&[
+            "run",
+            scene,
+            "--preview",
+            "--until",
+            until,
+            "--out",
+            o,
+            "-q",
+        ]),
         scene,
     );
     ok(&pcsph(&["check", o]), "pcsph check");
@@ -41,7 +50,11 @@ fn shot(scene: &str, until: &str) -> RunManifest {
     let v0 = m.frames[0].total_volume;
     for f in &m.frames {
         let dv = (f.total_volume - v0) / v0;
-        assert!(dv.abs() < 0.01, "{scene}: volume change {dv} at t = {}", f.time);
+        assert!(
+            dv.abs() < 0.01,
+            "{scene}: volume change {dv} at t = {}",
+            f.time
+        );
     }
     let setup = pcsph::scene::load(Path::new(scene)).unwrap();
     if let Some(solid) = pcsph::pipeline::build_solid(&setup).unwrap() {
@@ -55,7 +68,10 @@ fn shot(scene: &str, until: &str) -> RunManifest {
 #[test]
 fn drop_preview() {
     let m = shot("scenes/drop.toml", "0.02");
-    assert_eq!(m.parameters["surface_tension"].as_f64().unwrap() as f32, 0.0728);
+    assert_eq!(
+        m.parameters["surface_tension"].as_f64().unwrap() as f32,
+        0.0728
+    );
 }
 
 #[test]
@@ -127,7 +143,15 @@ fn open_side_removes_particles_deterministically() {
         let out = dir.path().join(format!("run{threads}"));
         let o = out.to_str().unwrap();
         ok(
-            &pcsph(&["--threads", threads, "run", scene.to_str().unwrap(), "--out", o, "-q"]),
+            &pcsph(&[
+                "--threads",
+                threads,
+                "run",
+                scene.to_str().unwrap(),
+                "--out",
+                o,
+                "-q",
+            ]),
             "open-side run",
         );
         ok(&pcsph(&["check", o]), "pcsph check");
@@ -152,7 +176,12 @@ fn bad_open_side_is_an_input_error() {
     let dir = tempfile::tempdir().unwrap();
     let scene = dir.path().join("bad.toml");
     std::fs::write(&scene, OPEN.replace("open = [\"x+\"]", "open = [\"z+\"]")).unwrap();
-    let o = pcsph(&["run", scene.to_str().unwrap(), "--out", dir.path().join("r").to_str().unwrap()]);
+    let o = pcsph(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        dir.path().join("r").to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(1));
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("domain.open") && e.contains("z+"), "{e}");

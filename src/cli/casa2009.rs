@@ -127,7 +127,10 @@ pub fn heightmap_asc(text: &str, l: &Layout) -> Result<String> {
         return Err(Error::input(
             "--text",
             "",
-            format!("'{text}' is {width:.3} m long and does not fit the {} m floor", l.size[0]),
+            format!(
+                "'{text}' is {width:.3} m long and does not fit the {} m floor",
+                l.size[0]
+            ),
             "use a shorter text",
         ));
     }
@@ -181,7 +184,13 @@ mod tests {
         // Every font pixel covers 2 × 2 samples.
         let pixels: u32 = "CASA 2009"
             .chars()
-            .map(|c| glyph(c).unwrap().iter().map(|r| r.count_ones()).sum::<u32>())
+            .map(|c| {
+                glyph(c)
+                    .unwrap()
+                    .iter()
+                    .map(|r| r.count_ones())
+                    .sum::<u32>()
+            })
             .sum();
         assert_eq!(raised, 4 * pixels as usize);
         assert!(heightmap_asc("CASA 2009 TOO LONG TEXT HERE", &Layout::default()).is_err());

@@ -287,7 +287,11 @@ impl Validator<'_> {
         };
         let mut open_sides = [[false; 2]; 3];
         for o in &r.domain.open {
-            let axes: &[&str] = if dim == 3 { &["x", "y", "z"] } else { &["x", "y"] };
+            let axes: &[&str] = if dim == 3 {
+                &["x", "y", "z"]
+            } else {
+                &["x", "y"]
+            };
             let parsed = o.split_at_checked(1).and_then(|(a, s)| {
                 let axis = axes.iter().position(|&n| n == a)?;
                 let side = ["-", "+"].iter().position(|&n| n == s)?;

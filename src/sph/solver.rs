@@ -268,7 +268,14 @@ impl Solver {
             terms::accelerations(&ctx, v, rho, p, &self.p_wall, &mut self.acc);
             if self.surface_tension > 0.0 {
                 let st = (self.surface_tension, Default::default());
-                super::surface_tension::add_acceleration(&ctx, rho, &self.kernel, st, &mut self.st, &mut self.acc);
+                super::surface_tension::add_acceleration(
+                    &ctx,
+                    rho,
+                    &self.kernel,
+                    st,
+                    &mut self.st,
+                    &mut self.acc,
+                );
             }
             v.par_iter_mut()
                 .zip(self.acc.par_iter())
@@ -343,23 +350,22 @@ impl Solver {
         res.map(|_| StepReport { dt, correction })
     }
 
-    /// Remove the particles beyond an open side of the domain (by more than dx/2, the guard's
-    /// tolerance) from every array, keeping the order (so ids stay attached and results do not
+    /// Remove the particles beyond an open side of the domain from every array, keeping the order (so ids stay attached and results do not
     /// depend on the thread count); the neighbour lists are rebuilt when anything was removed.
     fn remove_through_open_sides(&mut self) {
         if !self.open_sides.iter().flatten().any(|&o| o) {
             return;
         }
         let (lo, hi) = self.domain;
-        let tol = 0.5 * self.params.spacing;
         let (open, dim) = (self.open_sides, self.params.dim);
         let gone = |x: Vec3A| {
-            (0..dim).any(|a| {
-                (open[a][0] && x[a] < lo[a] - tol) || (open[a][1] && x[a] > hi[a] + tol)
-            })
+            (0..dim).any(|a| (open[a][0] && x[a] < lo[a]) || (open[a][1] && x[a] > hi[a]))
         };
         let ps = &mut self.particles;
-        let keep: Vec<bool> = ps.x.par_iter().map(|&x| !gone(x) || !x.is_finite()).collect();
+        let keep: Vec<bool> =
+            ps.x.par_iter()
+                .map(|&x| !gone(x) || !x.is_finite())
+                .collect();
         let kept = keep.iter().filter(|&&k| k).count();
         if kept == ps.len() {
             return;

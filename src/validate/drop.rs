@@ -113,9 +113,9 @@ fn sym_eigen(a: [[f64; 3]; 3]) -> [f64; 3] {
 /// (cubic, aniso) of a set of positions.
 pub fn shape_measures(x: &[Vec3A]) -> (f64, f64) {
     let n = x.len().max(1) as f64;
-    let c = x
-        .iter()
-        .fold([0.0f64; 3], |s, p| [s[0] + p.x as f64, s[1] + p.y as f64, s[2] + p.z as f64]);
+    let c = x.iter().fold([0.0f64; 3], |s, p| {
+        [s[0] + p.x as f64, s[1] + p.y as f64, s[2] + p.z as f64]
+    });
     let c = [c[0] / n, c[1] / n, c[2] / n];
     let (mut s4, mut r4) = (0.0f64, 0.0f64);
     let mut m = [[0.0f64; 3]; 3];
@@ -268,7 +268,9 @@ mod tests {
     #[test]
     fn eigenvalues_and_lamb_periods() {
         let e = sym_eigen([[2.0, 1.0, 0.0], [1.0, 2.0, 0.0], [0.0, 0.0, 5.0]]);
-        assert!((e[0] - 1.0).abs() < 1e-12 && (e[1] - 3.0).abs() < 1e-12 && (e[2] - 5.0).abs() < 1e-12);
+        assert!(
+            (e[0] - 1.0).abs() < 1e-12 && (e[1] - 3.0).abs() < 1e-12 && (e[2] - 5.0).abs() < 1e-12
+        );
         // METHOD.md: l = 2 ≈ 0.045 s, l = 4 ≈ 0.015 s for R = 3.10 mm.
         let r = 3.10e-3;
         assert!((lamb_period(2.0, 0.0728, 1000.0, r) - 0.045).abs() < 1e-3);
