@@ -24,7 +24,11 @@ fn ok(out: &std::process::Output, what: &str) {
     );
 }
 
-fn shot(scene: &str, until: &str) -> RunManifest {
+/// `vol_tol`: allowed |ΔV/V| against frame 0. 1 % for the drop; for the dam breaks the ideal
+/// gas at the c that dt = 5e-4 allows (6–7 m/s) releases its mean hydrostatic compression
+/// g H/(2c²) ≈ 4 % as the column collapses (the correction removes short-wave divergence, not
+/// this long-wave mode), so they get that bound. See docs/shots.md.
+fn shot(scene: &str, until: &str, vol_tol: f64) -> RunManifest {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run");
     let o = out.to_str().unwrap();
@@ -67,7 +71,7 @@ fn shot(scene: &str, until: &str) -> RunManifest {
 
 #[test]
 fn drop_preview() {
-    let m = shot("scenes/drop.toml", "0.02");
+    let m = shot("scenes/drop.toml", "0.02", 0.01);
     assert_eq!(
         m.parameters["surface_tension"].as_f64().unwrap() as f32,
         0.0728
@@ -76,12 +80,12 @@ fn drop_preview() {
 
 #[test]
 fn wetbed_preview() {
-    shot("scenes/wetbed.toml", "0.08");
+    shot("scenes/wetbed.toml", "0.08", 0.5 * 9.81 * 0.45 / 49.0);
 }
 
 #[test]
 fn casa2009_preview() {
-    shot("scenes/casa2009.toml", "0.08");
+    shot("scenes/casa2009.toml", "0.08", 0.5 * 9.81 * 0.31 / 36.0);
 }
 
 #[test]
