@@ -5,7 +5,6 @@
 use std::path::Path;
 use std::process::Command;
 
-use pcsph::boundary::SignedDistance;
 use pcsph::export::manifest::RunManifest;
 
 fn pcsph(args: &[&str]) -> std::process::Output {
@@ -55,7 +54,7 @@ fn shot(scene: &str, until: &str, vol_tol: f64) -> RunManifest {
     for f in &m.frames {
         let dv = (f.total_volume - v0) / v0;
         assert!(
-            dv.abs() < 0.01,
+            dv.abs() < vol_tol,
             "{scene}: volume change {dv} at t = {}",
             f.time
         );

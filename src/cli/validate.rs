@@ -223,7 +223,7 @@ pub fn run(a: &ValidateArgs) -> crate::Result<()> {
             json,
         } => {
             if let Some(dx) = spacing {
-                if !(*dx > 0.0) {
+                if dx.is_nan() || *dx <= 0.0 {
                     return Err(crate::Error::input(
                         "--spacing",
                         "",
