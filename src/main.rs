@@ -31,6 +31,8 @@ enum Cmd {
     Scene(cli::scene::SceneArgs),
     /// Re-read a run directory and check it.
     Check(cli::check::CheckArgs),
+    /// Write the "CASA 2009" obstacle heightmap (experiment 6) as an ESRI ASCII grid.
+    Casa2009(cli::casa2009::Casa2009Args),
 }
 
 fn main() {
@@ -52,6 +54,7 @@ fn main() {
         Cmd::Sdf(a) => cli::sdf::run(a),
         Cmd::Check(a) => cli::check::run(a),
         Cmd::Scene(a) => cli::scene::run(a),
+        Cmd::Casa2009(a) => cli::casa2009::run(a),
     };
     if let Err(e) = res {
         eprintln!("error: {e}");

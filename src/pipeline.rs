@@ -159,12 +159,15 @@ pub fn seed_particles(setup: &Setup, boundary: Option<&BoundaryGrid>) -> Result<
 pub fn build_solver(setup: &Setup) -> Result<Solver> {
     let boundary = build_boundary(setup)?;
     let particles = seed_particles(setup, boundary.as_ref())?;
-    Ok(Solver::new(
+    let mut solver = Solver::new(
         setup.params,
         particles,
         boundary.map(Arc::new),
         setup.domain,
-    ))
+    );
+    solver.surface_tension = setup.surface_tension;
+    solver.open_sides = setup.open_sides;
+    Ok(solver)
 }
 
 /// The requested fields of the solver's current state.
@@ -239,12 +242,24 @@ impl Progress {
     }
 }
 
+/// The scene at its preview spacing. A fixed dt is scaled by preview/full spacing, so the
+/// preview keeps the full run's CFL number c·δt/h and the correction loop's κ = Ω c²δt² λ_max
+/// (∝ (c·δt/h)²): at the full run's dt a coarse preview would have a correction 10–20× weaker
+/// (measured: 2 % volume growth in 0.04 s on the wet-bed preview instead of < 0.1 %).
+pub fn preview_setup(setup: &Setup) -> Result<Setup> {
+    let mut s = setup.with_spacing(setup.preview_spacing)?;
+    if let crate::sph::params::TimeStep::Fixed { dt } = &mut s.params.time_step {
+        *dt *= (setup.preview_spacing / setup.params.spacing) as f64;
+    }
+    Ok(s)
+}
+
 /// Run a scene into a run directory. Returns the manifest; on instability the manifest is
 /// written with the diagnostic and `Error::Unstable` is returned.
 pub fn run(setup: &Setup, opts: &RunOptions) -> Result<RunManifest> {
     let setup = match (opts.spacing, opts.preview) {
         (Some(dx), _) => setup.with_spacing(dx)?,
-        (None, true) => setup.with_spacing(setup.preview_spacing)?,
+        (None, true) => preview_setup(setup)?,
         _ => setup.clone(),
     };
     let end = opts.until.unwrap_or(setup.end);
@@ -397,6 +412,8 @@ fn new_manifest(setup: &Setup, solver: &Solver) -> RunManifest {
     parameters["smoothing_ratio"] = setup.smoothing_ratio.into();
     parameters["boundary_cell"] = (setup.boundary_cell * p.spacing).into();
     parameters["wall_model"] = "sdf_density_map".into();
+    parameters["surface_tension"] = setup.surface_tension.into();
+    parameters["open_sides"] = serde_json::to_value(setup.open_sides).expect("bools serialise");
     RunManifest {
         version: env!("CARGO_PKG_VERSION").into(),
         scene_file: setup.path.display().to_string(),
@@ -429,4 +446,5 @@ fn update_manifest(m: &mut RunManifest, solver: &Solver, started: Instant) {
     m.wall_s = started.elapsed().as_secs_f64();
     m.stages = solver.stages.per_step();
     m.wall_guard_hits = solver.wall_guard_hits;
+    m.removed_particles = solver.removed_particles;
 }

@@ -1,0 +1,152 @@
+//! Surface tension: the colour-field (continuum surface force) model of Müller et al. (2003) /
+//! Morris (2000), as Bao et al. (2009) use it (eqs 16 and 17).
+//!
+//! Per particle, in three gathers over the neighbour list (W_ij is computed from r_ij on the
+//! fly; the lists store j and F_ij with ∇_i W_ij = F_ij (x_i − x_j)):
+//! 1. colour `c_i = Σ_j (m/ρ_j) W_ij` (i included, so an interior particle has c ≈ 1) and
+//!    normal `n_i = ∇c_i = Σ_j (m/ρ_j) ∇_i W_ij` (i excluded: ∇W(0) = 0). n points into the
+//!    fluid.
+//! 2. the curvature and eq 16 `f_s,i = σ κ_i n_i` with `κ = −∇²c/|n|`, only where
+//!    `|n_i| > threshold / h` (surface particles; threshold 0.1; interior particles on a
+//!    disordered lattice have |n| h ≈ 0.01–0.05), zero elsewhere. Two discretisations
+//!    ([`Curvature`]):
+//!    * as printed, with Morris' Laplacian `∇²c_i = 2 Σ_j (m/ρ_j) (c_i − c_j) F_ij`
+//!      (F_ij = W'(r)/r < 0; exact for quadratic fields on a full neighbourhood: for c = |x|²,
+//!      2 Σ V r² (−F) → 2d);
+//!    * **used by the solver**: `κ = −∇·n̂`, `∇·n̂_i = Σ_j (m/ρ_j)(n̂_j − n̂_i)·∇_i W_ij` over
+//!      neighbours with a defined normal. Since `∇²c/|n| = ∇·n̂ + n̂·∇|n|/|n|`, this drops the
+//!      normal-gradient term. With a one-sided colour field (no air particles) that term does
+//!      not average out across the interface: it is positive on the outer half of the
+//!      transition and pushes the outermost particles off. Measured on the cube drop at
+//!      dx = 0.5 mm: with the Laplacian form a corner particle was ejected and left the domain
+//!      at t = 0.074 s; the divergence form ran stably to 0.1 s.
+//! 3. Eq 17 smoothing `f_i ← Σ_j f_s,j W_ij / Σ_j W_ij` (i included), then the acceleration
+//!    `f_i / ρ_i` is added to the forces.
+//!
+//! f_s is a force per volume (N/m³): σ [N/m] · ∇²c [1/m²] / |n| [1/m] · n [1/m].
+//! Every pass is a gather, so results do not depend on the thread count.
+
+use glam::Vec3A;
+use rayon::prelude::*;
+
+use super::kernel::CubicSpline;
+use super::terms::PairCtx;
+
+/// |n| h below which a particle is treated as interior (no surface force).
+pub const NORMAL_THRESHOLD: f32 = 0.1;
+
+/// Reusable per-particle buffers.
+#[derive(Debug, Clone, Default)]
+pub struct SurfaceScratch {
+    /// Colour c_i.
+    pub colour: Vec<f32>,
+    /// Normal n_i = ∇c_i.
+    pub normal: Vec<Vec3A>,
+    /// Unsmoothed eq-16 force per volume.
+    pub force: Vec<Vec3A>,
+}
+
+/// Pass 1: colour and normal of every particle into `s.colour`, `s.normal`.
+pub fn colour_field(ctx: &PairCtx, rho: &[f32], kernel: &CubicSpline, s: &mut SurfaceScratch) {
+    let n = ctx.x.len();
+    let m = ctx.params.mass;
+    let w0 = kernel.w(0.0);
+    s.colour.resize(n, 0.0);
+    s.normal.resize(n, Vec3A::ZERO);
+    s.colour
+        .par_iter_mut()
+        .zip(s.normal.par_iter_mut())
+        .enumerate()
+        .for_each(|(i, (c, nv))| {
+            let (js, fs) = ctx.nl.of(i);
+            let xi = ctx.x[i];
+            let mut cs = w0 / rho[i];
+            let mut g = Vec3A::ZERO;
+            for (&j, &f) in js.iter().zip(fs) {
+                let j = j as usize;
+                let xij = xi - ctx.x[j];
+                let vj = 1.0 / rho[j];
+                cs += vj * kernel.w(xij.length());
+                g += (vj * f) * xij;
+            }
+            *c = m * cs;
+            *nv = m * g;
+        });
+}
+
+/// How the curvature `κ = −∇²c/|n|` of eq 16 is discretised.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Curvature {
+    /// `κ = −∇·n̂ = −Σ_j (m/ρ_j) (n̂_j − n̂_i)·∇_i W_ij` over neighbours with |n_j| h above half
+    /// the threshold (Morris 2000). The solver's choice.
+    #[default]
+    NormalDivergence,
+    /// Eq 16 as printed with Morris' Laplacian `∇²c_i = 2 Σ_j (m/ρ_j)(c_i − c_j) F_ij`.
+    Laplacian,
+}
+
+/// The smoothed surface-tension acceleration (eqs 16, 17) for coefficient `sigma` (N/m),
+/// added to `acc`.
+pub fn add_acceleration(
+    ctx: &PairCtx,
+    rho: &[f32],
+    kernel: &CubicSpline,
+    (sigma, form): (f32, Curvature),
+    s: &mut SurfaceScratch,
+    acc: &mut [Vec3A],
+) {
+    colour_field(ctx, rho, kernel, s);
+    let n = ctx.x.len();
+    let m = ctx.params.mass;
+    let min_n = NORMAL_THRESHOLD / ctx.params.h;
+    s.force.resize(n, Vec3A::ZERO);
+    let (colour, normal) = (&s.colour, &s.normal);
+    let div_form = form == Curvature::NormalDivergence;
+    s.force.par_iter_mut().enumerate().for_each(|(i, f)| {
+        let nv = normal[i];
+        let len = nv.length();
+        if len <= min_n {
+            *f = Vec3A::ZERO;
+            return;
+        }
+        let (js, fs) = ctx.nl.of(i);
+        let xi = ctx.x[i];
+        if div_form {
+            let ni = nv / len;
+            let mut div = 0.0f32;
+            for (&j, &fij) in js.iter().zip(fs) {
+                let j = j as usize;
+                let nj = normal[j];
+                let lj = nj.length();
+                if lj > 0.5 * min_n {
+                    div += (fij / rho[j]) * (nj / lj - ni).dot(xi - ctx.x[j]);
+                }
+            }
+            // ∇·n̂ = Σ V (n̂_j − n̂_i)·∇W; f = σ κ n with κ = −∇·n̂.
+            *f = (-sigma * m * div) * nv;
+            return;
+        }
+        let ci = colour[i];
+        let mut lap = 0.0f32;
+        for (&j, &fij) in js.iter().zip(fs) {
+            let j = j as usize;
+            lap += (ci - colour[j]) * fij / rho[j];
+        }
+        let lap = 2.0 * m * lap;
+        *f = (-sigma * lap / len) * nv;
+    });
+    let force = &s.force;
+    let w0 = kernel.w(0.0);
+    acc.par_iter_mut().enumerate().for_each(|(i, a)| {
+        let (js, _) = ctx.nl.of(i);
+        let xi = ctx.x[i];
+        let (mut num, mut den) = (w0 * force[i], w0);
+        for &j in js {
+            let j = j as usize;
+            let w = kernel.w((xi - ctx.x[j]).length());
+            num += w * force[j];
+            den += w;
+        }
+        *a += num / (den * rho[i]);
+    });
+}
