@@ -154,7 +154,7 @@ fn dem_shot_end_to_end_with_cost_estimate() {
     assert_eq!((img.width(), img.height()), (900, 700));
 
     let setup = pcsph::scene::load(&scene).unwrap();
-    let preview = setup.with_spacing(setup.preview_spacing).unwrap();
+    let preview = pcsph::pipeline::preview_setup(&setup).unwrap();
     let est = estimate(
         &preview,
         &CostOptions {

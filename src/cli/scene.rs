@@ -123,7 +123,7 @@ pub fn run(a: &SceneArgs) -> Result<()> {
         SceneCmd::Cost(a) => {
             let setup = crate::scene::load(&a.scene)?;
             let setup = match (a.preview, a.spacing) {
-                (true, _) => setup.with_spacing(setup.preview_spacing)?,
+                (true, _) => crate::pipeline::preview_setup(&setup)?,
                 (_, Some(dx)) => setup.with_spacing(dx)?,
                 _ => setup,
             };
