@@ -15,8 +15,8 @@ use crate::export::spec::OutputSpec;
 use crate::sph::kernel::CubicSpline;
 use crate::sph::params::{Correction, Eos, GuardLimits, Method, SimParams, TimeStep};
 use crate::sph::stability::correction_kappa;
-pub use raw::BoundarySpec;
 use raw::RawScene;
+pub use raw::{BoundarySpec, ValidateKind};
 use units::{Kind, Quantity};
 
 /// A block of water.
@@ -63,6 +63,13 @@ pub struct Setup {
     pub end: f64,
     /// Outputs.
     pub output: OutputSpec,
+    /// `[solver.correction]` as given (restored by [`Setup::with_method`]).
+    pub correction: Correction,
+    /// `[solver.iisph]` (in the [`Correction`] fields, see there).
+    pub iisph: Correction,
+    /// Which measures `pcsph sweep` applies: `[validate] kind`, or inferred (see
+    /// [`Setup::validate_kind`]).
+    pub validate: ValidateKind,
 }
 
 /// Read and validate a scene file.
@@ -324,6 +331,36 @@ impl Validator<'_> {
                 ));
             }
         }
+        let ri = &s.iisph;
+        let iisph = Correction {
+            iterations: ri
+                .max_iterations
+                .unwrap_or(crate::sph::iisph::DEFAULT.iterations),
+            tolerance: ri
+                .tolerance
+                .unwrap_or(crate::sph::iisph::DEFAULT.tolerance as f64)
+                as f32,
+            relax_pressure: ri
+                .relaxation
+                .unwrap_or(crate::sph::iisph::DEFAULT.relax_pressure as f64)
+                as f32,
+            relax_velocity: crate::sph::iisph::DEFAULT.relax_velocity,
+        };
+        if !(iisph.relax_pressure > 0.0 && iisph.relax_pressure <= 1.0) {
+            return Err(self.bad(
+                "solver.iisph.relaxation",
+                format!("must be in (0, 1] (got {})", iisph.relax_pressure),
+                "use 0.5 (Ihmsen et al. 2014)",
+            ));
+        }
+        if iisph.iterations == 0 || !(iisph.tolerance > 0.0) {
+            return Err(self.bad(
+                "solver.iisph",
+                "max_iterations must be at least 1 and tolerance positive",
+                "e.g. max_iterations = 100, tolerance = 0.001",
+            ));
+        }
+        let method = s.method.unwrap_or(Method::Bao2009);
         let g = &r.guard;
         let max_speed = match &g.max_speed {
             Some(q) => self.positive(
@@ -373,8 +410,12 @@ impl Validator<'_> {
             viscosity: viscosity as f32,
             artificial_viscosity: ph.artificial_viscosity.unwrap_or(0.0) as f32,
             gravity: gravity.to_array(),
-            method: s.method.unwrap_or(Method::Bao2009),
-            correction,
+            method,
+            correction: if method == Method::Iisph {
+                iisph
+            } else {
+                correction
+            },
             time_step,
             guard,
         };
@@ -403,6 +444,14 @@ impl Validator<'_> {
             fps,
             end,
             output: r.output.clone(),
+            correction,
+            iisph,
+            validate: ValidateKind::None,
+        };
+        let mut setup = setup;
+        setup.validate = match r.validate {
+            Some(v) => v.kind,
+            None => setup.infer_validate_kind(),
         };
         setup.check_correction_stability()?;
         Ok(setup)
@@ -419,6 +468,52 @@ impl Setup {
         p.mass = p.rest_density * dx.powi(p.dim as i32);
         s.check_correction_stability()?;
         Ok(s)
+    }
+
+    /// The same scene with another pressure method (its correction or IISPH settings follow;
+    /// the Ω check is repeated).
+    pub fn with_method(&self, method: Method) -> Result<Setup> {
+        let mut s = self.clone();
+        s.params.method = method;
+        s.params.correction = if method == Method::Iisph {
+            self.iisph
+        } else {
+            self.correction
+        };
+        s.check_correction_stability()?;
+        Ok(s)
+    }
+
+    /// Without `[validate]`: one water block resting on the floor of a tank is a dam break when
+    /// it fills less than half the tank's length along x, and a hydrostatic tank when it spans
+    /// the tank's full horizontal extent; anything else gets the density measures only.
+    pub fn infer_validate_kind(&self) -> ValidateKind {
+        let (Some(f), [BoundarySpec::Tank { min, max, .. }]) =
+            (self.fluids.first(), self.boundaries.as_slice())
+        else {
+            return ValidateKind::None;
+        };
+        if self.fluids.len() != 1 {
+            return ValidateKind::None;
+        }
+        let dim = self.params.dim;
+        let dx = self.params.spacing as f64;
+        let up = dim - 1;
+        let on_floor = (f.min[up] as f64 - min[up]).abs() < dx;
+        let spans = |a: usize| {
+            (f.min[a] as f64 - min[a]).abs() < dx && (f.max[a] as f64 - max[a]).abs() < dx
+        };
+        if !on_floor {
+            ValidateKind::None
+        } else if (0..up).all(spans) {
+            ValidateKind::Hydrostatic
+        } else if (f.min.x as f64 - min[0]).abs() < dx
+            && ((f.max.x - f.min.x) as f64) < 0.5 * (max[0] - min[0])
+        {
+            ValidateKind::Dambreak
+        } else {
+            ValidateKind::None
+        }
     }
 
     /// Largest step the run can take (fixed dt, or eq 8's CFL bound at rest).

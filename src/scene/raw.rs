@@ -33,6 +33,8 @@ pub struct RawScene {
     /// Stability guard limits.
     #[serde(default)]
     pub guard: RawGuard,
+    /// Which accuracy measures apply (`pcsph sweep`).
+    pub validate: Option<RawValidate>,
     /// Frame rate and end time.
     pub frames: RawFrames,
     /// Output formats and fields.
@@ -121,7 +123,7 @@ pub struct RawPhysics {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawSolver {
-    /// `bao2009` (default) or `wcsph`.
+    /// `bao2009` (default), `wcsph` or `iisph`.
     pub method: Option<Method>,
     /// Particle spacing dx.
     pub spacing: Quantity,
@@ -142,6 +144,21 @@ pub struct RawSolver {
     /// The correction loop.
     #[serde(default)]
     pub correction: RawCorrection,
+    /// The IISPH pressure solve (`method = "iisph"`).
+    #[serde(default)]
+    pub iisph: RawIisph,
+}
+
+/// `[solver.iisph]`.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawIisph {
+    /// Maximum Jacobi sweeps per step (default 100).
+    pub max_iterations: Option<u32>,
+    /// Stop once the mean compression |ρ/ρ0 − 1| is below this (default 0.001).
+    pub tolerance: Option<f64>,
+    /// Jacobi relaxation ω (default 0.5).
+    pub relaxation: Option<f64>,
 }
 
 /// `[solver.correction]`.
@@ -156,6 +173,27 @@ pub struct RawCorrection {
     pub relax_pressure: Option<f64>,
     /// Ω (default 0.5).
     pub relax_velocity: Option<f64>,
+}
+
+/// `[validate]`: what kind of experiment the scene is, for `pcsph sweep`'s measures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawValidate {
+    /// `dambreak` (surge front against Martin & Moyce) or `hydrostatic` (pressure against
+    /// ρ0 g (H − z)) or `none`.
+    pub kind: ValidateKind,
+}
+
+/// The experiment a scene represents.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ValidateKind {
+    /// A collapsing water column: front position against Martin & Moyce (1952).
+    Dambreak,
+    /// Water at rest in a tank: time-averaged pressure against ρ0 g (H − z).
+    Hydrostatic,
+    /// Density and volume measures only.
+    None,
 }
 
 /// `[guard]`.

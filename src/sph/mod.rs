@@ -5,6 +5,7 @@
 //! normalised for the run's dimension and the cell grid has a single layer in z.
 
 pub mod bao2009_correction;
+pub mod iisph;
 pub mod kernel;
 pub mod neighbors;
 pub mod params;

@@ -20,6 +20,9 @@ pub enum Method {
     Wcsph,
     /// WCSPH plus the pressure correction of Bao et al. (2009), eqs 11, 12 and 15.
     Bao2009,
+    /// Implicit incompressible SPH (Ihmsen et al. 2014): a pressure Poisson solve by relaxed
+    /// Jacobi, the projection reference (see `sph::iisph`).
+    Iisph,
 }
 
 impl Method {
@@ -28,11 +31,14 @@ impl Method {
         match self {
             Method::Wcsph => "wcsph",
             Method::Bao2009 => "bao2009",
+            Method::Iisph => "iisph",
         }
     }
 }
 
-/// Settings of the pressure-correction loop (eqs 11, 12, 15).
+/// Settings of the pressure-correction loop (eqs 11, 12, 15). With `iisph` the same fields carry
+/// `[solver.iisph]`: `iterations` = max Jacobi sweeps, `tolerance` = mean density error
+/// (dimensionless), `relax_pressure` = the Jacobi relaxation ω (`relax_velocity` unused).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Correction {
     /// Maximum number of iterations per step.

@@ -4,6 +4,7 @@
 //! 1. sort particles by cell, build neighbour lists, sample the walls;
 //! 2. `p = EOS(ρ)` (eq 6/7);
 //! 3. `v* = v + δt (−∇p/ρ + ν∇²v + g)` (eq 4);
+//!    (`iisph`: skipped; `sph::iisph::advance` solves for the pressure and updates v instead);
 //! 4. `bao2009` only: the correction loop on v* (eqs 11, 12, 15) → v^{n+1}, and the reported
 //!    pressure `p + ω Σ δp`;
 //! 5. kinematic wall guard: remove the velocity component into a wall closer than dx/2;
@@ -69,7 +70,7 @@ impl Particles {
 pub struct StepReport {
     /// Step size used.
     pub dt: f64,
-    /// Correction loop outcome (`bao2009`).
+    /// Correction loop outcome (`bao2009`), or the Jacobi sweeps of the pressure solve (`iisph`).
     pub correction: Option<LoopReport>,
 }
 
@@ -117,6 +118,7 @@ pub struct Solver {
     p_wall: Vec<f32>,
     drho: Vec<f32>,
     scratch: Scratch,
+    iisph: super::iisph::Scratch,
 }
 
 /// Deterministic f64 sum of per-particle values (fixed chunking, whatever the thread count).
@@ -162,6 +164,7 @@ impl Solver {
             p_wall: Vec::new(),
             drho: Vec::new(),
             scratch: Scratch::default(),
+            iisph: Default::default(),
         };
         s.refresh_neighbors();
         terms::equation_of_state(&s.params, &s.particles.rho, &mut s.particles.p);
@@ -244,7 +247,7 @@ impl Solver {
 
         let t = Instant::now();
         self.acc.resize(n, Vec3A::ZERO);
-        {
+        if self.params.method != Method::Iisph {
             let Particles { x, v, rho, p, .. } = &mut self.particles;
             let ctx = PairCtx {
                 x,
@@ -288,6 +291,32 @@ impl Solver {
             {
                 return Err(self.diagnose_correction(rep));
             }
+        }
+
+        if self.params.method == Method::Iisph {
+            let t = Instant::now();
+            let Particles { x, v, rho, p, id } = &mut self.particles;
+            let ctx = PairCtx {
+                x,
+                nl: &self.nl,
+                walls: &self.walls,
+                params: &self.params,
+            };
+            let cfg = self.params.correction;
+            let rep = super::iisph::advance(
+                &ctx,
+                &self.kernel,
+                &cfg,
+                dtf,
+                v,
+                rho,
+                p,
+                id,
+                &mut self.iisph,
+            );
+            self.stages
+                .add_iterations("pressure_solve", t, rep.iterations);
+            correction = Some(rep);
         }
 
         let t = Instant::now();

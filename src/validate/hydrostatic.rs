@@ -1,5 +1,6 @@
-//! Water at rest in a tank: pressure against ρ0 g (H − z), drift and kinetic energy, with and
-//! without the pressure correction.
+//! Water at rest in a tank: pressure against ρ0 g (H − z), drift and kinetic energy, for any
+//! pressure method (WCSPH, the Bao correction, IISPH). [`PressureProfile`] is the time-averaged
+//! pressure measure, shared with `pcsph sweep`.
 
 use glam::Vec3A;
 use serde::Serialize;
@@ -12,9 +13,59 @@ use crate::sph::kernel::CubicSpline;
 use crate::sph::params::{Correction, Eos, GuardLimits, Method, SimParams, TimeStep};
 use crate::sph::solver::{Particles, Solver};
 
+/// Time-averaged pressure and height per particle id, compared with ρ0 g (top − z).
+#[derive(Debug, Clone, Default)]
+pub struct PressureProfile {
+    p_sum: Vec<f64>,
+    z_sum: Vec<f64>,
+    count: u64,
+}
+
+impl PressureProfile {
+    /// Add the solver's current pressures and heights.
+    pub fn add(&mut self, solver: &Solver) {
+        let ps = &solver.particles;
+        let up = solver.params.up_axis();
+        let n = ps.id.iter().copied().max().map_or(0, |v| v as usize + 1);
+        if self.p_sum.len() < n {
+            self.p_sum.resize(n, 0.0);
+            self.z_sum.resize(n, 0.0);
+        }
+        for i in 0..ps.len() {
+            let id = ps.id[i] as usize;
+            self.p_sum[id] += ps.p[i] as f64;
+            self.z_sum[id] += ps.x[i][up] as f64;
+        }
+        self.count += 1;
+    }
+
+    /// (mean |p̄ − ρ0 g (top − z̄)|, mean signed error), both over ρ0 g `depth`, over particles
+    /// deeper than `depth`/5 below `top`. None before any sample.
+    pub fn error(&self, rho0: f64, g: f64, top: f64, depth: f64) -> Option<(f64, f64)> {
+        if self.count == 0 {
+            return None;
+        }
+        let scale = rho0 * g * depth;
+        let (mut err, mut bias, mut m) = (0.0, 0.0, 0usize);
+        for (p, z) in self.p_sum.iter().zip(&self.z_sum) {
+            let (pm, zm) = (p / self.count as f64, z / self.count as f64);
+            let d = top - zm;
+            if d > 0.2 * depth {
+                let e = (pm - rho0 * g * d) / scale;
+                err += e.abs();
+                bias += e;
+                m += 1;
+            }
+        }
+        Some((err / m.max(1) as f64, bias / m.max(1) as f64))
+    }
+}
+
 /// One run of the test.
 #[derive(Debug, Clone, Serialize)]
 pub struct HydrostaticRun {
+    /// Pressure method (`wcsph`, `bao2009`, `iisph`).
+    pub method: &'static str,
     /// With the Bao correction.
     pub corrected: bool,
     /// Mean |p̄ − ρ0 g (H − z̄)| / (ρ0 g H) over particles deeper than H/5, p̄ and z̄ averaged
@@ -96,7 +147,7 @@ impl HydrostaticSetup {
         }
     }
 
-    fn params(&self, corrected: bool) -> SimParams {
+    fn params(&self, method: Method) -> SimParams {
         let dx = self.spacing;
         let mut g = [0.0f32; 3];
         g[self.dim - 1] = -9.81;
@@ -115,16 +166,16 @@ impl HydrostaticSetup {
                 .and_then(|v| v.parse().ok())
                 .unwrap_or(0.02),
             gravity: g,
-            method: if corrected {
-                Method::Bao2009
+            method,
+            correction: if method == Method::Iisph {
+                crate::sph::iisph::DEFAULT
             } else {
-                Method::Wcsph
-            },
-            correction: Correction {
-                iterations: 5,
-                tolerance: 0.0,
-                relax_pressure: 0.5,
-                relax_velocity: 0.5,
+                Correction {
+                    iterations: 5,
+                    tolerance: 0.0,
+                    relax_pressure: 0.5,
+                    relax_velocity: 0.5,
+                }
             },
             time_step: TimeStep::Fixed { dt: self.dt },
             guard: GuardLimits {
@@ -136,8 +187,9 @@ impl HydrostaticSetup {
     }
 }
 
-fn run_one(s: &HydrostaticSetup, corrected: bool) -> Result<HydrostaticRun> {
-    let p = s.params(corrected);
+/// Run the test with one pressure method.
+pub fn run_method(s: &HydrostaticSetup, method: Method) -> Result<HydrostaticRun> {
+    let p = s.params(method);
     let up = s.dim - 1;
     let mut hi = Vec3A::splat(s.width);
     hi[up] = 2.0 * s.depth;
@@ -188,31 +240,16 @@ fn run_one(s: &HydrostaticSetup, corrected: bool) -> Result<HydrostaticRun> {
     let steps = (s.duration / s.dt).round() as u64;
     let avg_from = steps * 3 / 4;
     let np = solver.particles.len();
-    let (mut p_sum, mut z_sum, mut count) = (vec![0.0f64; np], vec![0.0f64; np], 0u64);
+    let mut profile = PressureProfile::default();
     for step in 0..steps {
         solver.step(s.dt).map_err(Error::Unstable)?;
         if step >= avg_from {
-            count += 1;
-            let ps = &solver.particles;
-            for i in 0..np {
-                let id = ps.id[i] as usize;
-                p_sum[id] += ps.p[i] as f64;
-                z_sum[id] += ps.x[i][up] as f64;
-            }
+            profile.add(&solver);
         }
     }
-    let scale = 1000.0 * g as f64 * s.depth as f64;
-    let (mut err, mut bias, mut m) = (0.0, 0.0, 0usize);
-    for id in 0..np {
-        let (pm, zm) = (p_sum[id] / count as f64, z_sum[id] / count as f64);
-        let depth = s.depth as f64 - zm;
-        if depth > 0.2 * s.depth as f64 {
-            let e = (pm - 1000.0 * g as f64 * depth) / scale;
-            err += e.abs();
-            bias += e;
-            m += 1;
-        }
-    }
+    let (err, bias) = profile
+        .error(1000.0, g as f64, s.depth as f64, s.depth as f64)
+        .unwrap_or((f64::NAN, f64::NAN));
     let end = positions_by_id(&solver);
     let drifts: Vec<f64> = end
         .iter()
@@ -220,9 +257,10 @@ fn run_one(s: &HydrostaticSetup, corrected: bool) -> Result<HydrostaticRun> {
         .map(|(a, b)| ((*a - *b).length() / s.spacing) as f64)
         .collect();
     Ok(HydrostaticRun {
-        corrected,
-        pressure_rel_error: err / m.max(1) as f64,
-        pressure_bias: bias / m.max(1) as f64,
+        method: method.name(),
+        corrected: method == Method::Bao2009,
+        pressure_rel_error: err,
+        pressure_bias: bias,
         drift_dx: drifts.iter().cloned().fold(0.0, f64::max),
         mean_drift_dx: drifts.iter().sum::<f64>() / drifts.len() as f64,
         kinetic_energy: solver.summary().kinetic_energy,
@@ -239,6 +277,9 @@ pub fn run(s: &HydrostaticSetup) -> Result<HydrostaticReport> {
         depth: s.depth as f64,
         spacing: s.spacing as f64,
         duration: s.duration,
-        runs: vec![run_one(s, true)?, run_one(s, false)?],
+        runs: vec![
+            run_method(s, Method::Bao2009)?,
+            run_method(s, Method::Wcsph)?,
+        ],
     })
 }
