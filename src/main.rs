@@ -29,6 +29,8 @@ enum Cmd {
     Sdf(cli::sdf::SdfArgs),
     /// Re-read a run directory and check it.
     Check(cli::check::CheckArgs),
+    /// Speed against accuracy: run a scene over a grid of methods and settings.
+    Sweep(cli::sweep::SweepArgs),
 }
 
 fn main() {
@@ -49,6 +51,7 @@ fn main() {
         Cmd::Terrain(a) => cli::terrain::run(a),
         Cmd::Sdf(a) => cli::sdf::run(a),
         Cmd::Check(a) => cli::check::run(a),
+        Cmd::Sweep(a) => cli::sweep::run(a),
     };
     if let Err(e) = res {
         eprintln!("error: {e}");

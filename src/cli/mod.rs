@@ -3,5 +3,6 @@
 pub mod check;
 pub mod run;
 pub mod sdf;
+pub mod sweep;
 pub mod terrain;
 pub mod validate;

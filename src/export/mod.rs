@@ -15,6 +15,7 @@ pub mod pov;
 pub mod pvd;
 pub mod shot;
 pub mod spec;
+pub mod sweep_png;
 pub mod vtk;
 pub mod vtk_read;
 

@@ -54,7 +54,7 @@ pub fn colour_map(t: f32) -> RGBColor {
 }
 
 /// Draw into an RGB buffer of `size` with `draw`, then encode as PNG and write atomically.
-fn render_png(
+pub(crate) fn render_png(
     path: &Path,
     size: (u32, u32),
     draw: impl FnOnce(

@@ -28,6 +28,11 @@ impl StageTimes {
         self.steps += 1;
     }
 
+    /// Mean loop iterations per step (correction or pressure-solve sweeps).
+    pub fn mean_iterations(&self) -> f64 {
+        self.iterations as f64 / self.steps.max(1) as f64
+    }
+
     /// Mean seconds per step for each stage, plus `correction_per_iteration`.
     pub fn per_step(&self) -> BTreeMap<String, f64> {
         let n = self.steps.max(1) as f64;

@@ -6,11 +6,12 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::measure::{front_position, interpolate, pressure_noise};
+use super::measure::{front_position, interpolate, pressure_noise, run_frames};
 use super::reference::martin_moyce_n2_2;
 use crate::error::{Error, Result};
 use crate::pipeline::build_solver;
 use crate::scene::{self, Setup};
+use crate::sph::solver::Solver;
 
 /// The shipped scenes (embedded so the command works from any directory).
 pub const SCENES: [(&str, &str); 2] = [
@@ -96,57 +97,101 @@ impl DamBreakRun {
     }
 }
 
+/// The dam-break measures, fed frame by frame: surge front Z/a against Martin & Moyce and the
+/// pressure noise (frames from t = 0.1 s on).
+#[derive(Debug, Clone)]
+pub struct FrontProbe {
+    x0: f64,
+    a: f64,
+    height: f64,
+    rho0: f64,
+    tank_len: f64,
+    min_neighbors: usize,
+    /// T = t √(2g/a) of the front series.
+    pub front_t: Vec<f64>,
+    /// Z/a of the front series.
+    pub front_z: Vec<f64>,
+    noise: Vec<f64>,
+}
+
+impl FrontProbe {
+    /// Probe for a scene whose first fluid block is the column (width a along x).
+    pub fn new(setup: &Setup) -> Result<Self> {
+        let column = setup.fluids.first().ok_or_else(|| {
+            Error::input(
+                &setup.path,
+                "fluid",
+                "no water column",
+                "add a [[fluid]] block",
+            )
+        })?;
+        let up = setup.params.up_axis();
+        Ok(FrontProbe {
+            x0: column.min.x as f64,
+            a: (column.max.x - column.min.x) as f64,
+            height: (column.max[up] - column.min[up]) as f64,
+            rho0: setup.params.rest_density as f64,
+            tank_len: (setup.domain.1.x - column.min.x) as f64,
+            min_neighbors: if setup.params.dim == 2 { 21 } else { 90 } / 3,
+            front_t: Vec::new(),
+            front_z: Vec::new(),
+            noise: Vec::new(),
+        })
+    }
+
+    /// Record the frame at time `t`.
+    pub fn frame(&mut self, solver: &Solver, t: f64) {
+        let g = 9.81f64;
+        let z = (front_position(solver, 0, self.min_neighbors) as f64 - self.x0) / self.a;
+        self.front_t.push(t * (2.0 * g / self.a).sqrt());
+        self.front_z.push(z);
+        if t >= 0.1 {
+            self.noise
+                .push(pressure_noise(solver, self.rho0 * g * self.height));
+        }
+    }
+
+    /// RMS of model − measured Z/a at the measured T inside the run (NaN if none).
+    pub fn front_rms_error(&self) -> f64 {
+        let (mt, mz) = martin_moyce_n2_2();
+        let limit = self.tank_len / self.a - 0.5;
+        let errs: Vec<f64> = mt
+            .iter()
+            .zip(&mz)
+            .filter(|(_, &z)| z < limit)
+            .filter_map(|(&t, &z)| interpolate(&self.front_t, &self.front_z, t).map(|m| m - z))
+            .collect();
+        if errs.is_empty() {
+            return f64::NAN;
+        }
+        (errs.iter().map(|e| e * e).sum::<f64>() / errs.len() as f64).sqrt()
+    }
+
+    /// Mean pressure noise over the frames from t = 0.1 s (over ρ0 g H).
+    pub fn pressure_noise(&self) -> f64 {
+        self.noise.iter().sum::<f64>() / self.noise.len().max(1) as f64
+    }
+}
+
 /// Run one dam-break scene (at an optional other spacing and end time).
 pub fn run_scene(setup: &Setup, spacing: Option<f32>, until: Option<f64>) -> Result<DamBreakRun> {
     let setup = match spacing {
         Some(dx) => setup.with_spacing(dx)?,
         None => setup.clone(),
     };
-    let column = setup.fluids.first().ok_or_else(|| {
-        Error::input(
-            &setup.path,
-            "fluid",
-            "no water column",
-            "add a [[fluid]] block",
-        )
-    })?;
-    let a = (column.max.x - column.min.x) as f64;
-    let height = (column.max.y - column.min.y) as f64;
-    let g = 9.81f64;
-    let tank_len = (setup.domain.1.x - column.min.x) as f64;
+    let mut probe = FrontProbe::new(&setup)?;
     let started = Instant::now();
     let mut solver = build_solver(&setup)?;
     let v0 = solver.summary().total_volume;
     let end = until.unwrap_or(setup.end);
-    let nframes = (end * setup.fps).round() as usize;
-    let full = if setup.params.dim == 2 { 21 } else { 90 };
-    let (mut front_t, mut front_z, mut noise) = (Vec::new(), Vec::new(), Vec::new());
-    for k in 0..=nframes {
-        let t_frame = k as f64 / setup.fps;
-        while solver.time < t_frame - 1e-9 {
-            let dt = solver.preferred_dt().min(t_frame - solver.time);
-            solver.step(dt).map_err(Error::Unstable)?;
-        }
-        solver.time = t_frame;
-        let z = (front_position(&solver, 0, full / 3) as f64 - column.min.x as f64) / a;
-        front_t.push(t_frame * (2.0 * g / a).sqrt());
-        front_z.push(z);
-        if t_frame >= 0.1 {
-            noise.push(pressure_noise(
-                &solver,
-                setup.params.rest_density as f64 * g * height,
-            ));
-        }
-    }
-    let (mt, mz) = martin_moyce_n2_2();
-    let limit = tank_len / a - 0.5;
-    let errs: Vec<f64> = mt
-        .iter()
-        .zip(&mz)
-        .filter(|(_, &z)| z < limit)
-        .filter_map(|(&t, &z)| interpolate(&front_t, &front_z, t).map(|m| m - z))
-        .collect();
-    let rms = (errs.iter().map(|e| e * e).sum::<f64>() / errs.len().max(1) as f64).sqrt();
+    run_frames(
+        &mut solver,
+        setup.fps,
+        end,
+        |_| {},
+        |s, t| probe.frame(s, t),
+    )
+    .map_err(Error::Unstable)?;
     let v1 = solver.summary().total_volume;
     Ok(DamBreakRun {
         scene: setup.path.display().to_string(),
@@ -156,12 +201,12 @@ pub fn run_scene(setup: &Setup, spacing: Option<f32>, until: Option<f64>) -> Res
         spacing: setup.params.spacing as f64,
         particles: solver.particles.len(),
         steps: solver.steps,
-        front_rms_error: if errs.is_empty() { f64::NAN } else { rms },
-        pressure_noise: noise.iter().sum::<f64>() / noise.len().max(1) as f64,
+        front_rms_error: probe.front_rms_error(),
+        pressure_noise: probe.pressure_noise(),
         volume_change: (v1 - v0) / v0,
         wall_s: started.elapsed().as_secs_f64(),
-        front_t,
-        front_z,
+        front_t: probe.front_t,
+        front_z: probe.front_z,
     })
 }
 

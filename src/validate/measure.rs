@@ -3,7 +3,31 @@
 use glam::Vec3A;
 use rayon::prelude::*;
 
+use crate::error::Diagnostic;
 use crate::sph::solver::Solver;
+
+/// Step `solver` frame by frame up to `end` at `fps`: `on_step` after every step, `on_frame`
+/// at every frame time (the start included). Stops at the first failed step.
+pub fn run_frames(
+    solver: &mut Solver,
+    fps: f64,
+    end: f64,
+    mut on_step: impl FnMut(&Solver),
+    mut on_frame: impl FnMut(&Solver, f64),
+) -> Result<(), Box<Diagnostic>> {
+    let nframes = (end * fps).round() as usize;
+    for k in 0..=nframes {
+        let t_frame = k as f64 / fps;
+        while solver.time < t_frame - 1e-9 {
+            let dt = solver.preferred_dt().min(t_frame - solver.time);
+            solver.step(dt)?;
+            on_step(solver);
+        }
+        solver.time = t_frame;
+        on_frame(solver, t_frame);
+    }
+    Ok(())
+}
 
 /// RMS over particles of `p_i − ⟨p⟩_i`, where ⟨p⟩_i is the Shepard-smoothed pressure of i's
 /// neighbourhood (i included), divided by `scale` (e.g. ρ0 g H).

@@ -5,3 +5,4 @@ pub mod divergence;
 pub mod hydrostatic;
 pub mod measure;
 pub mod reference;
+pub mod sweep;

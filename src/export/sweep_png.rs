@@ -1,0 +1,262 @@
+//! Charts of `pcsph sweep`: cost against error with the Pareto front, and stability maps over
+//! (c, dt). Plain data in, PNG out (plotters with the bundled font, see `png2d`).
+
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use super::png2d::render_png;
+use crate::Result;
+
+/// One completed run on the cost/error chart.
+#[derive(Debug, Clone)]
+pub struct CostPoint {
+    /// Cost (seconds per simulated second).
+    pub cost: f64,
+    /// Error (positive).
+    pub error: f64,
+    /// Series (the method), for the colour.
+    pub series: String,
+    /// Label written next to Pareto-optimal points.
+    pub label: String,
+}
+
+/// Indices of the Pareto-optimal points (no other point is both cheaper and more accurate),
+/// sorted by cost.
+pub fn pareto_front(points: &[CostPoint]) -> Vec<usize> {
+    let mut idx: Vec<usize> = (0..points.len())
+        .filter(|&i| points[i].cost.is_finite() && points[i].error.is_finite())
+        .collect();
+    idx.sort_by(|&a, &b| {
+        points[a]
+            .cost
+            .total_cmp(&points[b].cost)
+            .then(points[a].error.total_cmp(&points[b].error))
+    });
+    let mut front = Vec::new();
+    let mut best = f64::INFINITY;
+    for i in idx {
+        if points[i].error < best {
+            best = points[i].error;
+            front.push(i);
+        }
+    }
+    front
+}
+
+const PALETTE: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(255, 127, 14),
+    RGBColor(23, 190, 207),
+];
+
+/// log10 range of the positive values, padded.
+fn log_range(v: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
+    let (lo, hi) = v
+        .filter(|x| x.is_finite() && *x > 0.0)
+        .fold((f64::INFINITY, 0.0f64), |(a, b), x| (a.min(x), b.max(x)));
+    if lo.is_finite() && hi > lo {
+        let pad = 0.08 * (hi.log10() - lo.log10()).max(0.1);
+        lo.log10() - pad..hi.log10() + pad
+    } else if lo.is_finite() {
+        lo.log10() - 0.3..lo.log10() + 0.3
+    } else {
+        -1.0..0.0
+    }
+}
+
+fn lg(q: (f64, f64)) -> (f64, f64) {
+    (q.0.log10(), q.1.log10())
+}
+
+/// Cost (x, log) against error (y, log), one colour per series, the Pareto front joined and
+/// labelled. Returns the bytes written.
+pub fn write_pareto_png(
+    path: &Path,
+    title: &str,
+    cost_label: &str,
+    error_label: &str,
+    points: &[CostPoint],
+) -> Result<u64> {
+    let front = pareto_front(points);
+    let mut series: Vec<&str> = points.iter().map(|p| p.series.as_str()).collect();
+    series.sort();
+    series.dedup();
+    let xr = log_range(points.iter().map(|p| p.cost));
+    let yr = log_range(points.iter().map(|p| p.error));
+    render_png(path, (1000, 700), |root| {
+        let mut chart = ChartBuilder::on(root)
+            .caption(title, ("sans-serif", 22))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d(xr.clone(), yr.clone())
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .x_desc(cost_label)
+            .y_desc(error_label)
+            .x_label_formatter(&|v| format!("{:.3}", 10f64.powf(*v)))
+            .y_label_formatter(&|v| format!("{:.3}", 10f64.powf(*v)))
+            .label_style(("sans-serif", 14))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        for (k, s) in series.iter().enumerate() {
+            let col = PALETTE[k % PALETTE.len()];
+            let pts: Vec<(f64, f64)> = points
+                .iter()
+                .filter(|p| p.series == *s && p.cost > 0.0 && p.error > 0.0)
+                .map(|p| lg((p.cost, p.error)))
+                .collect();
+            chart
+                .draw_series(pts.iter().map(|&q| Circle::new(q, 5, col.filled())))
+                .map_err(|e| e.to_string())?
+                .label(*s)
+                .legend(move |(x, y)| Circle::new((x, y), 5, col.filled()));
+        }
+        let line: Vec<(f64, f64)> = front
+            .iter()
+            .map(|&i| (points[i].cost, points[i].error))
+            .filter(|q| q.0 > 0.0 && q.1 > 0.0)
+            .map(lg)
+            .collect();
+        chart
+            .draw_series(LineSeries::new(line.clone(), BLACK.stroke_width(2)))
+            .map_err(|e| e.to_string())?
+            .label("Pareto front")
+            .legend(|(x, y)| PathElement::new(vec![(x - 10, y), (x + 10, y)], BLACK));
+        chart
+            .draw_series(
+                line.iter()
+                    .map(|&q| Circle::new(q, 8, BLACK.stroke_width(2))),
+            )
+            .map_err(|e| e.to_string())?;
+        chart
+            .draw_series(front.iter().filter(|&&i| points[i].error > 0.0).map(|&i| {
+                Text::new(
+                    points[i].label.clone(),
+                    lg((points[i].cost, points[i].error)),
+                    ("sans-serif", 13).into_font(),
+                )
+            }))
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 15))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        Ok(())
+    })
+}
+
+/// One cell of a stability map.
+#[derive(Debug, Clone)]
+pub struct MapCell {
+    /// Column (index into the panel's column labels).
+    pub col: usize,
+    /// Row (index into the row labels).
+    pub row: usize,
+    /// `completed`, `failed` or `rejected`.
+    pub status: String,
+    /// Text in the cell (e.g. the failure check and time).
+    pub text: String,
+}
+
+/// One panel (e.g. one iteration count) of a stability map.
+#[derive(Debug, Clone)]
+pub struct MapPanel {
+    /// Panel title.
+    pub title: String,
+    /// Column labels (c).
+    pub cols: Vec<String>,
+    /// Row labels (dt).
+    pub rows: Vec<String>,
+    /// Cells.
+    pub cells: Vec<MapCell>,
+}
+
+/// Panels side by side (wrapping after three), cells green (completed), red (failed) or grey
+/// (rejected at load), with their text.
+pub fn write_stability_png(path: &Path, title: &str, panels: &[MapPanel]) -> Result<u64> {
+    let ncol = panels.len().clamp(1, 3);
+    let nrow = panels.len().div_ceil(3).max(1);
+    let (pw, ph) = (420u32, 300u32);
+    render_png(path, (pw * ncol as u32, ph * nrow as u32 + 40), |root| {
+        let (head, body) = root.split_vertically(40);
+        head.draw(&Text::new(
+            title.to_string(),
+            (10, 10),
+            ("sans-serif", 20).into_font(),
+        ))
+        .map_err(|e| e.to_string())?;
+        let areas = body.split_evenly((nrow, ncol));
+        for (panel, area) in panels.iter().zip(areas) {
+            let nx = panel.cols.len().max(1);
+            let ny = panel.rows.len().max(1);
+            let mut chart = ChartBuilder::on(&area)
+                .caption(&panel.title, ("sans-serif", 16))
+                .margin(8)
+                .x_label_area_size(35)
+                .y_label_area_size(60)
+                .build_cartesian_2d(0.0..nx as f64, 0.0..ny as f64)
+                .map_err(|e| e.to_string())?;
+            let cols = panel.cols.clone();
+            let rows = panel.rows.clone();
+            chart
+                .configure_mesh()
+                .disable_mesh()
+                .x_labels(nx * 2 + 1)
+                .y_labels(ny * 2 + 1)
+                .x_label_formatter(&|v| {
+                    let k = (v - 0.5).round();
+                    if (v - 0.5 - k).abs() < 1e-6 && k >= 0.0 {
+                        cols.get(k as usize).cloned().unwrap_or_default()
+                    } else {
+                        String::new()
+                    }
+                })
+                .y_label_formatter(&|v| {
+                    let k = (v - 0.5).round();
+                    if (v - 0.5 - k).abs() < 1e-6 && k >= 0.0 {
+                        rows.get(k as usize).cloned().unwrap_or_default()
+                    } else {
+                        String::new()
+                    }
+                })
+                .x_desc("c (m/s)")
+                .y_desc("dt (s)")
+                .label_style(("sans-serif", 12))
+                .draw()
+                .map_err(|e| e.to_string())?;
+            for c in &panel.cells {
+                let col = match c.status.as_str() {
+                    "completed" => RGBColor(120, 200, 120),
+                    "failed" => RGBColor(230, 110, 100),
+                    _ => RGBColor(180, 180, 180),
+                };
+                let (x, y) = (c.col as f64, c.row as f64);
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(x + 0.03, y + 0.03), (x + 0.97, y + 0.97)],
+                        col.filled(),
+                    )))
+                    .map_err(|e| e.to_string())?;
+                for (k, line) in c.text.lines().enumerate() {
+                    chart
+                        .draw_series(std::iter::once(Text::new(
+                            line.to_string(),
+                            (x + 0.08, y + 0.8 - 0.22 * k as f64),
+                            ("sans-serif", 11).into_font(),
+                        )))
+                        .map_err(|e| e.to_string())?;
+                }
+            }
+        }
+        Ok(())
+    })
+}

@@ -1,0 +1,564 @@
+//! `pcsph sweep`: run a scene over a grid of methods, equations of state, speeds of sound, time
+//! steps and correction iterations, measure cost and accuracy, and chart them.
+//!
+//! Per configuration the scene is changed only in `method`, `eos`, `c`, `dt` (fixed) and
+//! `solver.correction.iterations`; the artificial viscosity α is rescaled by c_scene/c so
+//! that the effective viscosity α h c/(2(d+2)) is the same in every run (only the pressure
+//! treatment differs). `c`, `eos` and `iterations` do not apply to `iisph` (its settings come
+//! from `[solver.iisph]`; cells left empty), `iterations` does not apply to `wcsph`.
+//!
+//! Measures (empty cells where they do not apply, and for runs that did not complete):
+//! * `max_density_error`: max over steps and particles of |ρ/ρ0 − 1`;
+//! * `mean_density_error`: mean over frames of the particle mean of |ρ/ρ0 − 1|;
+//! * `volume_drift`: (V_end − V_0)/V_0, V = Σ m/ρ;
+//! * `hydrostatic_error` (`[validate] kind = "hydrostatic"`): mean |p̄ − ρ0 g (H − z̄)|/(ρ0 g H)
+//!   over particles deeper than H/5, p̄, z̄ averaged over the steps of the last quarter of the run;
+//! * `front_error` (`kind = "dambreak"`): RMS of the surge front Z/a minus Martin & Moyce's;
+//! * `pressure_noise`: mean over frames from t = 0.1 s of RMS(p − Shepard mean)/(ρ0 g H), H the
+//!   height of the first water block;
+//! * `cpu_s_per_sim_s`: CPU seconds of the run's thread per simulated second (the charted
+//!   cost; the wall time depends on the machine's load);
+//! * `mean_iterations`: correction iterations (`bao2009`) or Jacobi sweeps (`iisph`) per step.
+//!
+//! Status: `completed`; `failed` (the stability guard stopped it: `failed_check`,
+//! `failed_time`); `rejected` (the scene check refused the configuration at load, e.g. the κ
+//! bound of the correction loop). Runs go on `jobs` worker threads, each run on its own
+//! one-thread pool, so results do not depend on `jobs` (only the wall times do).
+
+use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+use std::time::Instant;
+
+use super::dambreak::FrontProbe;
+use super::hydrostatic::PressureProfile;
+use super::measure::{pressure_noise, run_frames};
+use crate::error::{Error, Result};
+use crate::export::sweep_png::{self, CostPoint, MapCell, MapPanel};
+use crate::pipeline::build_solver;
+use crate::scene::{Setup, ValidateKind};
+use crate::sph::params::{Eos, Method, TimeStep};
+use crate::sph::solver::det_sum;
+
+/// The CSV header (the documented columns, in order).
+pub const CSV_HEADER: &str = "method,eos,c,dt,iterations,particles,steps,wall_s_per_sim_s,status,failed_check,failed_time,max_density_error,mean_density_error,volume_drift,hydrostatic_error,front_error,pressure_noise,mean_iterations,cpu_s_per_sim_s";
+
+/// CPU seconds of the calling thread (Linux `/proc/thread-self/stat`, 10 ms ticks); None
+/// elsewhere.
+pub fn thread_cpu_seconds() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/thread-self/stat").ok()?;
+    let rest = &s[s.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: f64 = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
+/// The grid to run.
+#[derive(Debug, Clone)]
+pub struct SweepSpec {
+    /// Methods.
+    pub methods: Vec<Method>,
+    /// Equations of state (WCSPH and bao2009).
+    pub eos: Vec<Eos>,
+    /// Speeds of sound (m/s).
+    pub c: Vec<f32>,
+    /// Time steps (s).
+    pub dt: Vec<f64>,
+    /// Correction iterations (bao2009).
+    pub iterations: Vec<u32>,
+    /// Spacing override.
+    pub spacing: Option<f32>,
+    /// End time override.
+    pub until: Option<f64>,
+    /// Parallel runs.
+    pub jobs: usize,
+}
+
+/// One configuration (None: does not apply to the method).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Config {
+    /// Method.
+    pub method: Method,
+    /// Equation of state.
+    pub eos: Option<Eos>,
+    /// Speed of sound.
+    pub c: Option<f32>,
+    /// Time step.
+    pub dt: f64,
+    /// Correction iterations.
+    pub iterations: Option<u32>,
+}
+
+/// One row of `sweep.csv`.
+#[derive(Debug, Clone)]
+pub struct SweepRow {
+    /// The configuration.
+    pub config: Config,
+    /// Particles.
+    pub particles: usize,
+    /// Steps taken.
+    pub steps: u64,
+    /// Wall seconds per simulated second.
+    pub wall_s_per_sim_s: Option<f64>,
+    /// CPU seconds (of the run's one thread) per simulated second: the cost charted, as it
+    /// does not depend on what else the machine runs.
+    pub cpu_s_per_sim_s: Option<f64>,
+    /// `completed`, `failed` or `rejected`.
+    pub status: String,
+    /// The failed check (or `rejected`'s scene key).
+    pub failed_check: Option<String>,
+    /// Simulated time of the failure.
+    pub failed_time: Option<f64>,
+    /// The diagnostic or error message.
+    pub message: Option<String>,
+    /// See the module documentation.
+    pub max_density_error: Option<f64>,
+    /// See the module documentation.
+    pub mean_density_error: Option<f64>,
+    /// See the module documentation.
+    pub volume_drift: Option<f64>,
+    /// See the module documentation.
+    pub hydrostatic_error: Option<f64>,
+    /// See the module documentation.
+    pub front_error: Option<f64>,
+    /// See the module documentation.
+    pub pressure_noise: Option<f64>,
+    /// See the module documentation.
+    pub mean_iterations: Option<f64>,
+}
+
+fn eos_name(e: Eos) -> &'static str {
+    match e {
+        Eos::IdealGas => "ideal_gas",
+        Eos::Tait => "tait",
+    }
+}
+
+impl Config {
+    /// Short label, e.g. `bao2009 c30 dt2e-4 k5`.
+    pub fn label(&self) -> String {
+        let mut s = self.method.name().to_string();
+        if let Some(e) = self.eos.filter(|e| *e == Eos::Tait) {
+            s += &format!(" {}", eos_name(e));
+        }
+        if let Some(c) = self.c {
+            s += &format!(" c{c}");
+        }
+        s += &format!(" dt{:.0e}", self.dt);
+        if let Some(k) = self.iterations {
+            s += &format!(" k{k}");
+        }
+        s
+    }
+}
+
+/// The configurations of a grid, in CSV order.
+pub fn configs(spec: &SweepSpec) -> Vec<Config> {
+    let mut out = Vec::new();
+    for &method in &spec.methods {
+        if method == Method::Iisph {
+            for &dt in &spec.dt {
+                out.push(Config {
+                    method,
+                    eos: None,
+                    c: None,
+                    dt,
+                    iterations: None,
+                });
+            }
+            continue;
+        }
+        for &eos in &spec.eos {
+            for &c in &spec.c {
+                for &dt in &spec.dt {
+                    let its: Vec<Option<u32>> = if method == Method::Bao2009 {
+                        spec.iterations.iter().map(|&k| Some(k)).collect()
+                    } else {
+                        vec![None]
+                    };
+                    for iterations in its {
+                        out.push(Config {
+                            method,
+                            eos: Some(eos),
+                            c: Some(c),
+                            dt,
+                            iterations,
+                        });
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The scene changed to `cfg` (see the module documentation); fails as the scene check does.
+pub fn configure(setup: &Setup, cfg: &Config) -> Result<Setup> {
+    let mut s = setup.clone();
+    let p = &mut s.params;
+    if let Some(c) = cfg.c {
+        p.artificial_viscosity *= p.sound_speed / c;
+        p.sound_speed = c;
+    }
+    if let Some(e) = cfg.eos {
+        p.eos = e;
+    }
+    p.time_step = TimeStep::Fixed { dt: cfg.dt };
+    if let Some(k) = cfg.iterations {
+        s.correction.iterations = k;
+    }
+    s.with_method(cfg.method)
+}
+
+fn empty_row(cfg: Config, status: &str) -> SweepRow {
+    SweepRow {
+        config: cfg,
+        particles: 0,
+        steps: 0,
+        wall_s_per_sim_s: None,
+        cpu_s_per_sim_s: None,
+        status: status.into(),
+        failed_check: None,
+        failed_time: None,
+        message: None,
+        max_density_error: None,
+        mean_density_error: None,
+        volume_drift: None,
+        hydrostatic_error: None,
+        front_error: None,
+        pressure_noise: None,
+        mean_iterations: None,
+    }
+}
+
+/// Run one configuration (never fails: failures become the row's status).
+pub fn run_config(setup: &Setup, cfg: Config, until: Option<f64>) -> SweepRow {
+    let s = match configure(setup, &cfg) {
+        Ok(s) => s,
+        Err(e) => {
+            let mut r = empty_row(cfg, "rejected");
+            r.failed_check = Some("load".into());
+            r.message = Some(e.to_string());
+            return r;
+        }
+    };
+    match measure(&s, cfg, until) {
+        Ok(r) => r,
+        Err(e) => {
+            let mut r = empty_row(cfg, "rejected");
+            r.failed_check = Some("load".into());
+            r.message = Some(e.to_string());
+            r
+        }
+    }
+}
+
+fn measure(s: &Setup, cfg: Config, until: Option<f64>) -> Result<SweepRow> {
+    let end = until.unwrap_or(s.end);
+    let mut solver = build_solver(s)?;
+    let rho0 = s.params.rest_density as f64;
+    let n = solver.particles.len();
+    let v0 = solver.summary().total_volume;
+    let kind = s.validate;
+    let mut probe = match kind {
+        ValidateKind::Dambreak => Some(FrontProbe::new(s)?),
+        _ => None,
+    };
+    let first = s
+        .fluids
+        .first()
+        .expect("a validated scene has a fluid block");
+    let up = s.params.up_axis();
+    let (top, depth) = (first.max[up] as f64, (first.max[up] - first.min[up]) as f64);
+    let g = 9.81f64;
+    let mut profile = PressureProfile::default();
+    let (mut max_de, mut mean_de, mut frames) = (0.0f64, 0.0f64, 0usize);
+    let mut noise = Vec::new();
+    let started = Instant::now();
+    let cpu0 = thread_cpu_seconds();
+    let res = run_frames(
+        &mut solver,
+        s.fps,
+        end,
+        |sv| {
+            max_de = max_de.max(sv.extremes().0);
+            if kind == ValidateKind::Hydrostatic && sv.time >= 0.75 * end {
+                profile.add(sv);
+            }
+        },
+        |sv, t| {
+            let ps = &sv.particles;
+            mean_de += det_sum(ps.len(), |i| (ps.rho[i] as f64 / rho0 - 1.0).abs())
+                / ps.len().max(1) as f64;
+            frames += 1;
+            match probe.as_mut() {
+                Some(p) => p.frame(sv, t),
+                None if t >= 0.1 => noise.push(pressure_noise(sv, rho0 * g * depth)),
+                None => {}
+            }
+        },
+    );
+    let wall = started.elapsed().as_secs_f64();
+    let mut row = empty_row(cfg, "completed");
+    row.particles = n;
+    row.steps = solver.steps;
+    row.wall_s_per_sim_s = (solver.time > 0.0).then(|| wall / solver.time);
+    row.cpu_s_per_sim_s = cpu0
+        .zip(thread_cpu_seconds())
+        .filter(|_| solver.time > 0.0)
+        .map(|(a, b)| (b - a) / solver.time);
+    row.mean_iterations = match cfg.method {
+        Method::Wcsph => None,
+        _ => Some(solver.stages.mean_iterations()),
+    };
+    if let Err(d) = res {
+        row.status = "failed".into();
+        row.failed_check = Some(d.check.clone());
+        row.failed_time = Some(d.time);
+        row.message = Some(d.message.clone());
+        return Ok(row);
+    }
+    row.max_density_error = Some(max_de);
+    row.mean_density_error = Some(mean_de / frames.max(1) as f64);
+    row.volume_drift = Some((solver.summary().total_volume - v0) / v0);
+    match kind {
+        ValidateKind::Hydrostatic => {
+            row.hydrostatic_error = profile.error(rho0, g, top, depth).map(|e| e.0);
+        }
+        ValidateKind::Dambreak => {
+            let p = probe.as_ref().expect("probe exists for dam breaks");
+            row.front_error = Some(p.front_rms_error()).filter(|e| e.is_finite());
+        }
+        ValidateKind::None => {}
+    }
+    row.pressure_noise = Some(match &probe {
+        Some(p) => p.pressure_noise(),
+        None => noise.iter().sum::<f64>() / noise.len().max(1) as f64,
+    });
+    Ok(row)
+}
+
+/// Run the whole grid on `spec.jobs` workers (rows in [`configs`] order). `progress` is called
+/// after each run with (done, total, row).
+pub fn run(
+    setup: &Setup,
+    spec: &SweepSpec,
+    progress: impl Fn(usize, usize, &SweepRow) + Sync,
+) -> Result<Vec<SweepRow>> {
+    let setup = match spec.spacing {
+        Some(dx) => {
+            let mut s = setup.clone();
+            // The κ check is per configuration; only the spacing changes here.
+            s.params.method = Method::Wcsph;
+            let mut s = s.with_spacing(dx)?;
+            s.params.method = setup.params.method;
+            s
+        }
+        None => setup.clone(),
+    };
+    let cfgs = configs(spec);
+    let next = AtomicUsize::new(0);
+    let done = AtomicUsize::new(0);
+    let rows: Mutex<Vec<Option<SweepRow>>> = Mutex::new(vec![None; cfgs.len()]);
+    let jobs = spec.jobs.clamp(1, cfgs.len().max(1));
+    std::thread::scope(|scope| {
+        for _ in 0..jobs {
+            scope.spawn(|| {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(1)
+                    .build()
+                    .expect("a one-thread pool");
+                loop {
+                    let k = next.fetch_add(1, Ordering::SeqCst);
+                    if k >= cfgs.len() {
+                        break;
+                    }
+                    let row = pool.install(|| run_config(&setup, cfgs[k], spec.until));
+                    let d = done.fetch_add(1, Ordering::SeqCst) + 1;
+                    progress(d, cfgs.len(), &row);
+                    rows.lock().expect("no worker panicked")[k] = Some(row);
+                }
+            });
+        }
+    });
+    Ok(rows
+        .into_inner()
+        .expect("no worker panicked")
+        .into_iter()
+        .map(|r| r.expect("every configuration ran"))
+        .collect())
+}
+
+fn cell<T: std::fmt::Display>(v: Option<T>) -> String {
+    v.map(|x| x.to_string()).unwrap_or_default()
+}
+
+fn cell_e(v: Option<f64>) -> String {
+    v.map(|x| format!("{x:.5e}")).unwrap_or_default()
+}
+
+/// The CSV text of `rows` (header [`CSV_HEADER`]).
+pub fn csv(rows: &[SweepRow]) -> String {
+    let mut out = String::from(CSV_HEADER);
+    out.push('\n');
+    for r in rows {
+        let c = &r.config;
+        let fields = [
+            c.method.name().to_string(),
+            cell(c.eos.map(eos_name)),
+            cell(c.c),
+            format!("{:e}", c.dt),
+            cell(c.iterations),
+            r.particles.to_string(),
+            r.steps.to_string(),
+            r.wall_s_per_sim_s
+                .map(|x| format!("{x:.4}"))
+                .unwrap_or_default(),
+            r.status.clone(),
+            cell(r.failed_check.clone()),
+            r.failed_time.map(|x| format!("{x:.4}")).unwrap_or_default(),
+            cell_e(r.max_density_error),
+            cell_e(r.mean_density_error),
+            cell_e(r.volume_drift),
+            cell_e(r.hydrostatic_error),
+            cell_e(r.front_error),
+            cell_e(r.pressure_noise),
+            r.mean_iterations
+                .map(|x| format!("{x:.2}"))
+                .unwrap_or_default(),
+            r.cpu_s_per_sim_s
+                .map(|x| format!("{x:.4}"))
+                .unwrap_or_default(),
+        ];
+        out += &fields.join(",");
+        out.push('\n');
+    }
+    out
+}
+
+/// The error measures a scene kind can chart, primary first: (CSV column, axis label, value).
+#[allow(clippy::type_complexity)]
+pub fn error_measures(
+    kind: ValidateKind,
+) -> Vec<(&'static str, &'static str, fn(&SweepRow) -> Option<f64>)> {
+    let mut v: Vec<(&'static str, &'static str, fn(&SweepRow) -> Option<f64>)> = Vec::new();
+    match kind {
+        ValidateKind::Dambreak => v.push((
+            "front_error",
+            "surge-front RMS error vs Martin & Moyce (Z/a)",
+            |r| r.front_error,
+        )),
+        ValidateKind::Hydrostatic => v.push((
+            "hydrostatic_error",
+            "hydrostatic pressure error / (ρ0 g H)",
+            |r| r.hydrostatic_error,
+        )),
+        ValidateKind::None => {}
+    }
+    v.push(("max_density_error", "max |ρ/ρ0 − 1|", |r| {
+        r.max_density_error
+    }));
+    v.push(("pressure_noise", "pressure noise / (ρ0 g H)", |r| {
+        r.pressure_noise
+    }));
+    v
+}
+
+/// Write `sweep.csv`, `pareto.png` (primary error measure), `pareto_<measure>.png` (the
+/// others) and `stability_<method>.png` into `dir`.
+pub fn write(dir: &Path, setup: &Setup, rows: &[SweepRow]) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    let p = dir.join("sweep.csv");
+    std::fs::write(&p, csv(rows)).map_err(|e| Error::io(&p, e))?;
+    for (k, (col, label, get)) in error_measures(setup.validate).into_iter().enumerate() {
+        let pts: Vec<CostPoint> = rows
+            .iter()
+            .filter(|r| r.status == "completed")
+            .filter_map(|r| {
+                Some(CostPoint {
+                    cost: r.cpu_s_per_sim_s.or(r.wall_s_per_sim_s)?,
+                    error: get(r)?,
+                    series: r.config.method.name().into(),
+                    label: r.config.label(),
+                })
+            })
+            .collect();
+        let name = if k == 0 {
+            "pareto.png".to_string()
+        } else {
+            format!("pareto_{col}.png")
+        };
+        sweep_png::write_pareto_png(
+            &dir.join(name),
+            &format!("{}: cost against {col}", setup.name),
+            "cost: CPU seconds (one thread) per simulated second",
+            label,
+            &pts,
+        )?;
+    }
+    let mut methods: Vec<Method> = rows.iter().map(|r| r.config.method).collect();
+    methods.dedup();
+    for m in methods {
+        let mine: Vec<&SweepRow> = rows.iter().filter(|r| r.config.method == m).collect();
+        let mut cs: Vec<Option<f32>> = mine.iter().map(|r| r.config.c).collect();
+        cs.sort_by(|a, b| a.partial_cmp(b).expect("finite c"));
+        cs.dedup();
+        let mut dts: Vec<f64> = mine.iter().map(|r| r.config.dt).collect();
+        dts.sort_by(f64::total_cmp);
+        dts.dedup();
+        let mut panels_key: Vec<(Option<Eos>, Option<u32>)> = mine
+            .iter()
+            .map(|r| (r.config.eos, r.config.iterations))
+            .collect();
+        panels_key.dedup();
+        let mut keys: Vec<(Option<Eos>, Option<u32>)> = Vec::new();
+        for k in panels_key {
+            if !keys.contains(&k) {
+                keys.push(k);
+            }
+        }
+        let panels: Vec<MapPanel> = keys
+            .iter()
+            .map(|&(e, it)| MapPanel {
+                title: format!(
+                    "{}{}{}",
+                    m.name(),
+                    e.map(|e| format!(", {}", eos_name(e))).unwrap_or_default(),
+                    it.map(|k| format!(", {k} iterations")).unwrap_or_default()
+                ),
+                cols: cs
+                    .iter()
+                    .map(|c| c.map(|c| format!("{c}")).unwrap_or_else(|| "n/a".into()))
+                    .collect(),
+                rows: dts.iter().map(|d| format!("{d:.0e}")).collect(),
+                cells: mine
+                    .iter()
+                    .filter(|r| r.config.eos == e && r.config.iterations == it)
+                    .map(|r| MapCell {
+                        col: cs.iter().position(|c| *c == r.config.c).unwrap_or(0),
+                        row: dts.iter().position(|d| *d == r.config.dt).unwrap_or(0),
+                        status: r.status.clone(),
+                        text: match r.status.as_str() {
+                            "completed" => format!(
+                                "stable\nmax dρ {:.3}",
+                                r.max_density_error.unwrap_or(f64::NAN)
+                            ),
+                            "failed" => format!(
+                                "{}\nt = {:.3} s",
+                                r.failed_check.clone().unwrap_or_default(),
+                                r.failed_time.unwrap_or(f64::NAN)
+                            ),
+                            _ => "rejected".into(),
+                        },
+                    })
+                    .collect(),
+            })
+            .collect();
+        sweep_png::write_stability_png(
+            &dir.join(format!("stability_{}.png", m.name())),
+            &format!("{}: {} stability over (c, dt)", setup.name, m.name()),
+            &panels,
+        )?;
+    }
+    Ok(())
+}
