@@ -1,7 +1,11 @@
 //! `pcsph sweep` and the IISPH reference method.
 
-use pcsph::sph::params::Method;
+use std::path::Path;
+
+use pcsph::scene::{self, ValidateKind};
+use pcsph::sph::params::{Eos, Method};
 use pcsph::validate::hydrostatic::{run_method, HydrostaticSetup};
+use pcsph::validate::sweep::{self, SweepSpec};
 
 /// IISPH holds a 2D tank at rest: time-averaged pressure within 8 % of ρ0 g (H − z) on average
 /// (measured 5.9 %), bias within 2 % (0.4 %), no particle drifting more than 4 dx (2.1 dx), over
@@ -16,4 +20,131 @@ fn iisph_keeps_a_hydrostatic_tank() {
     assert!(r.pressure_rel_error < 0.08, "{r:?}");
     assert!(r.pressure_bias.abs() < 0.02, "{r:?}");
     assert!(r.drift_dx < 4.0, "{r:?}");
+}
+
+const TINY_TANK: &str = r#"
+name = "tiny_tank"
+dim = 2
+[domain]
+min = [0.0, 0.0]
+max = [0.5, 1.0]
+[[fluid]]
+min = [0.0, 0.0]
+max = [0.5, 0.5]
+[[boundary]]
+type = "tank"
+min = [0.0, 0.0]
+max = [0.5, 1.0]
+[physics]
+sound_speed = 30
+artificial_viscosity = 0.02
+[solver]
+spacing = 0.05
+dt = 2e-4
+[frames]
+fps = 50
+end = 0.06
+"#;
+
+fn tiny_spec(jobs: usize) -> SweepSpec {
+    SweepSpec {
+        methods: vec![Method::Wcsph, Method::Bao2009, Method::Iisph],
+        eos: vec![Eos::IdealGas],
+        // c = 1 m/s: the hydrostatic start is compressed by g H / c² ≈ 5, the density guard
+        // fails at the first step; c = 1000 m/s with dt = 2e-4: κ ≫ 2, the scene check rejects
+        // the correction loop.
+        c: vec![1.0, 30.0, 1000.0],
+        dt: vec![2e-4],
+        iterations: vec![2],
+        spacing: None,
+        until: None,
+        jobs,
+    }
+}
+
+fn png_ok(path: &std::path::Path) {
+    let b = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert!(
+        b.len() > 2000,
+        "{} is only {} bytes",
+        path.display(),
+        b.len()
+    );
+    assert_eq!(&b[..8], b"\x89PNG\r\n\x1a\n", "{}", path.display());
+}
+
+/// The sweep writes the documented CSV and the charts; a failing configuration is recorded
+/// with its diagnostic and a rejected one as such, and neither stops the sweep; the measures
+/// do not depend on the number of parallel runs.
+#[test]
+fn sweep_writes_csv_and_charts_and_survives_failures() {
+    let setup = scene::parse(Path::new("tiny_tank.toml"), TINY_TANK).unwrap();
+    assert_eq!(setup.validate, ValidateKind::Hydrostatic, "inferred kind");
+    let dir = tempfile::tempdir().unwrap();
+    let rows = sweep::run(&setup, &tiny_spec(2), |_, _, _| {}).unwrap();
+    sweep::write(dir.path(), &setup, &rows).unwrap();
+    let text = std::fs::read_to_string(dir.path().join("sweep.csv")).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert!(lines[0].starts_with(
+        "method,eos,c,dt,iterations,particles,steps,wall_s_per_sim_s,status,failed_check,failed_time,max_density_error,mean_density_error,volume_drift,hydrostatic_error,front_error,pressure_noise"
+    ));
+    // wcsph × 3 c, bao2009 × 3 c × 1 iteration count, iisph × 1 dt.
+    assert_eq!(lines.len(), 1 + 3 + 3 + 1, "{text}");
+    let ncol = lines[0].split(',').count();
+    for l in &lines {
+        assert_eq!(l.split(',').count(), ncol, "{l}");
+    }
+    let find = |m: Method, c: Option<f32>| {
+        rows.iter()
+            .find(|r| r.config.method == m && r.config.c == c)
+            .unwrap()
+    };
+    let failed = find(Method::Wcsph, Some(1.0));
+    assert_eq!(failed.status, "failed");
+    assert_eq!(failed.failed_check.as_deref(), Some("density"));
+    assert!(failed.failed_time.unwrap() > 0.0);
+    assert!(failed.message.as_deref().unwrap().contains("density"));
+    let rejected = find(Method::Bao2009, Some(1000.0));
+    assert_eq!(rejected.status, "rejected", "{rejected:?}");
+    assert!(rejected
+        .message
+        .as_deref()
+        .unwrap()
+        .contains("relax_velocity"));
+    for (m, c) in [
+        (Method::Wcsph, Some(30.0)),
+        (Method::Bao2009, Some(30.0)),
+        (Method::Iisph, None),
+    ] {
+        let r = find(m, c);
+        assert_eq!(r.status, "completed", "{r:?}");
+        assert!(r.hydrostatic_error.unwrap().is_finite() && r.front_error.is_none());
+        assert!(r.max_density_error.unwrap() < 0.1);
+    }
+    for f in [
+        "pareto.png",
+        "stability_wcsph.png",
+        "stability_bao2009.png",
+        "stability_iisph.png",
+    ] {
+        png_ok(&dir.path().join(f));
+    }
+    // One worker gives the same measures.
+    let serial = sweep::run(&setup, &tiny_spec(1), |_, _, _| {}).unwrap();
+    for (a, b) in rows.iter().zip(&serial) {
+        assert_eq!(
+            (
+                a.status.as_str(),
+                a.steps,
+                a.max_density_error,
+                a.hydrostatic_error
+            ),
+            (
+                b.status.as_str(),
+                b.steps,
+                b.max_density_error,
+                b.hydrostatic_error
+            )
+        );
+    }
 }
