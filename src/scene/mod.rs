@@ -353,7 +353,7 @@ impl Validator<'_> {
                 "use 0.5 (Ihmsen et al. 2014)",
             ));
         }
-        if iisph.iterations == 0 || !(iisph.tolerance > 0.0) {
+        if iisph.iterations == 0 || iisph.tolerance.is_nan() || iisph.tolerance <= 0.0 {
             return Err(self.bad(
                 "solver.iisph",
                 "max_iterations must be at least 1 and tolerance positive",
