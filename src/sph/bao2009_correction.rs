@@ -79,7 +79,6 @@ pub fn correct(
     let c2dt = ctx.params.sound_speed * ctx.params.sound_speed * dt;
     let (omega, big_omega) = (cfg.relax_pressure, cfg.relax_velocity);
     let rho0 = ctx.params.rest_density;
-    let m = ctx.params.mass;
     scratch.dp.resize(v.len(), 0.0);
     let mut report = LoopReport {
         iterations: 0,
@@ -107,15 +106,9 @@ pub fn correct(
         // (15): velocity correction, symmetric gradient of δp.
         let dp: &[f32] = dp;
         v.par_iter_mut().enumerate().for_each(|(i, vi)| {
-            let (js, fs) = ctx.nl.of(i);
-            let xi = ctx.x[i];
             let ai = dp[i] / (rho[i] * rho[i]);
-            let mut s = Vec3A::ZERO;
-            for (&j, &f) in js.iter().zip(fs) {
-                let j = j as usize;
-                s += (f * (ai + dp[j] / (rho[j] * rho[j]))) * (xi - ctx.x[j]);
-            }
-            let grad = m * s + (rho0 * 2.0 * ai) * ctx.wall(i).grad_psi;
+            let grad =
+                ctx.symmetric_gradient(i, dp, rho) + (rho0 * 2.0 * ai) * ctx.wall(i).grad_psi;
             *vi -= (big_omega * dt) * grad;
         });
         if cfg.tolerance > 0.0 {

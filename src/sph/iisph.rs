@@ -60,18 +60,10 @@ pub struct Scratch {
 
 /// Pressure acceleration `a^p` for pressures `p` (mirrored wall pressure).
 fn pressure_acceleration(ctx: &PairCtx, p: &[f32], rho: &[f32], out: &mut [Vec3A]) {
-    let m = ctx.params.mass;
     let rho0 = ctx.params.rest_density;
     out.par_iter_mut().enumerate().for_each(|(i, a)| {
-        let (js, fs) = ctx.nl.of(i);
-        let xi = ctx.x[i];
         let ai = p[i] / (rho[i] * rho[i]);
-        let mut s = Vec3A::ZERO;
-        for (&j, &f) in js.iter().zip(fs) {
-            let j = j as usize;
-            s += (f * (ai + p[j] / (rho[j] * rho[j]))) * (xi - ctx.x[j]);
-        }
-        *a = -(m * s) - (2.0 * rho0 * ai) * ctx.wall(i).grad_psi;
+        *a = -ctx.symmetric_gradient(i, p, rho) - (2.0 * rho0 * ai) * ctx.wall(i).grad_psi;
     });
 }
 

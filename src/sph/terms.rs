@@ -79,6 +79,21 @@ impl PairCtx<'_> {
         out
     }
 
+    /// Fluid part of the symmetric gradient `Σ_j m (q_i/ρ_i² + q_j/ρ_j²) ∇_i W_ij` of a
+    /// scalar field q (a pressure increment for the correction loop, the IISPH pressure).
+    #[inline(always)]
+    pub fn symmetric_gradient(&self, i: usize, q: &[f32], rho: &[f32]) -> Vec3A {
+        let (js, fs) = self.nl.of(i);
+        let xi = self.x[i];
+        let ai = q[i] / (rho[i] * rho[i]);
+        let mut s = Vec3A::ZERO;
+        for (&j, &f) in js.iter().zip(fs) {
+            let j = j as usize;
+            s += (f * (ai + q[j] / (rho[j] * rho[j]))) * (xi - self.x[j]);
+        }
+        self.params.mass * s
+    }
+
     /// Shepard-averaged pressure of i's neighbourhood (i included).
     #[inline]
     pub fn shepard_pressure(
