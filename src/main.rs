@@ -33,6 +33,8 @@ enum Cmd {
     Check(cli::check::CheckArgs),
     /// Write the "CASA 2009" obstacle heightmap (experiment 6) as an ESRI ASCII grid.
     Casa2009(cli::casa2009::Casa2009Args),
+    /// Speed against accuracy: run a scene over a grid of methods and settings.
+    Sweep(cli::sweep::SweepArgs),
 }
 
 fn main() {
@@ -55,6 +57,7 @@ fn main() {
         Cmd::Check(a) => cli::check::run(a),
         Cmd::Scene(a) => cli::scene::run(a),
         Cmd::Casa2009(a) => cli::casa2009::run(a),
+        Cmd::Sweep(a) => cli::sweep::run(a),
     };
     if let Err(e) = res {
         eprintln!("error: {e}");

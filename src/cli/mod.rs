@@ -5,5 +5,6 @@ pub mod check;
 pub mod run;
 pub mod scene;
 pub mod sdf;
+pub mod sweep;
 pub mod terrain;
 pub mod validate;

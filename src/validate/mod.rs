@@ -6,3 +6,4 @@ pub mod drop;
 pub mod hydrostatic;
 pub mod measure;
 pub mod reference;
+pub mod sweep;
