@@ -1,0 +1,141 @@
+//! Baked boundary grid: analytic walls, a sloped heightfield, the disk cache and .vti export.
+
+use glam::Vec3A;
+use pcsph::boundary::{
+    cache,
+    grid::BoundaryGrid,
+    shapes::{HalfSpace, SolidBox},
+    vti, SignedDistance, Union,
+};
+use pcsph::sph::kernel::CubicSpline;
+use pcsph::terrain::{solid::HeightmapSolid, Heightmap};
+
+fn floor() -> HalfSpace {
+    HalfSpace {
+        point: Vec3A::new(0.0, 0.0, 0.2),
+        normal: Vec3A::Z,
+    }
+}
+
+#[test]
+fn plane_and_box_in_3d() {
+    let dx = 0.04;
+    let k = CubicSpline::new(1.3 * dx, 3);
+    let solid = Union(vec![
+        Box::new(floor()),
+        Box::new(SolidBox {
+            min: Vec3A::new(0.4, 0.4, 0.0),
+            max: Vec3A::new(0.6, 0.6, 0.5),
+            dim: 3,
+        }),
+    ]);
+    let g = BoundaryGrid::build(&solid, Vec3A::ZERO, Vec3A::ONE, dx / 2.0, &k);
+    let wall = g.sample(Vec3A::new(0.15, 0.8, 0.2));
+    assert!((wall.psi - 0.5).abs() < 0.01, "flat wall Ψ {}", wall.psi);
+    assert!(wall.grad_psi.z < 0.0 && wall.grad_psi.x.abs() < 1e-2);
+    let s = g.sample(Vec3A::new(0.8, 0.2, 0.233));
+    assert!(
+        (s.phi - 0.033).abs() < 1e-4 && (s.normal - Vec3A::Z).length() < 1e-3,
+        "{s:?}"
+    );
+    let deep = g.sample(Vec3A::new(0.8, 0.2, 0.0));
+    assert!((deep.psi - 1.0).abs() < 1e-5);
+    assert!(deep.phi < -0.15);
+    let far = g.sample(Vec3A::new(0.8, 0.8, 0.9));
+    assert_eq!((far.psi, far.grad_psi), (0.0, Vec3A::ZERO));
+    // Box side: φ and the x normal.
+    let side = g.sample(Vec3A::new(0.63, 0.5, 0.35));
+    assert!(
+        (side.phi - 0.03).abs() < 1e-3 && (side.normal - Vec3A::X).length() < 1e-2,
+        "{side:?}"
+    );
+    // A concave edge (box foot on the floor): three quarters of the kernel are solid.
+    let edge = g.sample(Vec3A::new(0.6, 0.5, 0.2)).psi;
+    assert!((edge - 0.75).abs() < 0.02, "concave edge Ψ {edge}");
+    // Consistency with the exact distance within the band.
+    let mut worst = 0.0f32;
+    for i in 0..5000 {
+        let u = Vec3A::new(
+            (i as f32 * 0.618_034).fract(),
+            (i as f32 * 0.414_214).fract(),
+            (i as f32 * 0.732_051).fract(),
+        );
+        let d = solid.distance(u);
+        if d.abs() < 2.0 * k.h() {
+            worst = worst.max((g.sample(u).phi - d).abs());
+        }
+    }
+    assert!(worst < 0.01, "{worst}");
+}
+
+fn slope() -> HeightmapSolid {
+    // z = 0.5 + 0.2 x + 0.1 sin(y) over 2 m × 2 m, 0.04 m cells.
+    let n = 51;
+    let z = (0..n * n)
+        .map(|k| {
+            let (x, y) = ((k % n) as f32 * 0.04, (k / n) as f32 * 0.04);
+            0.5 + 0.2 * x + 0.1 * (2.0 * y).sin()
+        })
+        .collect();
+    HeightmapSolid::new(Heightmap::new(n, n, 0.04, 0.04, z))
+}
+
+#[test]
+fn sloped_heightfield() {
+    let t = slope();
+    let dx = 0.04;
+    let k = CubicSpline::new(1.3 * dx, 3);
+    let g = BoundaryGrid::build(&t, Vec3A::ZERO, Vec3A::new(2.0, 2.0, 1.5), dx / 2.0, &k);
+    let n_plane = Vec3A::new(-0.2, -0.2 * (2.0f32).cos(), 1.0).normalize(); // at y = 1 (d/dy 0.1 sin 2y = 0.2 cos 2y)
+    let p0 = Vec3A::new(1.0, 1.0, t.surface_height(1.0, 1.0));
+    for off in [-0.06f32, -0.02, 0.01, 0.05] {
+        let p = p0 + n_plane * off;
+        let s = g.sample(p);
+        assert!((s.phi - off).abs() < 2.5e-3, "offset {off}: φ {}", s.phi);
+        assert!((s.normal - n_plane).length() < 0.03, "{:?}", s.normal);
+        assert_eq!(t.distance(p) < 0.0, off < 0.0);
+    }
+    let s = g.sample(p0);
+    assert!((s.psi - 0.5).abs() < 0.02, "Ψ on the terrain {}", s.psi);
+    let (band, all) = g.block_counts();
+    assert!(band * 3 < all, "{band} of {all} blocks stored");
+}
+
+#[test]
+fn cache_reuses_identical_grid_and_vti_reads_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let t = slope();
+    let k = CubicSpline::new(0.052, 3);
+    let (lo, hi) = (Vec3A::ZERO, Vec3A::new(2.0, 2.0, 1.2));
+    let (a, cached_a) = cache::load_or_build(dir.path(), &t, lo, hi, 0.04, &k).unwrap();
+    let (b, cached_b) = cache::load_or_build(dir.path(), &t, lo, hi, 0.04, &k).unwrap();
+    assert!(!cached_a && cached_b);
+    assert_eq!(a, b);
+    let files: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
+    assert_eq!(files.len(), 1, "no temp files left");
+    // A different kernel is a different key.
+    let (_, c) =
+        cache::load_or_build(dir.path(), &t, lo, hi, 0.04, &CubicSpline::new(0.06, 3)).unwrap();
+    assert!(!c);
+
+    let out = dir.path().join("b.vti");
+    vti::write_vti(&out, &a, 2).unwrap();
+    let v = vtkio::Vtk::import(&out).unwrap();
+    match v.data {
+        vtkio::model::DataSet::ImageData { extent, pieces, .. } => {
+            let n = (0..3).map(|k| (a.dims[k] - 1) / 2 + 1).collect::<Vec<_>>();
+            if let vtkio::model::Extent::Ranges(r) = extent {
+                assert_eq!(*r[0].end() as usize, n[0] - 1);
+            }
+            let piece = pieces[0].load_piece_data(None).unwrap();
+            let phi = piece.data.point.iter().find_map(|a| match a {
+                vtkio::model::Attribute::DataArray(d) if d.name == "phi" => {
+                    d.data.clone().cast_into::<f32>()
+                }
+                _ => None,
+            });
+            assert_eq!(phi.unwrap().len(), n[0] * n[1] * n[2]);
+        }
+        other => panic!("not ImageData: {other:?}"),
+    }
+}
