@@ -395,6 +395,7 @@ impl BoundaryGrid {
 
     /// Interpolated φ, normal, Ψ and ∇Ψ at `x`. Points beyond the grid are clamped to it.
     #[inline]
+    #[allow(clippy::needless_range_loop)]
     pub fn sample(&self, x: Vec3A) -> BoundarySample {
         let f = (x - self.origin) / self.cell;
         let mut base = [0usize; 3];

@@ -44,6 +44,7 @@ pub struct SdfArgs {
 
 /// Bake (or load from `cache_dir`) the boundary of `solid` over `[lo, hi]` and optionally write
 /// it as .vti. Returns the grid and whether it was cached.
+#[allow(clippy::too_many_arguments)]
 pub fn bake(
     solid: &dyn SignedDistance,
     lo: Vec3A,

@@ -190,7 +190,7 @@ impl TerrainSpec {
         }
         if let Some(c) = self.cell {
             let (ex, ey) = hm.extent();
-            if !(c > 0.0) || ex / c > 20_000.0 || ey / c > 20_000.0 {
+            if c.is_nan() || c <= 0.0 || ex / c > 20_000.0 || ey / c > 20_000.0 {
                 return Err(Error::input(&path, "cell", format!("resample cell {c} m is not positive or gives more than 20000 samples per row for a {ex:.1} x {ey:.1} m map"), "give a cell near the particle spacing, after fit"));
             }
             hm = ops::resample(&hm, c);
