@@ -5,7 +5,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use glam::Vec3A;
-use pcsph::boundary::grid::BoundaryGrid;
+use pcsph::boundary::sparse::SparseGrid as BoundaryGrid;
 use pcsph::sph::kernel::CubicSpline;
 use pcsph::terrain::{solid::HeightmapSolid, Fit, TerrainSpec};
 

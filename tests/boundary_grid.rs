@@ -3,8 +3,8 @@
 use glam::Vec3A;
 use pcsph::boundary::{
     cache,
-    grid::BoundaryGrid,
     shapes::{HalfSpace, SolidBox},
+    sparse::SparseGrid as BoundaryGrid,
     vti, SignedDistance, Union,
 };
 use pcsph::sph::kernel::CubicSpline;

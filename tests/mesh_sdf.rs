@@ -4,7 +4,7 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use glam::{Vec3, Vec3A};
-use pcsph::boundary::{grid::BoundaryGrid, SignedDistance};
+use pcsph::boundary::{sparse::SparseGrid as BoundaryGrid, SignedDistance};
 use pcsph::geometry::{MeshSpec, Scale};
 use pcsph::sph::kernel::CubicSpline;
 

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use glam::Vec3A;
 use sha2::{Digest, Sha256};
 
-use super::grid::{BoundaryGrid, Node};
+use super::sparse::{Node, SparseGrid as BoundaryGrid};
 use super::SignedDistance;
 use crate::sph::kernel::CubicSpline;
 use crate::{Error, Result};

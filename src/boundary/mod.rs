@@ -9,6 +9,7 @@
 pub mod cache;
 pub mod grid;
 pub mod shapes;
+pub mod sparse;
 pub mod vti;
 
 use glam::Vec3A;

@@ -4,7 +4,7 @@
 use std::io::Write;
 use std::path::Path;
 
-use super::grid::BoundaryGrid;
+use super::sparse::SparseGrid as BoundaryGrid;
 use crate::{Error, Result};
 
 /// Write every `stride`-th node of `g` as a .vti file.

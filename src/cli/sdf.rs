@@ -54,7 +54,7 @@ pub fn bake(
     cache_dir: &Path,
     vti: Option<&Path>,
     stride: usize,
-) -> Result<(boundary::grid::BoundaryGrid, bool)> {
+) -> Result<(boundary::sparse::SparseGrid, bool)> {
     let (g, cached) = boundary::cache::load_or_build(cache_dir, solid, lo, hi, cell, kernel)?;
     if let Some(p) = vti {
         boundary::vti::write_vti(p, &g, stride)?;
