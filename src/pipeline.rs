@@ -30,6 +30,8 @@ pub struct RunOptions {
     pub until: Option<f64>,
     /// No progress output.
     pub quiet: bool,
+    /// Boundary cache directory (default [`crate::boundary::cache::default_dir`]).
+    pub cache_dir: Option<PathBuf>,
 }
 
 fn v3(v: &[f64], dim: usize) -> Vec3A {
@@ -62,7 +64,9 @@ pub fn build_solid(setup: &Setup) -> Result<Option<Box<dyn SignedDistance>>> {
                 normal: v3(normal, dim).normalize(),
             }),
             BoundarySpec::Terrain(t) => t.solid(&setup.dir)?,
-            BoundarySpec::Mesh(m) => m.solid(&setup.dir)?,
+            BoundarySpec::Mesh(m) => {
+                m.solid_in_domain(&setup.dir, setup.domain.0, setup.domain.1)?
+            }
         });
     }
     Ok(match solids.len() {
@@ -72,27 +76,73 @@ pub fn build_solid(setup: &Setup) -> Result<Option<Box<dyn SignedDistance>>> {
     })
 }
 
-/// Bake the boundary grid of a scene.
-pub fn build_boundary(setup: &Setup) -> Result<Option<BoundaryGrid>> {
+/// How the boundary grid of a run was obtained.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BoundaryBuild {
+    /// Loaded from the cache instead of built.
+    pub cached: bool,
+    /// Seconds spent building (or loading) the grid, solid construction included.
+    pub seconds: f64,
+    /// Memory held by the grid.
+    pub bytes: usize,
+}
+
+/// The arguments of [`BoundaryGrid::build`] for a scene, after the solid.
+fn grid_inputs(setup: &Setup) -> (Vec3A, Vec3A, f32, CubicSpline, Vec3A, f32, Vec3A) {
     let p = &setup.params;
-    let kernel = CubicSpline::new(p.h, p.dim);
     let lattice = setup
         .fluids
         .first()
         .map(|f| f.min)
         .unwrap_or(setup.domain.0);
-    Ok(build_solid(setup)?.map(|s| {
-        BoundaryGrid::build(
-            s.as_ref(),
-            setup.domain.0,
-            setup.domain.1,
-            setup.boundary_cell * p.spacing,
-            &kernel,
-            lattice,
-            p.spacing,
-            Vec3A::from(p.gravity),
-        )
-    }))
+    (
+        setup.domain.0,
+        setup.domain.1,
+        setup.boundary_cell * p.spacing,
+        CubicSpline::new(p.h, p.dim),
+        lattice,
+        p.spacing,
+        Vec3A::from(p.gravity),
+    )
+}
+
+/// Bake the boundary grid of a scene (no cache).
+pub fn build_boundary(setup: &Setup) -> Result<Option<BoundaryGrid>> {
+    let (lo, hi, cell, kernel, lattice, dx, g) = grid_inputs(setup);
+    Ok(build_solid(setup)?
+        .map(|s| BoundaryGrid::build(s.as_ref(), lo, hi, cell, &kernel, lattice, dx, g)))
+}
+
+/// Load the boundary grid of a scene from `cache_dir` or bake and store it there.
+pub fn cached_boundary(
+    setup: &Setup,
+    cache_dir: &Path,
+) -> Result<Option<(BoundaryGrid, BoundaryBuild)>> {
+    let t = Instant::now();
+    let Some(solid) = build_solid(setup)? else {
+        return Ok(None);
+    };
+    let (lo, hi, cell, kernel, lattice, dx, g) = grid_inputs(setup);
+    let (grid, cached) = crate::boundary::cache::load_or_build(
+        cache_dir,
+        solid.as_ref(),
+        lo,
+        hi,
+        cell,
+        &kernel,
+        lattice,
+        dx,
+        g,
+    )?;
+    let bytes = grid.bytes();
+    Ok(Some((
+        grid,
+        BoundaryBuild {
+            cached,
+            seconds: t.elapsed().as_secs_f64(),
+            bytes,
+        },
+    )))
 }
 
 /// Fill the fluid blocks with particles on a lattice, skipping points inside or against a
@@ -155,9 +205,13 @@ pub fn seed_particles(setup: &Setup, boundary: Option<&BoundaryGrid>) -> Result<
     Ok(ps)
 }
 
-/// Build a ready-to-run solver for a scene.
+/// Build a ready-to-run solver for a scene (boundary baked without the cache).
 pub fn build_solver(setup: &Setup) -> Result<Solver> {
     let boundary = build_boundary(setup)?;
+    solver_with(setup, boundary)
+}
+
+fn solver_with(setup: &Setup, boundary: Option<BoundaryGrid>) -> Result<Solver> {
     let particles = seed_particles(setup, boundary.as_ref())?;
     Ok(Solver::new(
         setup.params,
@@ -165,6 +219,15 @@ pub fn build_solver(setup: &Setup) -> Result<Solver> {
         boundary.map(Arc::new),
         setup.domain,
     ))
+}
+
+/// Build a ready-to-run solver with the boundary from the cache in `cache_dir`.
+pub fn build_solver_cached(
+    setup: &Setup,
+    cache_dir: &Path,
+) -> Result<(Solver, Option<BoundaryBuild>)> {
+    let (grid, build) = cached_boundary(setup, cache_dir)?.unzip();
+    Ok((solver_with(setup, grid)?, build))
 }
 
 /// The requested fields of the solver's current state.
@@ -249,7 +312,11 @@ pub fn run(setup: &Setup, opts: &RunOptions) -> Result<RunManifest> {
     };
     let end = opts.until.unwrap_or(setup.end);
     let started = Instant::now();
-    let mut solver = build_solver(&setup)?;
+    let cache_dir = opts
+        .cache_dir
+        .clone()
+        .unwrap_or_else(crate::boundary::cache::default_dir);
+    let (mut solver, boundary_build) = build_solver_cached(&setup, &cache_dir)?;
     let out = opts
         .out
         .clone()
@@ -275,7 +342,7 @@ pub fn run(setup: &Setup, opts: &RunOptions) -> Result<RunManifest> {
     for s in sinks.iter_mut() {
         s.begin(&info)?;
     }
-    let mut manifest = new_manifest(&setup, &solver);
+    let mut manifest = new_manifest(&setup, &solver, boundary_build);
     let nframes = (end * setup.fps + 1e-9).floor() as usize;
     let mut progress = Progress::new(nframes, opts.quiet);
     let stats_path = out.join("stats.csv");
@@ -390,13 +457,18 @@ fn prepare_out_dir(out: &Path) -> Result<()> {
     Ok(())
 }
 
-fn new_manifest(setup: &Setup, solver: &Solver) -> RunManifest {
+fn new_manifest(setup: &Setup, solver: &Solver, boundary: Option<BoundaryBuild>) -> RunManifest {
     let p = &setup.params;
     let mut parameters = serde_json::to_value(p).expect("params serialise");
     parameters["kernel"] = "cubic_spline".into();
     parameters["smoothing_ratio"] = setup.smoothing_ratio.into();
     parameters["boundary_cell"] = (setup.boundary_cell * p.spacing).into();
     parameters["wall_model"] = "sdf_density_map".into();
+    if let Some(b) = boundary {
+        parameters["boundary_cached"] = b.cached.into();
+        parameters["boundary_build_s"] = b.seconds.into();
+        parameters["boundary_bytes"] = (b.bytes as u64).into();
+    }
     RunManifest {
         version: env!("CARGO_PKG_VERSION").into(),
         scene_file: setup.path.display().to_string(),

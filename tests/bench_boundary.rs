@@ -5,7 +5,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use glam::Vec3A;
-use pcsph::boundary::sparse::SparseGrid as BoundaryGrid;
+use pcsph::boundary::grid::BoundaryGrid;
 use pcsph::sph::kernel::CubicSpline;
 use pcsph::terrain::{solid::HeightmapSolid, Fit, TerrainSpec};
 
@@ -27,7 +27,16 @@ fn terrain_10m_at_dx_004() {
     let k = CubicSpline::new(1.3 * dx, 3);
     for cell in [dx, dx / 2.0] {
         let t = Instant::now();
-        let g = BoundaryGrid::build(&solid, Vec3A::ZERO, Vec3A::new(10.0, 10.0, 2.5), cell, &k);
+        let g = BoundaryGrid::build(
+            &solid,
+            Vec3A::ZERO,
+            Vec3A::new(10.0, 10.0, 2.5),
+            cell,
+            &k,
+            Vec3A::ZERO,
+            dx,
+            Vec3A::new(0.0, 0.0, -9.81),
+        );
         let build = t.elapsed().as_secs_f64();
         let n: usize = g.dims.iter().product();
         let (band, all) = g.block_counts();
@@ -65,9 +74,9 @@ fn terrain_10m_at_dx_004() {
             }
         }
         println!(
-            "cell {cell}: dims {:?} ({n} nodes, dense would be {:.0} MB at 40 B/node), band blocks {band}/{all}, stored {:.1} MB, build {build:.2} s, sample near surface {ns:.1} ns, far {ns_far:.1} ns, max |dphi| in band {worst:.2e} ({acc:.1})",
+            "cell {cell}: dims {:?} ({n} nodes, dense would be {:.0} MB at 56 B/node), band blocks {band}/{all}, stored {:.1} MB, build {build:.2} s, sample near surface {ns:.1} ns, far {ns_far:.1} ns, max |dphi| in band {worst:.2e} ({acc:.1})",
             g.dims,
-            n as f64 * 40.0 / 1e6,
+            n as f64 * 56.0 / 1e6,
             g.bytes() as f64 / 1e6
         );
     }

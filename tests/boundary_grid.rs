@@ -3,9 +3,10 @@
 use glam::Vec3A;
 use pcsph::boundary::{
     cache,
-    shapes::{HalfSpace, SolidBox},
-    sparse::SparseGrid as BoundaryGrid,
-    vti, SignedDistance, Union,
+    dense::DenseGrid,
+    grid::BoundaryGrid,
+    shapes::{HalfSpace, SolidBox, Tank},
+    SignedDistance, Union,
 };
 use pcsph::sph::kernel::CubicSpline;
 use pcsph::terrain::{solid::HeightmapSolid, Heightmap};
@@ -29,7 +30,16 @@ fn plane_and_box_in_3d() {
             dim: 3,
         }),
     ]);
-    let g = BoundaryGrid::build(&solid, Vec3A::ZERO, Vec3A::ONE, dx / 2.0, &k);
+    let g = BoundaryGrid::build(
+        &solid,
+        Vec3A::ZERO,
+        Vec3A::ONE,
+        dx / 2.0,
+        &k,
+        Vec3A::ZERO,
+        dx,
+        Vec3A::new(0.0, 0.0, -9.81),
+    );
     let wall = g.sample(Vec3A::new(0.15, 0.8, 0.2));
     assert!((wall.psi - 0.5).abs() < 0.01, "flat wall Ψ {}", wall.psi);
     assert!(wall.grad_psi.z < 0.0 && wall.grad_psi.x.abs() < 1e-2);
@@ -38,8 +48,9 @@ fn plane_and_box_in_3d() {
         (s.phi - 0.033).abs() < 1e-4 && (s.normal - Vec3A::Z).length() < 1e-3,
         "{s:?}"
     );
+    // Deep in the solid the ghost-lattice sum is a quadrature of ∫W = 1.
     let deep = g.sample(Vec3A::new(0.8, 0.2, 0.0));
-    assert!((deep.psi - 1.0).abs() < 1e-5);
+    assert!((deep.psi - 1.0).abs() < 0.02, "{}", deep.psi);
     assert!(deep.phi < -0.15);
     let far = g.sample(Vec3A::new(0.8, 0.8, 0.9));
     assert_eq!((far.psi, far.grad_psi), (0.0, Vec3A::ZERO));
@@ -85,7 +96,16 @@ fn sloped_heightfield() {
     let t = slope();
     let dx = 0.04;
     let k = CubicSpline::new(1.3 * dx, 3);
-    let g = BoundaryGrid::build(&t, Vec3A::ZERO, Vec3A::new(2.0, 2.0, 1.5), dx / 2.0, &k);
+    let g = BoundaryGrid::build(
+        &t,
+        Vec3A::ZERO,
+        Vec3A::new(2.0, 2.0, 1.5),
+        dx / 2.0,
+        &k,
+        Vec3A::ZERO,
+        dx,
+        Vec3A::new(0.0, 0.0, -9.81),
+    );
     let n_plane = Vec3A::new(-0.2, -0.2 * (2.0f32).cos(), 1.0).normalize(); // at y = 1 (d/dy 0.1 sin 2y = 0.2 cos 2y)
     let p0 = Vec3A::new(1.0, 1.0, t.surface_height(1.0, 1.0));
     for off in [-0.06f32, -0.02, 0.01, 0.05] {
@@ -107,19 +127,70 @@ fn cache_reuses_identical_grid_and_vti_reads_back() {
     let t = slope();
     let k = CubicSpline::new(0.052, 3);
     let (lo, hi) = (Vec3A::ZERO, Vec3A::new(2.0, 2.0, 1.2));
-    let (a, cached_a) = cache::load_or_build(dir.path(), &t, lo, hi, 0.04, &k).unwrap();
-    let (b, cached_b) = cache::load_or_build(dir.path(), &t, lo, hi, 0.04, &k).unwrap();
+    let (a, cached_a) = cache::load_or_build(
+        dir.path(),
+        &t,
+        lo,
+        hi,
+        0.04,
+        &k,
+        lo,
+        0.04,
+        Vec3A::new(0.0, 0.0, -9.81),
+    )
+    .unwrap();
+    let (b, cached_b) = cache::load_or_build(
+        dir.path(),
+        &t,
+        lo,
+        hi,
+        0.04,
+        &k,
+        lo,
+        0.04,
+        Vec3A::new(0.0, 0.0, -9.81),
+    )
+    .unwrap();
     assert!(!cached_a && cached_b);
     assert_eq!(a, b);
     let files: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
     assert_eq!(files.len(), 1, "no temp files left");
     // A different kernel is a different key.
+    let k2 = CubicSpline::new(0.06, 3);
+    let (_, c) = cache::load_or_build(
+        dir.path(),
+        &t,
+        lo,
+        hi,
+        0.04,
+        &k2,
+        lo,
+        0.04,
+        Vec3A::new(0.0, 0.0, -9.81),
+    )
+    .unwrap();
+    assert!(!c);
+    // So is another seed lattice origin, and another gravity.
+    let o2 = Vec3A::splat(0.01);
+    let (_, c) = cache::load_or_build(
+        dir.path(),
+        &t,
+        lo,
+        hi,
+        0.04,
+        &k,
+        o2,
+        0.04,
+        Vec3A::new(0.0, 0.0, -9.81),
+    )
+    .unwrap();
+    assert!(!c);
     let (_, c) =
-        cache::load_or_build(dir.path(), &t, lo, hi, 0.04, &CubicSpline::new(0.06, 3)).unwrap();
+        cache::load_or_build(dir.path(), &t, lo, hi, 0.04, &k, lo, 0.04, Vec3A::ZERO).unwrap();
     assert!(!c);
 
     let out = dir.path().join("b.vti");
-    vti::write_vti(&out, &a, 2).unwrap();
+    pcsph::boundary::vti::write_vti(&out, &a, 2).unwrap();
     let v = vtkio::Vtk::import(&out).unwrap();
     match v.data {
         vtkio::model::DataSet::ImageData { extent, pieces, .. } => {
@@ -137,5 +208,97 @@ fn cache_reuses_identical_grid_and_vti_reads_back() {
             assert_eq!(phi.unwrap().len(), n[0] * n[1] * n[2]);
         }
         other => panic!("not ImageData: {other:?}"),
+    }
+}
+
+/// The sparse grid stores what the dense reference grid computes: same node positions and,
+/// near walls, the same φ, Ψ, ∇Ψ and G up to the snorm16 quantisation of the vectors.
+#[test]
+fn sparse_agrees_with_dense_near_walls() {
+    let g3 = Vec3A::new(0.0, 0.0, -9.81);
+    for (dim, dx) in [(2usize, 0.02f32), (3, 0.04)] {
+        let k = CubicSpline::new(1.3 * dx, dim);
+        let mut hi = Vec3A::new(0.6, 0.5, 0.4);
+        let gravity = if dim == 2 {
+            Vec3A::new(0.0, -9.81, 0.0)
+        } else {
+            g3
+        };
+        if dim == 2 {
+            hi.z = 0.0;
+        }
+        let tank = Tank {
+            min: Vec3A::ZERO,
+            max: hi,
+            dim,
+            open_top: true,
+        };
+        let slope = HalfSpace {
+            point: Vec3A::new(0.3, 0.0, 0.0),
+            normal: Vec3A::new(-0.4, 1.0, 0.3).normalize(),
+        };
+        let mut n = slope.normal;
+        if dim == 2 {
+            n.z = 0.0;
+        }
+        let slope = HalfSpace {
+            point: slope.point,
+            normal: n.normalize(),
+        };
+        let solid = Union(vec![Box::new(tank), Box::new(slope)]);
+        let origin = Vec3A::new(0.003, 0.001, 0.0);
+        let cell = if dim == 2 { dx / 2.0 } else { dx };
+        let s = BoundaryGrid::build(&solid, Vec3A::ZERO, hi, cell, &k, origin, dx, gravity);
+        let d = DenseGrid::build(&solid, Vec3A::ZERO, hi, cell, &k, origin, dx, gravity);
+        assert!(
+            (s.origin - d.origin).length() < 1e-6,
+            "{:?} {:?}",
+            s.origin,
+            d.origin
+        );
+        let (mut checked, mut worst) = (0usize, [0.0f32; 4]);
+        let (gmax, hmax) = d
+            .grad_psi
+            .iter()
+            .zip(&d.hydro)
+            .fold((0.0f32, 0.0f32), |a, (g, h)| {
+                (
+                    a.0.max(g.abs().max_element()),
+                    a.1.max(h.abs().max_element()),
+                )
+            });
+        for i in 0..d.phi.len() {
+            if d.phi[i].abs() > 2.0 * k.h() {
+                continue;
+            }
+            let c = [
+                i % d.dims[0],
+                (i / d.dims[0]) % d.dims[1],
+                i / (d.dims[0] * d.dims[1]),
+            ];
+            let a = s.node(c);
+            checked += 1;
+            worst[0] = worst[0].max((a.phi - d.phi[i]).abs());
+            worst[1] = worst[1].max((a.psi - d.psi[i]).abs());
+            worst[2] = worst[2].max((a.grad_psi - d.grad_psi[i]).abs().max_element() / gmax);
+            worst[3] = worst[3].max((a.hydro - d.hydro[i]).abs().max_element() / hmax);
+            // Between nodes (all corners inside the band) both interpolate the same values.
+            if d.phi[i].abs() > 2.0 * k.h() - 1.5 * cell || (0..dim).any(|a| c[a] + 1 >= d.dims[a])
+            {
+                continue;
+            }
+            let x = d.origin
+                + Vec3A::new(c[0] as f32 + 0.37, c[1] as f32 + 0.61, c[2] as f32 + 0.23) * cell;
+            let (sa, sb) = (s.sample(x), d.sample(x));
+            worst[1] = worst[1].max((sa.psi - sb.psi).abs());
+            worst[2] = worst[2].max((sa.grad_psi - sb.grad_psi).abs().max_element() / gmax);
+        }
+        assert!(checked > 1000, "{checked}");
+        assert!(worst[0] < 1e-5 && worst[1] < 1e-5, "{dim}D φ/Ψ {worst:?}");
+        assert!(
+            worst[2] < 1e-4 && worst[3] < 1e-4,
+            "{dim}D ∇Ψ/G (rel. to max) {worst:?}"
+        );
+        assert!(s.bytes() < d.bytes(), "{} vs {}", s.bytes(), d.bytes());
     }
 }

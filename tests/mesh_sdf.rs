@@ -4,7 +4,7 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use glam::{Vec3, Vec3A};
-use pcsph::boundary::{sparse::SparseGrid as BoundaryGrid, SignedDistance};
+use pcsph::boundary::{grid::BoundaryGrid, SignedDistance};
 use pcsph::geometry::{MeshSpec, Scale};
 use pcsph::sph::kernel::CubicSpline;
 
@@ -143,7 +143,7 @@ fn spot_is_watertight_and_its_grid_volume_matches() {
     assert!((vol - 0.71826).abs() < 0.01, "grid volume {vol}");
     // The baked grid agrees with the exact mesh distance near the surface.
     let k = CubicSpline::new(0.026, 3);
-    let g = BoundaryGrid::build(&m, lo, hi, 0.01, &k);
+    let g = BoundaryGrid::build(&m, lo, hi, 0.01, &k, lo, 0.02, Vec3A::new(0.0, 0.0, -9.81));
     let mut worst = 0.0f32;
     for s in 0..2000 {
         let u = (
@@ -188,7 +188,16 @@ fn icosphere_stl_ply_obj_distance_is_accurate() {
         }
         // Grid: φ, normal and Ψ against the analytic sphere.
         let k = CubicSpline::new(0.05, 3);
-        let g = BoundaryGrid::build(&m, c - Vec3A::splat(0.8), c + Vec3A::splat(0.8), 0.02, &k);
+        let g = BoundaryGrid::build(
+            &m,
+            c - Vec3A::splat(0.8),
+            c + Vec3A::splat(0.8),
+            0.02,
+            &k,
+            c,
+            0.04,
+            Vec3A::new(0.0, 0.0, -9.81),
+        );
         let p = c + Vec3A::new(0.0, 0.0, r + 0.03);
         let s = g.sample(p);
         assert!(

@@ -1,6 +1,6 @@
 //! Disk cache of baked boundary grids, keyed by a SHA-256 of everything that shapes them:
-//! the solid's `cache_key()`, the box, the node spacing, the kernel (h, dimension), the grid
-//! format version and the crate version. Files are written atomically (temp file + rename).
+//! the solid's `cache_key()`, the box, the node spacing, the kernel (h, dimension), the seed
+//! lattice (origin, spacing), gravity, the grid format version and the crate version. Files are written atomically (temp file + rename).
 
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
@@ -8,12 +8,12 @@ use std::path::{Path, PathBuf};
 use glam::Vec3A;
 use sha2::{Digest, Sha256};
 
-use super::sparse::{Node, SparseGrid as BoundaryGrid};
+use super::grid::{BoundaryGrid, Node};
 use super::SignedDistance;
 use crate::sph::kernel::CubicSpline;
 use crate::{Error, Result};
 
-const MAGIC: &[u8; 8] = b"PCSPHBG2";
+const MAGIC: &[u8; 8] = b"PCSPHBG3";
 
 /// The cache directory: `$PCSPH_CACHE_DIR`, else `out/cache` under the current directory.
 pub fn default_dir() -> PathBuf {
@@ -22,17 +22,38 @@ pub fn default_dir() -> PathBuf {
         .unwrap_or_else(|| PathBuf::from("out").join("cache"))
 }
 
-/// Hex key of a grid build.
+/// Hex key of a grid build (the arguments of [`BoundaryGrid::build`]).
+#[allow(clippy::too_many_arguments)]
 pub fn key(
     solid: &dyn SignedDistance,
     lo: Vec3A,
     hi: Vec3A,
     cell: f32,
     kernel: &CubicSpline,
+    lattice_origin: Vec3A,
+    dx: f32,
+    gravity: Vec3A,
 ) -> String {
     let mut h = Sha256::new();
     h.update(solid.cache_key().as_bytes());
-    for v in [lo.x, lo.y, lo.z, hi.x, hi.y, hi.z, cell, kernel.h()] {
+    let (o, g) = (lattice_origin, gravity);
+    for v in [
+        lo.x,
+        lo.y,
+        lo.z,
+        hi.x,
+        hi.y,
+        hi.z,
+        cell,
+        kernel.h(),
+        o.x,
+        o.y,
+        o.z,
+        dx,
+        g.x,
+        g.y,
+        g.z,
+    ] {
         h.update(v.to_le_bytes());
     }
     h.update((kernel.dim() as u32).to_le_bytes());
@@ -41,8 +62,9 @@ pub fn key(
     h.finalize().iter().map(|b| format!("{b:02x}")).collect()
 }
 
-/// Load the grid for these inputs from `cache_dir`, or build and store it.
-/// Returns the grid and whether it came from the cache.
+/// Load the grid for these inputs (the arguments of [`BoundaryGrid::build`]) from
+/// `cache_dir`, or build and store it. Returns the grid and whether it came from the cache.
+#[allow(clippy::too_many_arguments)]
 pub fn load_or_build(
     cache_dir: &Path,
     solid: &dyn SignedDistance,
@@ -50,14 +72,18 @@ pub fn load_or_build(
     hi: Vec3A,
     cell: f32,
     kernel: &CubicSpline,
+    lattice_origin: Vec3A,
+    dx: f32,
+    gravity: Vec3A,
 ) -> Result<(BoundaryGrid, bool)> {
-    let path = cache_dir.join(format!("boundary-{}.bin", key(solid, lo, hi, cell, kernel)));
+    let k = key(solid, lo, hi, cell, kernel, lattice_origin, dx, gravity);
+    let path = cache_dir.join(format!("boundary-{k}.bin"));
     if let Ok(bytes) = std::fs::read(&path) {
         if let Some(g) = decode(&bytes) {
             return Ok((g, true));
         }
     }
-    let g = BoundaryGrid::build(solid, lo, hi, cell, kernel);
+    let g = BoundaryGrid::build(solid, lo, hi, cell, kernel, lattice_origin, dx, gravity);
     std::fs::create_dir_all(cache_dir).map_err(|e| Error::io(cache_dir, e))?;
     let tmp = cache_dir.join(format!(
         ".tmp-{}-{}",
@@ -86,7 +112,7 @@ fn put_f32s(out: &mut Vec<u8>, v: impl IntoIterator<Item = f32>) {
 /// Serialise a grid (little-endian).
 pub fn encode(g: &BoundaryGrid) -> Vec<u8> {
     let mut o = Vec::with_capacity(
-        64 + g.nodes.len() * 20 + g.block_index.len() * 4 + g.coarse_phi.len() * 16,
+        64 + g.nodes.len() * 26 + g.block_index.len() * 4 + g.coarse_phi.len() * 16,
     );
     o.extend_from_slice(MAGIC);
     for v in [
@@ -100,7 +126,14 @@ pub fn encode(g: &BoundaryGrid) -> Vec<u8> {
     }
     put_f32s(
         &mut o,
-        [g.origin.x, g.origin.y, g.origin.z, g.cell, g.grad_scale],
+        [
+            g.origin.x,
+            g.origin.y,
+            g.origin.z,
+            g.cell,
+            g.grad_scale,
+            g.hydro_scale,
+        ],
     );
     for b in &g.block_index {
         o.extend_from_slice(&b.to_le_bytes());
@@ -110,7 +143,7 @@ pub fn encode(g: &BoundaryGrid) -> Vec<u8> {
     for n in &g.nodes {
         o.extend_from_slice(&n.phi.to_le_bytes());
         o.extend_from_slice(&n.psi.to_le_bytes());
-        for c in n.normal.iter().chain(&n.grad_psi) {
+        for c in n.normal.iter().chain(&n.grad_psi).chain(&n.hydro) {
             o.extend_from_slice(&c.to_le_bytes());
         }
     }
@@ -132,13 +165,13 @@ pub fn decode(bytes: &[u8]) -> Option<BoundaryGrid> {
     };
     let h: Vec<usize> = (0..13).map(|_| u()).collect::<Option<_>>()?;
     let (nbi, nc, nn) = (h[10], h[11], h[12]);
-    let need = 5 * 4 + nbi * 4 + nc * 16 + nn * 20;
+    let need = 6 * 4 + nbi * 4 + nc * 16 + nn * 26;
     let rest = &bytes[8 + 13 * 8..];
     if rest.len() != need || h[0] < 2 || h[0] > 3 {
         return None;
     }
     let f = |k: usize| f32::from_le_bytes(rest[4 * k..4 * k + 4].try_into().unwrap());
-    let mut at = 5usize;
+    let mut at = 6usize;
     let block_index: Vec<u32> = (0..nbi).map(|k| f(at + k).to_bits()).collect();
     at += nbi;
     let coarse_phi: Vec<f32> = (0..nc).map(|k| f(at + k)).collect();
@@ -151,12 +184,13 @@ pub fn decode(bytes: &[u8]) -> Option<BoundaryGrid> {
     let i16at = |o: usize| i16::from_le_bytes([nb[o], nb[o + 1]]);
     let nodes: Vec<Node> = (0..nn)
         .map(|k| {
-            let o = 20 * k;
+            let o = 26 * k;
             Node {
                 phi: f32::from_le_bytes(nb[o..o + 4].try_into().unwrap()),
                 psi: f32::from_le_bytes(nb[o + 4..o + 8].try_into().unwrap()),
                 normal: [i16at(o + 8), i16at(o + 10), i16at(o + 12)],
                 grad_psi: [i16at(o + 14), i16at(o + 16), i16at(o + 18)],
+                hydro: [i16at(o + 20), i16at(o + 22), i16at(o + 24)],
             }
         })
         .collect();
@@ -172,5 +206,6 @@ pub fn decode(bytes: &[u8]) -> Option<BoundaryGrid> {
         coarse_normal,
         nodes,
         grad_scale: f(4),
+        hydro_scale: f(5),
     })
 }

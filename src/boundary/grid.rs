@@ -1,15 +1,26 @@
-//! The baked boundary: signed distance φ, its gradient, and the wall kernel integral
-//! Ψ(x) = ∫_solid W(x − y) dy with ∇Ψ, on one regular grid over the domain.
+//! The baked boundary: signed distance φ, its gradient, the wall kernel integral
+//! Ψ(x) = ∫_solid W(x − y) dy with ∇Ψ, and the hydrostatic wall term G, on one regular node
+//! grid over the domain, stored sparsely.
 //!
-//! Ψ is a discrete convolution of a smoothed solid indicator `H = clamp(½ − φ/Δ, 0, 1)` with
-//! the SPH kernel on the grid itself (Δ = grid cell), normalised so that a node deep inside
-//! solid gets exactly Ψ = 1. It is computed only in the narrow band |φ| < 2h + Δ; outside it
-//! Ψ = 0 (fluid) or 1 (solid) with zero gradient. This handles corners and curved walls alike,
-//! where a single nearest-plane value of φ would not.
+//! **Values.** Nodes sit on the particle seed lattice (`lattice_origin + (k + ½) dx` are
+//! nodes). Ψ, ∇Ψ and G are sums over "ghost" particles: the seed lattice continued into the
+//! solid, each weighted by a smoothed inside indicator `χ = clamp(½ − φ/dx, 0, 1)`
+//! ([`ghost_sum`]). Against a wall aligned with the seed lattice this is exactly what fixed
+//! dummy particles would give, so a lattice at rest is in equilibrium at t = 0; elsewhere it is
+//! a quadrature of the integrals at the particles' own resolution. They are computed in the
+//! narrow band φ ≤ 2h + cell; beyond it Ψ = 0 (fluid) or 1 (solid) with zero gradients.
+//!
+//! **Storage.** The node grid is cut into blocks of [`BLOCK`]^dim nodes. Blocks that may hold
+//! a node within `2h + cell` of a wall ("band blocks") store every node ([`Node`], 28 B: φ and
+//! Ψ as f32, ∇φ, ∇Ψ and G as snorm16). Other blocks store nothing: φ and ∇φ come from a coarse
+//! grid at the block corners. χ is only evaluated on lattice blocks that touch a band block,
+//! with bounded distance queries ([`SignedDistance::distance_bounded`]).
+//! [`super::dense::DenseGrid`] holds the same values densely (reference and export layout).
 
 use glam::Vec3A;
 use rayon::prelude::*;
 
+use super::dense::DenseGrid;
 use super::SignedDistance;
 use crate::sph::kernel::CubicSpline;
 
@@ -29,32 +40,244 @@ pub struct BoundarySample {
     pub hydro: Vec3A,
 }
 
-/// φ, ∇φ, Ψ and ∇Ψ on a regular grid (nz = 1 in 2D), sampled (bi/tri)linearly.
-#[derive(Debug, Clone)]
+impl BoundarySample {
+    /// The sample of a point far from every wall (`phi` given): Ψ = 0 in fluid, 1 in solid.
+    fn far(phi: f32, normal: Vec3A) -> Self {
+        BoundarySample {
+            phi,
+            normal,
+            psi: if phi < 0.0 { 1.0 } else { 0.0 },
+            grad_psi: Vec3A::ZERO,
+            hydro: Vec3A::ZERO,
+        }
+    }
+}
+
+/// The particle seed lattice `origin + (k + ½) dx`, k ∈ ℤ^dim (k_z = 0 in 2D).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Lattice {
+    origin: Vec3A,
+    dx: f32,
+    dim: usize,
+}
+
+impl Lattice {
+    pub(crate) fn new(origin: Vec3A, dx: f32, dim: usize) -> Self {
+        Lattice { origin, dx, dim }
+    }
+
+    /// Position of lattice point `k`.
+    #[inline]
+    pub(crate) fn pos(&self, k: [i64; 3]) -> Vec3A {
+        let mut p = Vec3A::ZERO;
+        for a in 0..self.dim {
+            p[a] = self.origin[a] + (k[a] as f32 + 0.5) * self.dx;
+        }
+        p
+    }
+
+    /// Index of the lattice point nearest to `x`.
+    #[inline]
+    pub(crate) fn nearest(&self, x: Vec3A) -> [i64; 3] {
+        let mut k = [0i64; 3];
+        for a in 0..self.dim {
+            k[a] = ((x[a] - self.origin[a]) / self.dx - 0.5).round() as i64;
+        }
+        k
+    }
+
+    /// Lattice steps around the nearest point that cover a kernel support.
+    pub(crate) fn reach(&self, support: f32) -> i64 {
+        (support / self.dx).ceil() as i64 + 1
+    }
+
+    /// χ = clamp(½ − φ/dx, 0, 1) from a φ exact where |φ| < dx.
+    #[inline]
+    fn chi(&self, phi: f32) -> f32 {
+        (0.5 - phi / self.dx).clamp(0.0, 1.0)
+    }
+}
+
+/// χ on a box of lattice points (x fastest); 0 outside the box.
+pub(crate) struct LatticeBox {
+    first: [i64; 3],
+    count: [usize; 3],
+    chi: Vec<f32>,
+}
+
+impl LatticeBox {
+    /// χ on the lattice points from `lo − reach − 1` to `hi + reach + 1` (per active axis),
+    /// with φ from `phi` (which must be exact where |φ| < dx).
+    pub(crate) fn fill(
+        lat: &Lattice,
+        lo: [i64; 3],
+        hi: [i64; 3],
+        reach: i64,
+        phi: impl Fn(Vec3A) -> f32 + Sync,
+    ) -> Self {
+        let mut first = [0i64; 3];
+        let mut count = [1usize; 3];
+        for a in 0..lat.dim {
+            first[a] = lo[a] - reach - 1;
+            count[a] = (hi[a] + reach + 1 - first[a] + 1) as usize;
+        }
+        let n = count[0] * count[1] * count[2];
+        let chi = (0..n)
+            .into_par_iter()
+            .map(|i| {
+                let c = unflat(i, count);
+                let k = [0, 1, 2].map(|a| first[a] + c[a] as i64);
+                lat.chi(phi(lat.pos(k)))
+            })
+            .collect();
+        LatticeBox { first, count, chi }
+    }
+
+    /// χ at lattice point `k` (0 outside the box).
+    #[inline]
+    pub(crate) fn get(&self, k: [i64; 3]) -> f32 {
+        let mut i = 0usize;
+        let mut stride = 1usize;
+        for a in 0..3 {
+            let l = k[a] - self.first[a];
+            if l < 0 || l >= self.count[a] as i64 {
+                return 0.0;
+            }
+            i += l as usize * stride;
+            stride *= self.count[a];
+        }
+        self.chi[i]
+    }
+}
+
+/// Ψ, ∇Ψ and G at `x` as sums over ghost particles of volume dx^dim at the lattice points
+/// within `reach` of the nearest one, weighted by `chi(k)`:
+/// `Ψ = Σ χ W V`, `∇Ψ = Σ χ ∇W V`, `G = Σ χ ((y − x)·g) ∇W V`.
+pub(crate) fn ghost_sum(
+    x: Vec3A,
+    lat: &Lattice,
+    kernel: &CubicSpline,
+    gravity: Vec3A,
+    reach: i64,
+    chi: impl Fn([i64; 3]) -> f32,
+) -> (f32, Vec3A, Vec3A) {
+    let support = kernel.support();
+    let f = lat.nearest(x);
+    let mut kr = [(0i64, 0i64); 3];
+    for (a, r) in kr.iter_mut().enumerate().take(lat.dim) {
+        *r = (f[a] - reach, f[a] + reach);
+    }
+    let (mut s, mut gs, mut hy) = (0.0f32, Vec3A::ZERO, Vec3A::ZERO);
+    for kz in kr[2].0..=kr[2].1 {
+        for ky in kr[1].0..=kr[1].1 {
+            for kx in kr[0].0..=kr[0].1 {
+                let k = [kx, ky, kz];
+                let h = chi(k);
+                if h == 0.0 {
+                    continue;
+                }
+                let rij = x - lat.pos(k);
+                let r = rij.length();
+                if r < support {
+                    s += h * kernel.w(r);
+                    let gw = (h * kernel.grad_factor(r)) * rij;
+                    gs += gw;
+                    hy += (-rij).dot(gravity) * gw;
+                }
+            }
+        }
+    }
+    let vol = lat.dx.powi(lat.dim as i32);
+    (s * vol, gs * vol, hy * vol)
+}
+
+/// Block edge length in nodes (per active axis).
+pub const BLOCK: usize = 8;
+/// Marker for a block that holds no per-node data.
+const FAR: u32 = u32::MAX;
+
+/// One baked node of a band block (28 bytes).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[repr(C)]
+pub struct Node {
+    /// φ.
+    pub phi: f32,
+    /// Ψ.
+    pub psi: f32,
+    /// ∇φ (unit), as snorm16.
+    pub normal: [i16; 3],
+    /// ∇Ψ / `grad_scale`, as snorm16.
+    pub grad_psi: [i16; 3],
+    /// G / `hydro_scale`, as snorm16.
+    pub hydro: [i16; 3],
+}
+
+/// The baked boundary (see the module docs): sparse band blocks plus a coarse far field.
+#[derive(Debug, Clone, PartialEq)]
 pub struct BoundaryGrid {
     /// 2 or 3.
     pub dim: usize,
-    /// Position of node (0, 0, 0).
+    /// Position of node (0, 0, 0) (a seed lattice point).
     pub origin: Vec3A,
     /// Node spacing.
     pub cell: f32,
     /// Nodes per axis.
     pub dims: [usize; 3],
-    /// Signed distance per node, x fastest.
-    pub phi: Vec<f32>,
-    /// ∇φ per node.
-    pub grad_phi: Vec<Vec3A>,
-    /// Ψ per node.
-    pub psi: Vec<f32>,
-    /// ∇Ψ per node.
-    pub grad_psi: Vec<Vec3A>,
-    /// G per node (see [`BoundarySample::hydro`]).
-    pub hydro: Vec<Vec3A>,
+    /// Block edge in nodes per axis (1 for z in 2D).
+    pub(crate) bs: [usize; 3],
+    /// Blocks per axis.
+    pub(crate) nb: [usize; 3],
+    /// Per block: index of its first node in `nodes`, or `FAR`.
+    pub(crate) block_index: Vec<u32>,
+    /// φ at the block corners ((nb + 1) per active axis).
+    pub(crate) coarse_phi: Vec<f32>,
+    /// Unit ∇φ at the block corners.
+    pub(crate) coarse_normal: Vec<Vec3A>,
+    /// Nodes of the band blocks, block after block, x fastest inside a block.
+    pub(crate) nodes: Vec<Node>,
+    /// Scale of the stored ∇Ψ (1/m per unit of snorm16).
+    pub(crate) grad_scale: f32,
+    /// Scale of the stored G.
+    pub(crate) hydro_scale: f32,
+}
+
+#[inline]
+fn snorm(v: f32) -> i16 {
+    (v.clamp(-1.0, 1.0) * 32767.0).round() as i16
+}
+
+#[inline]
+fn unsnorm(v: [i16; 3]) -> Vec3A {
+    Vec3A::new(v[0] as f32, v[1] as f32, v[2] as f32) * (1.0 / 32767.0)
+}
+
+/// Position of node (0, 0, 0) and the number of cells per axis of a grid over `[lo, hi]`
+/// padded by `pad`, with nodes on the seed lattice of `lattice_origin`, `dx`.
+pub(crate) fn node_frame(
+    dim: usize,
+    lo: Vec3A,
+    hi: Vec3A,
+    pad: f32,
+    cell: f32,
+    lattice_origin: Vec3A,
+    dx: f32,
+) -> (Vec3A, [usize; 3]) {
+    let anchor = lattice_origin + Vec3A::splat(0.5 * dx);
+    let mut origin = anchor + ((lo - Vec3A::splat(pad) - anchor) / cell).floor() * cell;
+    let mut cells = [0usize; 3];
+    for (a, c) in cells.iter_mut().enumerate().take(dim) {
+        *c = ((hi[a] + pad - origin[a]) / cell).ceil().max(1.0) as usize;
+    }
+    if dim == 2 {
+        origin.z = 0.0;
+    }
+    (origin, cells)
 }
 
 impl BoundaryGrid {
     /// Bake `solid` over the box `[lo, hi]` (enlarged by the kernel support) with node spacing
-    /// `cell`, using `kernel` for Ψ.
+    /// `cell`, using `kernel` for Ψ, the seed lattice (`lattice_origin`, spacing `dx`) for the
+    /// ghost sums and `gravity` for G.
     #[allow(clippy::too_many_arguments)]
     pub fn build(
         solid: &dyn SignedDistance,
@@ -68,57 +291,323 @@ impl BoundaryGrid {
     ) -> Self {
         let dim = kernel.dim();
         let pad = kernel.support() + 2.0 * cell;
-        // Nodes sit on the seed lattice's particle positions (lattice_origin + (k + ½) dx), so
-        // particles at rest sample Ψ and ∇Ψ exactly where the ghost sums were taken.
-        let anchor = lattice_origin + Vec3A::splat(0.5 * dx);
-        let mut origin = anchor + ((lo - Vec3A::splat(pad) - anchor) / cell).floor() * cell;
+        let (origin, cells) = node_frame(dim, lo, hi, pad, cell, lattice_origin, dx);
+        let mut bs = [1usize; 3];
+        let mut nb = [1usize; 3];
         let mut dims = [1usize; 3];
-        for (a, d) in dims.iter_mut().enumerate().take(dim) {
-            *d = ((hi[a] + pad - origin[a]) / cell).ceil() as usize + 1;
+        for a in 0..dim {
+            bs[a] = BLOCK;
+            nb[a] = cells[a].div_ceil(BLOCK);
+            dims[a] = nb[a] * BLOCK + 1;
         }
-        if dim == 2 {
-            origin.z = 0.0;
-        }
-        let n = dims[0] * dims[1] * dims[2];
-        let node = |i: usize| -> Vec3A {
-            let (x, y, z) = (
-                i % dims[0],
-                (i / dims[0]) % dims[1],
-                i / (dims[0] * dims[1]),
-            );
-            origin + Vec3A::new(x as f32, y as f32, z as f32) * cell
-        };
-        let phi: Vec<f32> = (0..n)
+        let band = kernel.support() + cell;
+        let block_len = BLOCK as f32 * cell;
+        let half_diag = 0.5 * block_len * (dim as f32).sqrt();
+        let node_pos =
+            |c: [usize; 3]| origin + Vec3A::new(c[0] as f32, c[1] as f32, c[2] as f32) * cell;
+
+        // 1. Coarse φ at block corners (cheap far field; bounded queries).
+        let cdims = [nb[0] + 1, nb[1] + 1, if dim == 3 { nb[2] + 1 } else { 1 }];
+        let ncoarse = cdims[0] * cdims[1] * cdims[2];
+        let far_max = 4.0 * (band + half_diag);
+        let coarse_phi: Vec<f32> = (0..ncoarse)
             .into_par_iter()
-            .map(|i| solid.distance(node(i)))
+            .map(|k| {
+                let c = unflat(k, cdims);
+                solid.distance_bounded(
+                    node_pos([c[0] * bs[0], c[1] * bs[1], c[2] * bs[2]]),
+                    far_max,
+                )
+            })
+            .collect();
+        let coarse_normal: Vec<Vec3A> = (0..ncoarse)
+            .into_par_iter()
+            .map(|k| central_gradient(&coarse_phi, cdims, unflat(k, cdims), dim))
+            .collect();
+
+        // 2. Band blocks: the block centre is within band + half diagonal of a wall.
+        let nblocks = nb[0] * nb[1] * nb[2];
+        let is_band: Vec<bool> = (0..nblocks)
+            .into_par_iter()
+            .map(|b| {
+                let c = unflat(b, nb);
+                let mut centre = origin;
+                for a in 0..dim {
+                    centre[a] += (c[a] as f32 + 0.5) * block_len;
+                }
+                let t = band + half_diag;
+                solid.distance_bounded(centre, t).abs() < t
+            })
+            .collect();
+        let mut block_index = vec![FAR; nblocks];
+        let per_block = bs[0] * bs[1] * bs[2];
+        let band_blocks: Vec<usize> = (0..nblocks).filter(|&b| is_band[b]).collect();
+        for (k, &b) in band_blocks.iter().enumerate() {
+            block_index[b] = (k * per_block) as u32;
+        }
+        let block_nodes = move |b: usize| {
+            let c = unflat(b, nb);
+            (0..per_block).map(move |l| {
+                let lc = unflat(l, bs);
+                [0, 1, 2].map(|a| c[a] * bs[a] + lc[a])
+            })
+        };
+
+        // 3. Exact φ on the nodes of band blocks.
+        let exact_max = band + 2.0 * cell;
+        let phi: Vec<f32> = band_blocks
+            .par_iter()
+            .flat_map_iter(|&b| {
+                block_nodes(b).map(|n| solid.distance_bounded(node_pos(n), exact_max))
+            })
             .collect();
         let mut g = BoundaryGrid {
             dim,
             origin,
             cell,
             dims,
-            phi,
-            grad_phi: vec![Vec3A::ZERO; n],
-            psi: vec![0.0; n],
-            grad_psi: vec![Vec3A::ZERO; n],
-            hydro: vec![Vec3A::ZERO; n],
+            bs,
+            nb,
+            block_index,
+            coarse_phi,
+            coarse_normal,
+            nodes: phi
+                .iter()
+                .map(|&p| Node {
+                    phi: p,
+                    ..Default::default()
+                })
+                .collect(),
+            grad_scale: 1.0,
+            hydro_scale: 1.0,
         };
-        g.grad_phi = (0..n).into_par_iter().map(|i| g.node_gradient(i)).collect();
-        g.bake_psi(solid, kernel, lattice_origin, dx, gravity);
+
+        // 4. ∇φ by central differences (neighbours looked up across blocks).
+        let normals: Vec<Vec3A> = band_blocks
+            .par_iter()
+            .flat_map_iter(|&b| block_nodes(b).map(|n| g.node_gradient(n)))
+            .collect();
+
+        // 5. Ψ, ∇Ψ, G by ghost-lattice sums.
+        let sums = g.bake_psi(solid, kernel, &band_blocks, lattice_origin, dx, gravity);
+        let max_of = |f: &dyn Fn(&(f32, Vec3A, Vec3A)) -> Vec3A| {
+            sums.iter()
+                .map(|s| f(s).abs().max_element())
+                .fold(0.0f32, f32::max)
+                .max(1e-12)
+        };
+        let gmax = max_of(&|s| s.1);
+        let hmax = max_of(&|s| s.2);
+        g.grad_scale = gmax;
+        g.hydro_scale = hmax;
+        for (k, node) in g.nodes.iter_mut().enumerate() {
+            node.normal = [0, 1, 2].map(|a| snorm(normals[k][a]));
+            node.psi = sums[k].0;
+            node.grad_psi = [0, 1, 2].map(|a| snorm(sums[k].1[a] / gmax));
+            node.hydro = [0, 1, 2].map(|a| snorm(sums[k].2[a] / hmax));
+        }
         g
     }
 
-    fn idx(&self, x: usize, y: usize, z: usize) -> usize {
-        x + self.dims[0] * (y + self.dims[1] * z)
+    /// Ψ, ∇Ψ, G of every node of the band blocks (0/1 beyond the band). χ is evaluated once
+    /// per lattice point on the lattice blocks that band blocks reach.
+    fn bake_psi(
+        &self,
+        solid: &dyn SignedDistance,
+        kernel: &CubicSpline,
+        band_blocks: &[usize],
+        lattice_origin: Vec3A,
+        dx: f32,
+        gravity: Vec3A,
+    ) -> Vec<(f32, Vec3A, Vec3A)> {
+        let dim = self.dim;
+        let lat = Lattice::new(lattice_origin, dx, dim);
+        let support = kernel.support();
+        let band = support + self.cell;
+        let reach = lat.reach(support);
+        let per_block = self.bs[0] * self.bs[1] * self.bs[2];
+        let node_pos = |n: [usize; 3]| {
+            self.origin + Vec3A::new(n[0] as f32, n[1] as f32, n[2] as f32) * self.cell
+        };
+        // Lattice range of each band block (nearest points of its corner nodes).
+        let range = |b: usize| -> ([i64; 3], [i64; 3]) {
+            let c = unflat(b, self.nb);
+            let n0 = [0, 1, 2].map(|a| c[a] * self.bs[a]);
+            let n1 = [0, 1, 2].map(|a| (c[a] * self.bs[a] + self.bs[a] - 1).min(self.dims[a] - 1));
+            (lat.nearest(node_pos(n0)), lat.nearest(node_pos(n1)))
+        };
+        // Lattice blocks of LB^dim points, over the whole grid's lattice range.
+        const LB: i64 = 8;
+        let lb_dim = [0, 1, 2].map(|a| if a < dim { LB } else { 1 });
+        let (glo, _) = range(0);
+        let (_, gtop) = range(self.block_index.len() - 1);
+        let lfirst = [0, 1, 2].map(|a| (glo[a] - reach - 1).div_euclid(lb_dim[a]));
+        let lcount = [0, 1, 2]
+            .map(|a| ((gtop[a] + reach + 1).div_euclid(lb_dim[a]) - lfirst[a] + 1) as usize);
+        let nlb = lcount[0] * lcount[1] * lcount[2];
+        let lblock_of = |k: [i64; 3]| -> usize {
+            let c = [0, 1, 2].map(|a| (k[a].div_euclid(lb_dim[a]) - lfirst[a]) as usize);
+            c[0] + lcount[0] * (c[1] + lcount[1] * c[2])
+        };
+        let mut needed = vec![false; nlb];
+        for &b in band_blocks {
+            let (lo, hi) = range(b);
+            let a0 = [0, 1, 2].map(|a| if a < dim { lo[a] - reach - 1 } else { 0 });
+            let a1 = [0, 1, 2].map(|a| if a < dim { hi[a] + reach + 1 } else { 0 });
+            for kz in (a0[2].div_euclid(lb_dim[2]))..=(a1[2].div_euclid(lb_dim[2])) {
+                for ky in (a0[1].div_euclid(lb_dim[1]))..=(a1[1].div_euclid(lb_dim[1])) {
+                    for kx in (a0[0].div_euclid(lb_dim[0]))..=(a1[0].div_euclid(lb_dim[0])) {
+                        needed[lblock_of([kx * lb_dim[0], ky * lb_dim[1], kz * lb_dim[2]])] = true;
+                    }
+                }
+            }
+        }
+        let lper = (lb_dim[0] * lb_dim[1] * lb_dim[2]) as usize;
+        let lbs = lb_dim.map(|v| v as usize);
+        let needed_list: Vec<usize> = (0..nlb).filter(|&i| needed[i]).collect();
+        let mut lindex = vec![FAR; nlb];
+        for (k, &i) in needed_list.iter().enumerate() {
+            lindex[i] = (k * lper) as u32;
+        }
+        let chi: Vec<f32> = needed_list
+            .par_iter()
+            .flat_map_iter(|&i| {
+                let c = unflat(i, lcount);
+                (0..lper).map(move |l| {
+                    let lc = unflat(l, lbs);
+                    let k = [0, 1, 2].map(|a| (lfirst[a] + c[a] as i64) * lb_dim[a] + lc[a] as i64);
+                    lat.chi(solid.distance_bounded(lat.pos(k), dx))
+                })
+            })
+            .collect();
+        let chi_at = |k: [i64; 3]| -> f32 {
+            let i = lindex[lblock_of(k)];
+            if i == FAR {
+                return 0.0;
+            }
+            let l = [0, 1, 2].map(|a| k[a].rem_euclid(lb_dim[a]) as usize);
+            chi[i as usize + l[0] + lbs[0] * (l[1] + lbs[1] * l[2])]
+        };
+        band_blocks
+            .par_iter()
+            .flat_map_iter(|&b| {
+                // Gather χ around the block into a local box, then sum per node.
+                let (lo, hi) = range(b);
+                let mut first = [0i64; 3];
+                let mut count = [1usize; 3];
+                for a in 0..dim {
+                    first[a] = lo[a] - reach - 1;
+                    count[a] = (hi[a] + reach + 1 - first[a] + 1) as usize;
+                }
+                let local = LatticeBox {
+                    first,
+                    count,
+                    chi: (0..count[0] * count[1] * count[2])
+                        .map(|i| {
+                            let c = unflat(i, count);
+                            chi_at([0, 1, 2].map(|a| first[a] + c[a] as i64))
+                        })
+                        .collect(),
+                };
+                let start = self.block_index[b] as usize;
+                let lat = &lat;
+                let c = unflat(b, self.nb);
+                (0..per_block).map(move |l| {
+                    let p = self.nodes[start + l].phi;
+                    if p > band {
+                        return (0.0, Vec3A::ZERO, Vec3A::ZERO);
+                    }
+                    let lc = unflat(l, self.bs);
+                    let n = [0, 1, 2].map(|a| c[a] * self.bs[a] + lc[a]);
+                    ghost_sum(node_pos(n), lat, kernel, gravity, reach, |k| local.get(k))
+                })
+            })
+            .collect()
     }
 
-    /// Central-difference gradient of φ at node i (one-sided at the border), normalised.
-    fn node_gradient(&self, i: usize) -> Vec3A {
-        let c = [
-            i % self.dims[0],
-            (i / self.dims[0]) % self.dims[1],
-            i / (self.dims[0] * self.dims[1]),
+    /// (block, offset inside the block's node range or usize::MAX) of node `n`.
+    #[inline]
+    fn locate(&self, n: [usize; 3]) -> (usize, usize) {
+        let mut b = [0usize; 3];
+        let mut l = [0usize; 3];
+        for a in 0..3 {
+            b[a] = (n[a] / self.bs[a]).min(self.nb[a] - 1);
+            l[a] = n[a] - b[a] * self.bs[a];
+            if l[a] >= self.bs[a] {
+                return (b[0] + self.nb[0] * (b[1] + self.nb[1] * b[2]), usize::MAX);
+            }
+        }
+        (
+            b[0] + self.nb[0] * (b[1] + self.nb[1] * b[2]),
+            l[0] + self.bs[0] * (l[1] + self.bs[1] * l[2]),
+        )
+    }
+
+    /// The stored node `n`, if it lies in a band block.
+    #[inline]
+    fn stored(&self, n: [usize; 3]) -> Option<&Node> {
+        let (b, l) = self.locate(n);
+        (self.block_index[b] != FAR && l != usize::MAX)
+            .then(|| &self.nodes[self.block_index[b] as usize + l])
+    }
+
+    fn node_position(&self, n: [usize; 3]) -> Vec3A {
+        self.origin + Vec3A::new(n[0] as f32, n[1] as f32, n[2] as f32) * self.cell
+    }
+
+    /// φ at node `n` (band blocks: stored; elsewhere: coarse interpolation).
+    #[inline]
+    fn node_phi(&self, n: [usize; 3]) -> f32 {
+        match self.stored(n) {
+            Some(nd) => nd.phi,
+            None => self.coarse(self.node_position(n)).0,
+        }
+    }
+
+    /// Every field at node `n` (for export and for samples that straddle blocks).
+    pub fn node(&self, n: [usize; 3]) -> BoundarySample {
+        match self.stored(n) {
+            Some(nd) => self.decode(nd),
+            None => {
+                let (phi, normal) = self.coarse(self.node_position(n));
+                BoundarySample::far(phi, normal)
+            }
+        }
+    }
+
+    #[inline]
+    fn decode(&self, nd: &Node) -> BoundarySample {
+        BoundarySample {
+            phi: nd.phi,
+            normal: unsnorm(nd.normal),
+            psi: nd.psi,
+            grad_psi: unsnorm(nd.grad_psi) * self.grad_scale,
+            hydro: unsnorm(nd.hydro) * self.hydro_scale,
+        }
+    }
+
+    /// Far-field φ and normal from the coarse corner grid.
+    #[inline]
+    fn coarse(&self, x: Vec3A) -> (f32, Vec3A) {
+        let cdims = [
+            self.nb[0] + 1,
+            self.nb[1] + 1,
+            if self.dim == 3 { self.nb[2] + 1 } else { 1 },
         ];
+        let f = (x - self.origin) / (self.cell * BLOCK as f32);
+        let (i0, w) = trilinear(f, cdims);
+        let (mut p, mut nrm) = (0.0f32, Vec3A::ZERO);
+        for (off, wk) in w {
+            if wk != 0.0 {
+                p += wk * self.coarse_phi[i0 + off];
+                nrm += wk * self.coarse_normal[i0 + off];
+            }
+        }
+        (p, nrm.normalize_or_zero())
+    }
+
+    /// Central-difference gradient of φ at node `c` (one-sided at the border), normalised.
+    fn node_gradient(&self, c: [usize; 3]) -> Vec3A {
         let mut g = Vec3A::ZERO;
         for a in 0..self.dim {
             let mut lo = c;
@@ -126,177 +615,177 @@ impl BoundaryGrid {
             lo[a] = lo[a].saturating_sub(1);
             hi[a] = (hi[a] + 1).min(self.dims[a] - 1);
             let span = (hi[a] - lo[a]) as f32 * self.cell;
-            g[a] = (self.phi[self.idx(hi[0], hi[1], hi[2])]
-                - self.phi[self.idx(lo[0], lo[1], lo[2])])
-                / span;
+            g[a] = (self.node_phi(hi) - self.node_phi(lo)) / span;
         }
         g.normalize_or_zero()
     }
 
-    /// Ψ and ∇Ψ in the narrow band as sums over "ghost" particles: the particle lattice
-    /// (spacing dx, through `lattice_origin`) continued into the solid, each weighted by a
-    /// smoothed inside indicator `clamp(½ − φ/dx, 0, 1)`. Against a wall aligned with the seed
-    /// lattice this is exactly what fixed dummy particles would give, so a lattice at rest is in
-    /// equilibrium at t = 0 (a continuous integral leaves ~10 m/s² spurious forces on the first
-    /// rows); elsewhere it is a quadrature of the integral with the particles' own resolution.
-    fn bake_psi(
-        &mut self,
-        solid: &dyn SignedDistance,
-        kernel: &CubicSpline,
-        lattice_origin: Vec3A,
-        dx: f32,
-        gravity: Vec3A,
-    ) {
-        let dim = self.dim;
-        let support = kernel.support();
-        let band = support + self.cell;
-        // Ghost lattice over the grid box plus the support.
-        let lo = self.origin - Vec3A::splat(support + dx);
-        let mut first = [0i64; 3];
-        let mut count = [1usize; 3];
-        for a in 0..dim {
-            first[a] = ((lo[a] - lattice_origin[a]) / dx - 0.5).floor() as i64;
-            let span = (self.dims[a] - 1) as f32 * self.cell + 2.0 * (support + dx);
-            count[a] = (span / dx).ceil() as usize + 2;
-        }
-        let lat_pos = |k: [usize; 3]| -> Vec3A {
-            let mut p = Vec3A::ZERO;
-            for a in 0..dim {
-                p[a] = lattice_origin[a] + ((first[a] + k[a] as i64) as f32 + 0.5) * dx;
-            }
-            p
-        };
-        let nlat = count[0] * count[1] * count[2];
-        let chi: Vec<f32> = (0..nlat)
-            .into_par_iter()
-            .map(|i| {
-                let k = [
-                    i % count[0],
-                    (i / count[0]) % count[1],
-                    i / (count[0] * count[1]),
-                ];
-                (0.5 - solid.distance(lat_pos(k)) / dx).clamp(0.0, 1.0)
-            })
-            .collect();
-        let vol = dx.powi(dim as i32);
-        let reach = (support / dx).ceil() as i64 + 1;
-        let dims = self.dims;
-        let (origin, cell) = (self.origin, self.cell);
-        let phi = &self.phi;
-        let out: Vec<(f32, Vec3A, Vec3A)> = (0..phi.len())
-            .into_par_iter()
-            .map(|i| {
-                if phi[i] > band {
-                    return (0.0, Vec3A::ZERO, Vec3A::ZERO);
-                }
-                let c = [
-                    i % dims[0],
-                    (i / dims[0]) % dims[1],
-                    i / (dims[0] * dims[1]),
-                ];
-                let x = origin + Vec3A::new(c[0] as f32, c[1] as f32, c[2] as f32) * cell;
-                // Nearest ghost lattice index and the range within the support.
-                let mut kr = [(0i64, 0i64); 3];
-                for a in 0..3 {
-                    if a >= dim {
-                        continue;
-                    }
-                    let f = ((x[a] - lattice_origin[a]) / dx - 0.5).round() as i64 - first[a];
-                    kr[a] = ((f - reach).max(0), (f + reach).min(count[a] as i64 - 1));
-                }
-                let (mut s, mut gs, mut hy) = (0.0f32, Vec3A::ZERO, Vec3A::ZERO);
-                for kz in kr[2].0..=kr[2].1 {
-                    for ky in kr[1].0..=kr[1].1 {
-                        for kx in kr[0].0..=kr[0].1 {
-                            let k = [kx as usize, ky as usize, kz as usize];
-                            let h = chi[k[0] + count[0] * (k[1] + count[1] * k[2])];
-                            if h == 0.0 {
-                                continue;
-                            }
-                            let rij = x - lat_pos(k);
-                            let r = rij.length();
-                            if r < support {
-                                s += h * kernel.w(r);
-                                let gw = (h * kernel.grad_factor(r)) * rij;
-                                gs += gw;
-                                hy += (-rij).dot(gravity) * gw;
-                            }
-                        }
-                    }
-                }
-                (s * vol, gs * vol, hy * vol)
-            })
-            .collect();
-        for (i, (s, gs, hy)) in out.into_iter().enumerate() {
-            self.psi[i] = s;
-            self.grad_psi[i] = gs;
-            self.hydro[i] = hy;
-        }
-    }
-
-    /// Interpolated φ, normal, Ψ and ∇Ψ at `x`. Points beyond the grid are clamped to it.
+    /// Interpolated φ, normal, Ψ, ∇Ψ and G at `x`. Points beyond the grid are clamped to it.
     #[inline]
+    #[allow(clippy::needless_range_loop)]
     pub fn sample(&self, x: Vec3A) -> BoundarySample {
         let f = (x - self.origin) / self.cell;
         let mut base = [0usize; 3];
         let mut t = [0.0f32; 3];
-        for a in 0..3 {
-            if self.dims[a] == 1 {
-                continue;
-            }
+        for a in 0..self.dim {
             let fa = f[a].clamp(0.0, (self.dims[a] - 1) as f32 - 1e-4);
             let b = fa.floor();
             base[a] = b as usize;
             t[a] = fa - b;
         }
-        let (nx, nxy) = (self.dims[0], self.dims[0] * self.dims[1]);
-        let i0 = base[0] + nx * base[1] + nxy * base[2];
-        let corners: &[(usize, f32)] = &if self.dim == 2 {
-            [
-                (i0, (1.0 - t[0]) * (1.0 - t[1])),
-                (i0 + 1, t[0] * (1.0 - t[1])),
-                (i0 + nx, (1.0 - t[0]) * t[1]),
-                (i0 + nx + 1, t[0] * t[1]),
-                (i0, 0.0),
-                (i0, 0.0),
-                (i0, 0.0),
-                (i0, 0.0),
-            ]
+        let (blk, l) = self.locate(base);
+        let mut same = true;
+        for a in 0..self.dim {
+            same &= base[a] - (base[a] / BLOCK).min(self.nb[a] - 1) * BLOCK + 1 < BLOCK;
+        }
+        let bi = self.block_index[blk];
+        if same && bi == FAR {
+            let (phi, normal) = self.coarse(x);
+            return BoundarySample::far(phi, normal);
+        }
+        let w = corner_weights(t, self.dim);
+        let mut s = BoundarySample::far(0.0, Vec3A::ZERO);
+        s.psi = 0.0;
+        if same {
+            let (sx, sxy) = (BLOCK, BLOCK * self.bs[1]);
+            let offs = [0, 1, sx, sx + 1, sxy, sxy + 1, sxy + sx, sxy + sx + 1];
+            let first = bi as usize + l;
+            let (mut gp, mut hy) = (Vec3A::ZERO, Vec3A::ZERO);
+            for k in 0..(1 << self.dim) {
+                let nd = &self.nodes[first + offs[k]];
+                s.phi += w[k] * nd.phi;
+                s.psi += w[k] * nd.psi;
+                s.normal += w[k] * unsnorm(nd.normal);
+                gp += w[k] * unsnorm(nd.grad_psi);
+                hy += w[k] * unsnorm(nd.hydro);
+            }
+            s.grad_psi = gp * self.grad_scale;
+            s.hydro = hy * self.hydro_scale;
         } else {
-            let (a, b, c) = (t[0], t[1], t[2]);
-            [
-                (i0, (1.0 - a) * (1.0 - b) * (1.0 - c)),
-                (i0 + 1, a * (1.0 - b) * (1.0 - c)),
-                (i0 + nx, (1.0 - a) * b * (1.0 - c)),
-                (i0 + nx + 1, a * b * (1.0 - c)),
-                (i0 + nxy, (1.0 - a) * (1.0 - b) * c),
-                (i0 + nxy + 1, a * (1.0 - b) * c),
-                (i0 + nxy + nx, (1.0 - a) * b * c),
-                (i0 + nxy + nx + 1, a * b * c),
-            ]
-        };
-        let mut s = BoundarySample {
-            phi: 0.0,
-            normal: Vec3A::ZERO,
-            psi: 0.0,
-            grad_psi: Vec3A::ZERO,
-            hydro: Vec3A::ZERO,
-        };
-        for &(i, w) in corners {
-            s.phi += w * self.phi[i];
-            s.normal += w * self.grad_phi[i];
-            s.psi += w * self.psi[i];
-            s.grad_psi += w * self.grad_psi[i];
-            s.hydro += w * self.hydro[i];
+            for k in 0..(1 << self.dim) {
+                let n = [
+                    base[0] + (k & 1),
+                    base[1] + ((k >> 1) & 1),
+                    base[2] + ((k >> 2) & 1),
+                ];
+                let nd = self.node(n);
+                s.phi += w[k] * nd.phi;
+                s.psi += w[k] * nd.psi;
+                s.normal += w[k] * nd.normal;
+                s.grad_psi += w[k] * nd.grad_psi;
+                s.hydro += w[k] * nd.hydro;
+            }
         }
         s.normal = s.normal.normalize_or_zero();
         s
     }
 
+    /// Every `stride`-th node as a dense grid (for `.vti` export and comparisons).
+    pub fn to_dense(&self, stride: usize) -> DenseGrid {
+        let s = stride.max(1);
+        let mut dims = [1usize; 3];
+        for a in 0..self.dim {
+            dims[a] = (self.dims[a] - 1) / s + 1;
+        }
+        let samples: Vec<BoundarySample> = (0..dims[0] * dims[1] * dims[2])
+            .into_par_iter()
+            .map(|i| {
+                let c = unflat(i, dims);
+                self.node(c.map(|v| v * s))
+            })
+            .collect();
+        DenseGrid {
+            dim: self.dim,
+            origin: self.origin,
+            cell: self.cell * s as f32,
+            dims,
+            phi: samples.iter().map(|b| b.phi).collect(),
+            grad_phi: samples.iter().map(|b| b.normal).collect(),
+            psi: samples.iter().map(|b| b.psi).collect(),
+            grad_psi: samples.iter().map(|b| b.grad_psi).collect(),
+            hydro: samples.iter().map(|b| b.hydro).collect(),
+        }
+    }
+
     /// Memory held by the grid, in bytes.
     pub fn bytes(&self) -> usize {
-        self.phi.len() * (2 * 4 + 3 * std::mem::size_of::<Vec3A>())
+        self.nodes.len() * std::mem::size_of::<Node>()
+            + self.block_index.len() * 4
+            + self.coarse_phi.len() * (4 + std::mem::size_of::<Vec3A>())
     }
+
+    /// Number of band blocks (blocks with per-node storage) and of all blocks.
+    pub fn block_counts(&self) -> (usize, usize) {
+        (
+            self.block_index.iter().filter(|b| **b != FAR).count(),
+            self.block_index.len(),
+        )
+    }
+}
+
+/// Grid coordinates of flat index `k` (x fastest).
+#[inline]
+fn unflat(k: usize, d: [usize; 3]) -> [usize; 3] {
+    [k % d[0], (k / d[0]) % d[1], k / (d[0] * d[1])]
+}
+
+/// Bilinear (2D) or trilinear (3D) corner weights, corner k = (k&1, k>>1&1, k>>2&1).
+#[inline]
+fn corner_weights(t: [f32; 3], dim: usize) -> [f32; 8] {
+    let (a, b, c) = (t[0], t[1], if dim == 3 { t[2] } else { 0.0 });
+    [
+        (1.0 - a) * (1.0 - b) * (1.0 - c),
+        a * (1.0 - b) * (1.0 - c),
+        (1.0 - a) * b * (1.0 - c),
+        a * b * (1.0 - c),
+        (1.0 - a) * (1.0 - b) * c,
+        a * (1.0 - b) * c,
+        (1.0 - a) * b * c,
+        a * b * c,
+    ]
+}
+
+/// Index of the base corner and (flat offset, weight) of the 8 corners around the fractional
+/// grid position `f` in a grid of `d` nodes (axes with one node are ignored).
+#[inline]
+fn trilinear(f: Vec3A, d: [usize; 3]) -> (usize, [(usize, f32); 8]) {
+    let mut base = [0usize; 3];
+    let mut t = [0.0f32; 3];
+    let mut stride = [0usize; 3];
+    let st = [1, d[0], d[0] * d[1]];
+    for a in 0..3 {
+        if d[a] > 1 {
+            let fa = f[a].clamp(0.0, (d[a] - 1) as f32 - 1e-4);
+            base[a] = fa.floor() as usize;
+            t[a] = fa - base[a] as f32;
+            stride[a] = st[a];
+        }
+    }
+    let w = corner_weights(t, 3);
+    let i0 = base[0] + st[1] * base[1] + st[2] * base[2];
+    let mut out = [(0usize, 0.0f32); 8];
+    for (k, o) in out.iter_mut().enumerate() {
+        *o = (
+            (k & 1) * stride[0] + ((k >> 1) & 1) * stride[1] + ((k >> 2) & 1) * stride[2],
+            w[k],
+        );
+    }
+    (i0, out)
+}
+
+/// Normalised central-difference gradient on a dense scalar grid.
+fn central_gradient(v: &[f32], d: [usize; 3], c: [usize; 3], dim: usize) -> Vec3A {
+    let st = [1, d[0], d[0] * d[1]];
+    let i = c[0] + st[1] * c[1] + st[2] * c[2];
+    let mut g = Vec3A::ZERO;
+    for a in 0..dim {
+        let lo = c[a].saturating_sub(1);
+        let hi = (c[a] + 1).min(d[a] - 1);
+        if hi > lo {
+            g[a] = (v[i + (hi - c[a]) * st[a]] - v[i - (c[a] - lo) * st[a]]) / (hi - lo) as f32;
+        }
+    }
+    g.normalize_or_zero()
 }
 
 #[cfg(test)]
@@ -304,18 +793,21 @@ mod tests {
     use super::*;
     use crate::boundary::shapes::Tank;
 
-    #[test]
-    fn flat_wall_psi_is_half_and_corner_quarter_in_2d() {
-        let dx = 0.02;
-        let k = CubicSpline::new(1.3 * dx, 2);
-        let tank = Tank {
+    fn tank2d() -> Tank {
+        Tank {
             min: Vec3A::ZERO,
             max: Vec3A::new(1.0, 1.0, 0.0),
             dim: 2,
             open_top: false,
-        };
+        }
+    }
+
+    #[test]
+    fn flat_wall_psi_is_half_and_corner_quarter_in_2d() {
+        let dx = 0.02;
+        let k = CubicSpline::new(1.3 * dx, 2);
         let g = BoundaryGrid::build(
-            &tank,
+            &tank2d(),
             Vec3A::ZERO,
             Vec3A::new(1.0, 1.0, 0.0),
             dx / 2.0,
@@ -326,7 +818,6 @@ mod tests {
         );
         let wall = g.sample(Vec3A::new(0.5, 0.0, 0.0));
         assert!((wall.psi - 0.5).abs() < 0.02, "{}", wall.psi);
-        // Ghost-lattice quadrature between grid nodes: tangential part within 1 % of the normal one.
         assert!(
             wall.grad_psi.y < 0.0 && wall.grad_psi.x.abs() < 0.01 * wall.grad_psi.y.abs(),
             "{:?}",
@@ -336,8 +827,35 @@ mod tests {
         assert!((corner.psi - 0.75).abs() < 0.02, "{}", corner.psi);
         let far = g.sample(Vec3A::new(0.5, 0.5, 0.0));
         assert_eq!(far.psi, 0.0);
-        assert!((far.phi - 0.5).abs() < 0.006, "{}", far.phi); // ridge of a min(): within half a cell
+        // Far from walls φ comes from the coarse block-corner grid: on the ridge of a min() it is
+        // within half a block of the truth, and never changes sign.
+        assert!(
+            (far.phi - 0.5).abs() < 0.5 * BLOCK as f32 * dx / 2.0,
+            "{}",
+            far.phi
+        );
         let near = g.sample(Vec3A::new(0.5, 0.013, 0.0));
         assert!((near.phi - 0.013).abs() < 1e-4 && (near.normal - Vec3A::Y).length() < 1e-3);
+    }
+
+    #[test]
+    fn nodes_lie_on_the_seed_lattice() {
+        let dx = 0.02;
+        let k = CubicSpline::new(1.3 * dx, 2);
+        let o = Vec3A::new(0.013, 0.007, 0.0);
+        let g = BoundaryGrid::build(
+            &tank2d(),
+            Vec3A::ZERO,
+            Vec3A::new(1.0, 1.0, 0.0),
+            dx,
+            &k,
+            o,
+            dx,
+            Vec3A::new(0.0, -9.81, 0.0),
+        );
+        for a in 0..2 {
+            let f = (g.origin[a] - o[a]) / dx - 0.5;
+            assert!((f - f.round()).abs() < 1e-3, "{f}");
+        }
     }
 }

@@ -7,9 +7,9 @@
 //! [`grid::BoundaryGrid::sample`].
 
 pub mod cache;
+pub mod dense;
 pub mod grid;
 pub mod shapes;
-pub mod sparse;
 pub mod vti;
 
 use glam::Vec3A;

@@ -1,10 +1,12 @@
 //! A small self-contained VTK ImageData (.vti) writer for the baked boundary, readable by
-//! ParaView and by vtkio 0.6 (ASCII data arrays). Fields: `phi`, `psi`, `normal`, `grad_psi`.
+//! ParaView and by vtkio 0.6 (ASCII data arrays). Fields: `phi`, `psi`, `normal`, `grad_psi`,
+//! `hydro`. (`export::vtk::write_vti` writes a [`super::dense::DenseGrid`] with appended binary
+//! data, which vtkio 0.6 does not parse.)
 
 use std::io::Write;
 use std::path::Path;
 
-use super::sparse::SparseGrid as BoundaryGrid;
+use super::grid::BoundaryGrid;
 use crate::{Error, Result};
 
 /// Write every `stride`-th node of `g` as a .vti file.
@@ -15,6 +17,7 @@ pub fn write_vti(path: &Path, g: &BoundaryGrid, stride: usize) -> Result<()> {
     let mut psi = String::new();
     let mut nrm = String::new();
     let mut gp = String::new();
+    let mut hy = String::new();
     use std::fmt::Write as _;
     for k in 0..n[2] {
         for j in 0..n[1] {
@@ -24,6 +27,7 @@ pub fn write_vti(path: &Path, g: &BoundaryGrid, stride: usize) -> Result<()> {
                 let _ = write!(psi, "{} ", b.psi);
                 let _ = write!(nrm, "{} {} {} ", b.normal.x, b.normal.y, b.normal.z);
                 let _ = write!(gp, "{} {} {} ", b.grad_psi.x, b.grad_psi.y, b.grad_psi.z);
+                let _ = write!(hy, "{} {} {} ", b.hydro.x, b.hydro.y, b.hydro.z);
             }
         }
     }
@@ -39,6 +43,7 @@ pub fn write_vti(path: &Path, g: &BoundaryGrid, stride: usize) -> Result<()> {
         <DataArray type="Float32" Name="psi" NumberOfComponents="1" format="ascii">{psi}</DataArray>
         <DataArray type="Float32" Name="normal" NumberOfComponents="3" format="ascii">{nrm}</DataArray>
         <DataArray type="Float32" Name="grad_psi" NumberOfComponents="3" format="ascii">{gp}</DataArray>
+        <DataArray type="Float32" Name="hydro" NumberOfComponents="3" format="ascii">{hy}</DataArray>
       </PointData>
       <CellData>
       </CellData>

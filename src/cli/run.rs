@@ -47,6 +47,7 @@ pub fn run(a: &RunArgs) -> crate::Result<()> {
         preview: a.preview,
         until: a.until,
         quiet: a.quiet,
+        cache_dir: None,
     };
     let res = pipeline::run(&setup, &opts);
     match &res {

@@ -1,13 +1,15 @@
 //! `pcsph sdf`: bake a signed-distance boundary and write it as .vti for ParaView.
 //!
-//! Until the scene loader lands, the input is a DEM or a mesh file taken as it is (box =
-//! its bounds plus a margin); a `.toml` scene is reported as not yet supported.
+//! A scene (`.toml`) is baked exactly as `pcsph run` bakes it (same solid, grid and cache
+//! entry; `--preview`/`--spacing` as for `run`). A DEM or mesh file is taken as it is, over
+//! its bounds plus a margin.
 
 use std::path::{Path, PathBuf};
 
 use clap::Args;
 use glam::Vec3A;
 
+use crate::boundary::grid::BoundaryGrid;
 use crate::boundary::{self, SignedDistance};
 use crate::geometry::MeshSpec;
 use crate::sph::kernel::CubicSpline;
@@ -25,7 +27,7 @@ pub struct SdfArgs {
     /// Node spacing (default: 1/64 of the largest box side).
     #[arg(long)]
     pub cell: Option<f32>,
-    /// Kernel smoothing length (default 2.6 × cell).
+    /// Kernel smoothing length (default 1.3 × cell; the seed lattice spacing is the cell).
     #[arg(long)]
     pub h: Option<f32>,
     /// Fit a DEM to this horizontal size in metres: `SX,SY`.
@@ -40,26 +42,44 @@ pub struct SdfArgs {
     /// Cache directory (default `$PCSPH_CACHE_DIR` or out/cache).
     #[arg(long)]
     pub cache: Option<PathBuf>,
+    /// Scene only: bake at the scene's preview spacing.
+    #[arg(long)]
+    pub preview: bool,
+    /// Scene only: override the particle spacing (m).
+    #[arg(long)]
+    pub spacing: Option<f32>,
 }
 
-/// Bake (or load from `cache_dir`) the boundary of `solid` over `[lo, hi]` and optionally write
-/// it as .vti. Returns the grid and whether it was cached.
-#[allow(clippy::too_many_arguments)]
-pub fn bake(
-    solid: &dyn SignedDistance,
-    lo: Vec3A,
-    hi: Vec3A,
-    cell: f32,
-    kernel: &CubicSpline,
-    cache_dir: &Path,
-    vti: Option<&Path>,
-    stride: usize,
-) -> Result<(boundary::sparse::SparseGrid, bool)> {
-    let (g, cached) = boundary::cache::load_or_build(cache_dir, solid, lo, hi, cell, kernel)?;
-    if let Some(p) = vti {
-        boundary::vti::write_vti(p, &g, stride)?;
+fn report(g: &BoundaryGrid, cached: bool, seconds: f64) {
+    let (band, all) = g.block_counts();
+    eprintln!(
+        "{} boundary grid {:?} nodes, {band}/{all} band blocks, {:.1} MB, {seconds:.2} s",
+        if cached { "cached" } else { "built" },
+        g.dims,
+        g.bytes() as f64 / 1e6,
+    );
+}
+
+fn run_scene(args: &SdfArgs, cache: &Path) -> Result<()> {
+    let setup = crate::scene::load(&args.input)?;
+    let setup = match (args.spacing, args.preview) {
+        (Some(dx), _) => setup.with_spacing(dx)?,
+        (None, true) => setup.with_spacing(setup.preview_spacing)?,
+        _ => setup,
+    };
+    let Some((g, b)) = crate::pipeline::cached_boundary(&setup, cache)? else {
+        return Err(Error::input(
+            &args.input,
+            "[[boundary]]",
+            "the scene has no solid boundary",
+            "add a [[boundary]] entry (tank, box, plane, terrain or mesh)",
+        ));
+    };
+    report(&g, b.cached, b.seconds);
+    if let Some(p) = &args.vti {
+        boundary::vti::write_vti(p, &g, args.stride)?;
     }
-    Ok((g, cached))
+    Ok(())
 }
 
 /// Run `pcsph sdf`.
@@ -71,16 +91,13 @@ pub fn run(args: &SdfArgs) -> Result<()> {
         .unwrap_or("")
         .to_ascii_lowercase();
     let dir = Path::new("");
+    let cache = args
+        .cache
+        .clone()
+        .unwrap_or_else(boundary::cache::default_dir);
     let file = args.input.to_string_lossy().to_string();
     let solid: Box<dyn SignedDistance> = match ext.as_str() {
-        "toml" => {
-            return Err(Error::input(
-                &args.input,
-                "",
-                "scene files are not wired into `pcsph sdf` yet",
-                "give a DEM or mesh file directly",
-            ))
-        }
+        "toml" => return run_scene(args, &cache),
         "obj" | "stl" | "ply" => MeshSpec::new(file).solid(dir)?,
         _ => {
             let mut s = TerrainSpec::new(file);
@@ -121,29 +138,22 @@ pub fn run(args: &SdfArgs) -> Result<()> {
     lo -= Vec3A::splat(0.05 * side);
     hi += Vec3A::splat(0.05 * side);
     let cell = args.cell.unwrap_or(side / 64.0);
-    let kernel = CubicSpline::new(args.h.unwrap_or(2.6 * cell), 3);
-    let cache = args
-        .cache
-        .clone()
-        .unwrap_or_else(boundary::cache::default_dir);
+    let kernel = CubicSpline::new(args.h.unwrap_or(1.3 * cell), 3);
     let t = std::time::Instant::now();
-    let (g, cached) = bake(
+    let (g, cached) = boundary::cache::load_or_build(
+        &cache,
         solid.as_ref(),
         lo,
         hi,
         cell,
         &kernel,
-        &cache,
-        args.vti.as_deref(),
-        args.stride,
+        lo,
+        cell,
+        Vec3A::new(0.0, 0.0, -9.81),
     )?;
-    let (band, all) = g.block_counts();
-    eprintln!(
-        "{} boundary grid {:?} nodes, {band}/{all} band blocks, {:.1} MB, {:.2} s",
-        if cached { "cached" } else { "built" },
-        g.dims,
-        g.bytes() as f64 / 1e6,
-        t.elapsed().as_secs_f64()
-    );
+    report(&g, cached, t.elapsed().as_secs_f64());
+    if let Some(p) = &args.vti {
+        boundary::vti::write_vti(p, &g, args.stride)?;
+    }
     Ok(())
 }

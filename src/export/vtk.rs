@@ -22,7 +22,7 @@ use rayon::prelude::*;
 use super::frame::{FieldData, FrameView};
 use super::io::{frame_file_name, write_atomic};
 use super::spec::{VtuCompression, VtuEncoding, VtuFormat};
-use crate::boundary::grid::BoundaryGrid;
+use crate::boundary::dense::DenseGrid as BoundaryGrid;
 use crate::Result;
 
 /// Uncompressed size of one zlib block.
@@ -296,7 +296,7 @@ pub fn write_vti(path: &Path, grid: &BoundaryGrid) -> Result<u64> {
             path,
             "boundary grid",
             format!("the arrays do not match the grid size {nx}×{ny}×{nz}"),
-            "rebuild the grid with BoundaryGrid::build",
+            "convert the grid with BoundaryGrid::to_dense",
         ));
     }
     let ext = format!(
