@@ -4,7 +4,7 @@
 use glam::Vec3A;
 use serde::Serialize;
 
-use super::measure::positions_by_id;
+use super::measure::{positions_by_id, PressureAverage};
 use crate::boundary::grid::BoundaryGrid;
 use crate::boundary::shapes::Tank;
 use crate::error::{Error, Result};
@@ -188,31 +188,16 @@ fn run_one(s: &HydrostaticSetup, corrected: bool) -> Result<HydrostaticRun> {
     let steps = (s.duration / s.dt).round() as u64;
     let avg_from = steps * 3 / 4;
     let np = solver.particles.len();
-    let (mut p_sum, mut z_sum, mut count) = (vec![0.0f64; np], vec![0.0f64; np], 0u64);
+    let mut avg = PressureAverage::new(np, up);
     for step in 0..steps {
         solver.step(s.dt).map_err(Error::Unstable)?;
         if step >= avg_from {
-            count += 1;
-            let ps = &solver.particles;
-            for i in 0..np {
-                let id = ps.id[i] as usize;
-                p_sum[id] += ps.p[i] as f64;
-                z_sum[id] += ps.x[i][up] as f64;
-            }
+            avg.add(&solver);
         }
     }
-    let scale = 1000.0 * g as f64 * s.depth as f64;
-    let (mut err, mut bias, mut m) = (0.0, 0.0, 0usize);
-    for id in 0..np {
-        let (pm, zm) = (p_sum[id] / count as f64, z_sum[id] / count as f64);
-        let depth = s.depth as f64 - zm;
-        if depth > 0.2 * s.depth as f64 {
-            let e = (pm - 1000.0 * g as f64 * depth) / scale;
-            err += e.abs();
-            bias += e;
-            m += 1;
-        }
-    }
+    let depth = s.depth as f64;
+    let scale = 1000.0 * g as f64 * depth;
+    let (err, bias, _) = avg.hydrostatic_error(depth, 1000.0, g as f64, scale, 0.2 * depth);
     let end = positions_by_id(&solver);
     let drifts: Vec<f64> = end
         .iter()
@@ -221,8 +206,8 @@ fn run_one(s: &HydrostaticSetup, corrected: bool) -> Result<HydrostaticRun> {
         .collect();
     Ok(HydrostaticRun {
         corrected,
-        pressure_rel_error: err / m.max(1) as f64,
-        pressure_bias: bias / m.max(1) as f64,
+        pressure_rel_error: err,
+        pressure_bias: bias,
         drift_dx: drifts.iter().cloned().fold(0.0, f64::max),
         mean_drift_dx: drifts.iter().sum::<f64>() / drifts.len() as f64,
         kinetic_energy: solver.summary().kinetic_energy,

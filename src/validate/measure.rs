@@ -69,3 +69,67 @@ pub fn interpolate(xs: &[f64], ys: &[f64], x: f64) -> Option<f64> {
     let t = (x - xs[k - 1]) / (xs[k] - xs[k - 1]).max(1e-300);
     Some(ys[k - 1] + t * (ys[k] - ys[k - 1]))
 }
+
+/// Time average of every particle's pressure and height along `up`, indexed by particle id
+/// (so it survives the solver's cell sorting).
+#[derive(Debug, Clone)]
+pub struct PressureAverage {
+    p: Vec<f64>,
+    z: Vec<f64>,
+    count: u64,
+    up: usize,
+}
+
+impl PressureAverage {
+    /// An empty average over `particles` ids, heights along axis `up`.
+    pub fn new(particles: usize, up: usize) -> Self {
+        PressureAverage {
+            p: vec![0.0; particles],
+            z: vec![0.0; particles],
+            count: 0,
+            up,
+        }
+    }
+
+    /// Add the solver's current state.
+    pub fn add(&mut self, solver: &Solver) {
+        let ps = &solver.particles;
+        for i in 0..ps.len() {
+            let id = ps.id[i] as usize;
+            self.p[id] += ps.p[i] as f64;
+            self.z[id] += ps.x[i][self.up] as f64;
+        }
+        self.count += 1;
+    }
+
+    /// Samples added so far.
+    pub fn samples(&self) -> u64 {
+        self.count
+    }
+
+    /// Against hydrostatic pressure `ρ0 g (surface − z̄)`: the mean of |p̄ − ρ0 g (surface − z̄)|
+    /// / `scale` and its signed mean (bias), over particles whose mean depth exceeds
+    /// `min_depth`; also the number of such particles.
+    pub fn hydrostatic_error(
+        &self,
+        surface: f64,
+        rho0: f64,
+        g: f64,
+        scale: f64,
+        min_depth: f64,
+    ) -> (f64, f64, usize) {
+        let n = self.count.max(1) as f64;
+        let (mut err, mut bias, mut m) = (0.0, 0.0, 0usize);
+        for (p, z) in self.p.iter().zip(&self.z) {
+            let (pm, zm) = (p / n, z / n);
+            let depth = surface - zm;
+            if depth > min_depth {
+                let e = (pm - rho0 * g * depth) / scale;
+                err += e.abs();
+                bias += e;
+                m += 1;
+            }
+        }
+        (err / m.max(1) as f64, bias / m.max(1) as f64, m)
+    }
+}

@@ -1,0 +1,195 @@
+//! The shipped scenes with terrain and mesh boundaries, end to end (coarse spacings):
+//! water at rest in the mesh tank and in the heightfield bowl keeps hydrostatic pressure; dam
+//! breaks over the sloped DEM and around Spot lose no particle into the solid; the boundary
+//! cache is reused between runs; `pcsph sdf SCENE --vti` writes a file vtkio reads.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use pcsph::pipeline::build_solver_cached;
+use pcsph::scene::Setup;
+use pcsph::sph::solver::Solver;
+use pcsph::validate::measure::PressureAverage;
+
+fn scene_path(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenes")
+        .join(format!("{name}.toml"))
+}
+
+fn scene(name: &str, spacing: Option<f32>) -> Setup {
+    let s = pcsph::scene::load(&scene_path(name)).unwrap();
+    s.with_spacing(spacing.unwrap_or(s.preview_spacing))
+        .unwrap()
+}
+
+/// What a run of a scene measured.
+#[derive(Debug)]
+struct Measured {
+    particles: usize,
+    steps: u64,
+    /// Smallest φ/dx over particles, sampled from the boundary at every frame.
+    deepest_dx: f32,
+    wall_guard_hits: u64,
+    /// Mean |p̄ − ρ0 g (H − z̄)| / (ρ0 g H) and bias over particles deeper than H/5.
+    pressure: Option<(f64, f64)>,
+}
+
+/// Run `setup` to `until` (frames at the scene's fps, the scene's time step); with `at_rest`
+/// time-average pressure over the last `at_rest.1` fraction and compare with hydrostatic
+/// pressure below the surface height `at_rest.0` (the fluid block's top).
+fn run(setup: &Setup, until: f64, at_rest: Option<(f64, f64)>) -> Measured {
+    let cache = tempfile::tempdir().unwrap();
+    let (mut solver, _) = build_solver_cached(setup, cache.path()).unwrap();
+    let up = setup.params.up_axis();
+    let dx = setup.params.spacing;
+    let mut avg = PressureAverage::new(solver.particles.len(), up);
+    let avg_from = at_rest.map(|(_, f)| until * (1.0 - f)).unwrap_or(f64::MAX);
+    let bottom = solver
+        .particles
+        .x
+        .iter()
+        .map(|x| x[up])
+        .fold(f32::MAX, f32::min) as f64;
+    let mut deepest = f32::MAX;
+    let frames = (until * setup.fps).round() as usize;
+    let sample = |s: &Solver| {
+        let b = s.boundary.as_ref().unwrap();
+        s.particles
+            .x
+            .iter()
+            .map(|&x| b.sample(x).phi)
+            .fold(f32::MAX, f32::min)
+            / dx
+    };
+    for k in 1..=frames {
+        let t = k as f64 / setup.fps;
+        while solver.time < t - 1e-9 {
+            let dt = solver.preferred_dt().min(t - solver.time);
+            solver.step(dt).unwrap();
+            if solver.time >= avg_from {
+                avg.add(&solver);
+            }
+        }
+        deepest = deepest.min(sample(&solver));
+    }
+    let pressure = at_rest.map(|(surface, _)| {
+        let (g, rho0) = (9.81, setup.params.rest_density as f64);
+        let h = surface - bottom;
+        let (e, b, m) = avg.hydrostatic_error(surface, rho0, g, rho0 * g * h, 0.2 * h);
+        assert!(m > 20, "only {m} particles deep enough");
+        (e, b)
+    });
+    Measured {
+        particles: solver.particles.len(),
+        steps: solver.steps,
+        deepest_dx: deepest,
+        wall_guard_hits: solver.wall_guard_hits,
+        pressure,
+    }
+}
+
+/// Mesh tank (lattice-aligned walls, as in the analytic hydrostatic test) and heightfield
+/// bowl (curved walls off the lattice: the water first settles), 1.5 s each, pressure
+/// averaged over the last third.
+#[test]
+fn water_at_rest_in_mesh_tank_and_terrain_bowl() {
+    let tank = run(&scene("tank_mesh", Some(0.03)), 1.5, Some((0.3, 1.0 / 3.0)));
+    println!("tank_mesh: {tank:?}");
+    let (e, b) = tank.pressure.unwrap();
+    assert!(e < 0.10 && b.abs() < 0.03, "mesh tank {tank:?}");
+    let bowl = run(&scene("bowl_terrain", None), 1.5, Some((0.25, 1.0 / 3.0)));
+    println!("bowl_terrain: {bowl:?}");
+    let (e, b) = bowl.pressure.unwrap();
+    assert!(e < 0.15 && b.abs() < 0.08, "bowl {bowl:?}");
+    for m in [&tank, &bowl] {
+        assert!(m.deepest_dx > -0.5, "{m:?}");
+    }
+}
+
+/// Dam breaks at preview spacing (0.05 m): no particle ends a frame deeper than the guard
+/// allows (the solver projects dips below φ < 0 back and fails below −1 dx).
+#[test]
+fn dam_breaks_over_terrain_and_around_spot_stay_out_of_the_solid() {
+    for name in ["dambreak_slope", "dambreak_spot"] {
+        let s = scene(name, None);
+        let n0 = pcsph::pipeline::build_solver(&s).unwrap().particles.len();
+        let m = run(&s, 0.6, None);
+        println!("{name}: {m:?}");
+        assert_eq!(m.particles, n0, "{name}: particles lost");
+        assert!(m.deepest_dx > -0.5, "{name}: {m:?}");
+    }
+}
+
+fn pcsph(args: &[&str], cache: &Path) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_pcsph"))
+        .args(args)
+        .env("PCSPH_CACHE_DIR", cache)
+        .output()
+        .unwrap()
+}
+
+/// Two runs of the same scene: the second loads the boundary from the cache; run.json says
+/// so. `pcsph sdf` of the scene then finds the same cache entry and writes a .vti.
+#[test]
+fn boundary_cache_is_reused_and_sdf_writes_vti() {
+    let dir = tempfile::tempdir().unwrap();
+    let cache = dir.path().join("cache");
+    let scene = scene_path("tank_mesh");
+    let scene = scene.to_str().unwrap();
+    let mut cached = Vec::new();
+    for k in 0..2 {
+        let out = dir.path().join(format!("run{k}"));
+        let o = pcsph(
+            &[
+                "run",
+                scene,
+                "--preview",
+                "--until",
+                "0.05",
+                "--quiet",
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            &cache,
+        );
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let m: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(out.join("run.json")).unwrap()).unwrap();
+        let p = &m["parameters"];
+        assert!(p["boundary_build_s"].as_f64().unwrap() >= 0.0);
+        assert!(p["boundary_bytes"].as_u64().unwrap() > 0);
+        assert!(m["wall_guard_hits"].as_u64().is_some());
+        cached.push(p["boundary_cached"].as_bool().unwrap());
+    }
+    assert_eq!(cached, [false, true]);
+
+    let vti = dir.path().join("tank.vti");
+    let o = pcsph(
+        &["sdf", scene, "--preview", "--vti", vti.to_str().unwrap()],
+        &cache,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("cached"));
+    let v = vtkio::Vtk::import(&vti).expect("vtkio reads the .vti");
+    assert!(matches!(v.data, vtkio::model::DataSet::ImageData { .. }));
+
+    // A mesh outside the domain is an input error (exit 1).
+    let text = std::fs::read_to_string(scene_path("tank_mesh"))
+        .unwrap()
+        .replace("../meshes/tank_box.obj", "tank_box.obj")
+        .replace(
+            "file = \"tank_box.obj\"",
+            "file = \"tank_box.obj\"\ntranslate = [5.0, 0.0, 0.0]",
+        );
+    std::fs::copy(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("meshes/tank_box.obj"),
+        dir.path().join("tank_box.obj"),
+    )
+    .unwrap();
+    let bad = dir.path().join("outside.toml");
+    std::fs::write(&bad, text).unwrap();
+    let o = pcsph(&["run", bad.to_str().unwrap(), "--quiet"], &cache);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("outside the domain"));
+}
