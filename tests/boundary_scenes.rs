@@ -106,6 +106,8 @@ fn water_at_rest_in_mesh_tank_and_terrain_bowl() {
     println!("tank_mesh: {tank:?}");
     let (e, b) = tank.pressure.unwrap();
     assert!(e < 0.10 && b.abs() < 0.03, "mesh tank {tank:?}");
+    // At rest: kinetic energy per unit mass below (1 cm/s)² (27 kg of water).
+    assert!(tank.kinetic_energy / 27.0 < 1e-4, "mesh tank {tank:?}");
     let bowl = run(&scene("bowl_terrain", None), 0.9, Some((0.25, 1.0 / 3.0)));
     println!("bowl_terrain: {bowl:?}");
     let (e, b) = bowl.pressure.unwrap();
@@ -123,7 +125,10 @@ fn dam_breaks_over_terrain_and_around_spot_stay_out_of_the_solid() {
         let s = scene(name, None);
         let n0 = pcsph::pipeline::build_solver(&s).unwrap().particles.len();
         let m = run(&s, 0.6, None);
-        println!("{name}: {m:?}");
+        println!(
+            "{name}: {} steps, deepest φ {:.4} dx, {} wall guard hits",
+            m.steps, m.deepest_dx, m.wall_guard_hits
+        );
         assert_eq!(m.particles, n0, "{name}: particles lost");
         assert!(m.deepest_dx > -0.5, "{name}: {m:?}");
     }

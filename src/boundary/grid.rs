@@ -138,13 +138,13 @@ impl LatticeBox {
     pub(crate) fn get(&self, k: [i64; 3]) -> f32 {
         let mut i = 0usize;
         let mut stride = 1usize;
-        for a in 0..3 {
-            let l = k[a] - self.first[a];
-            if l < 0 || l >= self.count[a] as i64 {
+        for ((&ka, &first), &count) in k.iter().zip(&self.first).zip(&self.count) {
+            let l = ka - first;
+            if l < 0 || l >= count as i64 {
                 return 0.0;
             }
             i += l as usize * stride;
-            stride *= self.count[a];
+            stride *= count;
         }
         self.chi[i]
     }
@@ -684,8 +684,8 @@ impl BoundaryGrid {
     pub fn to_dense(&self, stride: usize) -> DenseGrid {
         let s = stride.max(1);
         let mut dims = [1usize; 3];
-        for a in 0..self.dim {
-            dims[a] = (self.dims[a] - 1) / s + 1;
+        for (d, &n) in dims.iter_mut().zip(&self.dims).take(self.dim) {
+            *d = (n - 1) / s + 1;
         }
         let samples: Vec<BoundarySample> = (0..dims[0] * dims[1] * dims[2])
             .into_par_iter()
