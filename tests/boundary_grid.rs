@@ -127,67 +127,20 @@ fn cache_reuses_identical_grid_and_vti_reads_back() {
     let t = slope();
     let k = CubicSpline::new(0.052, 3);
     let (lo, hi) = (Vec3A::ZERO, Vec3A::new(2.0, 2.0, 1.2));
-    let (a, cached_a) = cache::load_or_build(
-        dir.path(),
-        &t,
-        lo,
-        hi,
-        0.04,
-        &k,
-        lo,
-        0.04,
-        Vec3A::new(0.0, 0.0, -9.81),
-    )
-    .unwrap();
-    let (b, cached_b) = cache::load_or_build(
-        dir.path(),
-        &t,
-        lo,
-        hi,
-        0.04,
-        &k,
-        lo,
-        0.04,
-        Vec3A::new(0.0, 0.0, -9.81),
-    )
-    .unwrap();
+    let g = Vec3A::new(0.0, 0.0, -9.81);
+    let bake = |k: &CubicSpline, origin: Vec3A, gravity: Vec3A| {
+        cache::load_or_build(dir.path(), &t, lo, hi, 0.04, k, origin, 0.04, gravity).unwrap()
+    };
+    let (a, cached_a) = bake(&k, lo, g);
+    let (b, cached_b) = bake(&k, lo, g);
     assert!(!cached_a && cached_b);
     assert_eq!(a, b);
     let files: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
     assert_eq!(files.len(), 1, "no temp files left");
-    // A different kernel is a different key.
-    let k2 = CubicSpline::new(0.06, 3);
-    let (_, c) = cache::load_or_build(
-        dir.path(),
-        &t,
-        lo,
-        hi,
-        0.04,
-        &k2,
-        lo,
-        0.04,
-        Vec3A::new(0.0, 0.0, -9.81),
-    )
-    .unwrap();
-    assert!(!c);
-    // So is another seed lattice origin, and another gravity.
-    let o2 = Vec3A::splat(0.01);
-    let (_, c) = cache::load_or_build(
-        dir.path(),
-        &t,
-        lo,
-        hi,
-        0.04,
-        &k,
-        o2,
-        0.04,
-        Vec3A::new(0.0, 0.0, -9.81),
-    )
-    .unwrap();
-    assert!(!c);
-    let (_, c) =
-        cache::load_or_build(dir.path(), &t, lo, hi, 0.04, &k, lo, 0.04, Vec3A::ZERO).unwrap();
-    assert!(!c);
+    // A different kernel, seed lattice origin or gravity is a different key.
+    assert!(!bake(&CubicSpline::new(0.06, 3), lo, g).1);
+    assert!(!bake(&k, Vec3A::splat(0.01), g).1);
+    assert!(!bake(&k, lo, Vec3A::ZERO).1);
 
     let out = dir.path().join("b.vti");
     pcsph::boundary::vti::write_vti(&out, &a, 2).unwrap();

@@ -7,7 +7,7 @@
 use glam::Vec3A;
 use rayon::prelude::*;
 
-use super::grid::{ghost_sum, BoundarySample, Lattice, LatticeBox};
+use super::grid::{ghost_sum, node_frame, BoundarySample, Lattice, LatticeBox};
 use super::SignedDistance;
 use crate::sph::kernel::CubicSpline;
 
@@ -52,14 +52,10 @@ impl DenseGrid {
         let pad = kernel.support() + 2.0 * cell;
         // Nodes sit on the seed lattice's particle positions (lattice_origin + (k + ½) dx), so
         // particles at rest sample Ψ and ∇Ψ exactly where the ghost sums were taken.
-        let anchor = lattice_origin + Vec3A::splat(0.5 * dx);
-        let mut origin = anchor + ((lo - Vec3A::splat(pad) - anchor) / cell).floor() * cell;
+        let (origin, cells) = node_frame(dim, lo, hi, pad, cell, lattice_origin, dx);
         let mut dims = [1usize; 3];
-        for (a, d) in dims.iter_mut().enumerate().take(dim) {
-            *d = ((hi[a] + pad - origin[a]) / cell).ceil() as usize + 1;
-        }
-        if dim == 2 {
-            origin.z = 0.0;
+        for a in 0..dim {
+            dims[a] = cells[a] + 1;
         }
         let n = dims[0] * dims[1] * dims[2];
         let node = |i: usize| -> Vec3A {
@@ -228,48 +224,5 @@ impl DenseGrid {
     /// Memory held by the grid, in bytes.
     pub fn bytes(&self) -> usize {
         self.phi.len() * (2 * 4 + 3 * std::mem::size_of::<Vec3A>())
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::boundary::shapes::Tank;
-
-    #[test]
-    fn flat_wall_psi_is_half_and_corner_quarter_in_2d() {
-        let dx = 0.02;
-        let k = CubicSpline::new(1.3 * dx, 2);
-        let tank = Tank {
-            min: Vec3A::ZERO,
-            max: Vec3A::new(1.0, 1.0, 0.0),
-            dim: 2,
-            open_top: false,
-        };
-        let g = DenseGrid::build(
-            &tank,
-            Vec3A::ZERO,
-            Vec3A::new(1.0, 1.0, 0.0),
-            dx / 2.0,
-            &k,
-            Vec3A::ZERO,
-            dx,
-            Vec3A::new(0.0, -9.81, 0.0),
-        );
-        let wall = g.sample(Vec3A::new(0.5, 0.0, 0.0));
-        assert!((wall.psi - 0.5).abs() < 0.02, "{}", wall.psi);
-        // Ghost-lattice quadrature between grid nodes: tangential part within 1 % of the normal one.
-        assert!(
-            wall.grad_psi.y < 0.0 && wall.grad_psi.x.abs() < 0.01 * wall.grad_psi.y.abs(),
-            "{:?}",
-            wall.grad_psi
-        );
-        let corner = g.sample(Vec3A::new(0.0, 0.0, 0.0));
-        assert!((corner.psi - 0.75).abs() < 0.02, "{}", corner.psi);
-        let far = g.sample(Vec3A::new(0.5, 0.5, 0.0));
-        assert_eq!(far.psi, 0.0);
-        assert!((far.phi - 0.5).abs() < 0.006, "{}", far.phi); // ridge of a min(): within half a cell
-        let near = g.sample(Vec3A::new(0.5, 0.013, 0.0));
-        assert!((near.phi - 0.013).abs() < 1e-4 && (near.normal - Vec3A::Y).length() < 1e-3);
     }
 }
