@@ -1,65 +1,17 @@
 //! Water at rest in a tank: pressure against ρ0 g (H − z), drift and kinetic energy, for any
-//! pressure method (WCSPH, the Bao correction, IISPH). [`PressureProfile`] is the time-averaged
-//! pressure measure, shared with `pcsph sweep`.
+//! pressure method (WCSPH, the Bao correction, IISPH). The time-averaged pressure measure is
+//! [`PressureAverage`], shared with `pcsph sweep` and the boundary-scene tests.
 
 use glam::Vec3A;
 use serde::Serialize;
 
-use super::measure::positions_by_id;
+use super::measure::{positions_by_id, PressureAverage};
 use crate::boundary::grid::BoundaryGrid;
 use crate::boundary::shapes::Tank;
 use crate::error::{Error, Result};
 use crate::sph::kernel::CubicSpline;
 use crate::sph::params::{Correction, Eos, GuardLimits, Method, SimParams, TimeStep};
 use crate::sph::solver::{Particles, Solver};
-
-/// Time-averaged pressure and height per particle id, compared with ρ0 g (top − z).
-#[derive(Debug, Clone, Default)]
-pub struct PressureProfile {
-    p_sum: Vec<f64>,
-    z_sum: Vec<f64>,
-    count: u64,
-}
-
-impl PressureProfile {
-    /// Add the solver's current pressures and heights.
-    pub fn add(&mut self, solver: &Solver) {
-        let ps = &solver.particles;
-        let up = solver.params.up_axis();
-        let n = ps.id.iter().copied().max().map_or(0, |v| v as usize + 1);
-        if self.p_sum.len() < n {
-            self.p_sum.resize(n, 0.0);
-            self.z_sum.resize(n, 0.0);
-        }
-        for i in 0..ps.len() {
-            let id = ps.id[i] as usize;
-            self.p_sum[id] += ps.p[i] as f64;
-            self.z_sum[id] += ps.x[i][up] as f64;
-        }
-        self.count += 1;
-    }
-
-    /// (mean |p̄ − ρ0 g (top − z̄)|, mean signed error), both over ρ0 g `depth`, over particles
-    /// deeper than `depth`/5 below `top`. None before any sample.
-    pub fn error(&self, rho0: f64, g: f64, top: f64, depth: f64) -> Option<(f64, f64)> {
-        if self.count == 0 {
-            return None;
-        }
-        let scale = rho0 * g * depth;
-        let (mut err, mut bias, mut m) = (0.0, 0.0, 0usize);
-        for (p, z) in self.p_sum.iter().zip(&self.z_sum) {
-            let (pm, zm) = (p / self.count as f64, z / self.count as f64);
-            let d = top - zm;
-            if d > 0.2 * depth {
-                let e = (pm - rho0 * g * d) / scale;
-                err += e.abs();
-                bias += e;
-                m += 1;
-            }
-        }
-        Some((err / m.max(1) as f64, bias / m.max(1) as f64))
-    }
-}
 
 /// One run of the test.
 #[derive(Debug, Clone, Serialize)]
@@ -240,16 +192,15 @@ pub fn run_method(s: &HydrostaticSetup, method: Method) -> Result<HydrostaticRun
     let steps = (s.duration / s.dt).round() as u64;
     let avg_from = steps * 3 / 4;
     let np = solver.particles.len();
-    let mut profile = PressureProfile::default();
+    let mut avg = PressureAverage::new(np, up);
     for step in 0..steps {
         solver.step(s.dt).map_err(Error::Unstable)?;
         if step >= avg_from {
-            profile.add(&solver);
+            avg.add(&solver);
         }
     }
-    let (err, bias) = profile
-        .error(1000.0, g as f64, s.depth as f64, s.depth as f64)
-        .unwrap_or((f64::NAN, f64::NAN));
+    let (depth, g) = (s.depth as f64, g as f64);
+    let (err, bias, _) = avg.hydrostatic_error(depth, 1000.0, g, 1000.0 * g * depth, 0.2 * depth);
     let end = positions_by_id(&solver);
     let drifts: Vec<f64> = end
         .iter()

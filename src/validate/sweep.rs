@@ -31,7 +31,7 @@ use std::sync::Mutex;
 use std::time::Instant;
 
 use super::dambreak::FrontProbe;
-use super::hydrostatic::PressureProfile;
+use super::measure::PressureAverage;
 use super::measure::{pressure_noise, run_frames};
 use crate::error::{Error, Result};
 use crate::export::sweep_png::{self, CostPoint, MapCell, MapPanel};
@@ -271,7 +271,7 @@ fn measure(s: &Setup, cfg: Config, until: Option<f64>) -> Result<SweepRow> {
     let up = s.params.up_axis();
     let (top, depth) = (first.max[up] as f64, (first.max[up] - first.min[up]) as f64);
     let g = 9.81f64;
-    let mut profile = PressureProfile::default();
+    let mut profile = PressureAverage::new(solver.particles.len(), up);
     let (mut max_de, mut mean_de, mut frames) = (0.0f64, 0.0f64, 0usize);
     let mut noise = Vec::new();
     let started = Instant::now();
@@ -323,7 +323,11 @@ fn measure(s: &Setup, cfg: Config, until: Option<f64>) -> Result<SweepRow> {
     row.volume_drift = Some((solver.summary().total_volume - v0) / v0);
     match kind {
         ValidateKind::Hydrostatic => {
-            row.hydrostatic_error = profile.error(rho0, g, top, depth).map(|e| e.0);
+            row.hydrostatic_error = (profile.samples() > 0).then(|| {
+                profile
+                    .hydrostatic_error(top, rho0, g, rho0 * g * depth, 0.2 * depth)
+                    .0
+            });
         }
         ValidateKind::Dambreak => {
             let p = probe.as_ref().expect("probe exists for dam breaks");
