@@ -251,6 +251,12 @@ pub fn frame_fields<'a>(solver: &'a Solver, names: &'a [String]) -> Vec<Field<'a
         .collect()
 }
 
+/// Write run.json atomically (a reader never sees a half-written manifest).
+fn write_manifest(out: &Path, manifest: &RunManifest) -> Result<()> {
+    let text = serde_json::to_string_pretty(manifest).expect("manifest serialises");
+    write_atomic(&out.join("run.json"), text.as_bytes())
+}
+
 fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let tmp = path.with_extension("tmp");
     std::fs::write(&tmp, bytes).map_err(|e| Error::io(&tmp, e))?;
@@ -448,12 +454,7 @@ pub fn run(setup: &Setup, opts: &RunOptions) -> Result<RunManifest> {
             manifest.failure = Some((**d).clone());
         }
     }
-    write_atomic(
-        &out.join("run.json"),
-        serde_json::to_string_pretty(&manifest)
-            .expect("manifest serialises")
-            .as_bytes(),
-    )?;
+    write_manifest(&out, &manifest)?;
     result.map_err(Error::Unstable)?;
     Ok(manifest)
 }
