@@ -433,12 +433,7 @@ pub fn run(setup: &Setup, opts: &RunOptions) -> Result<RunManifest> {
             files,
         });
         update_manifest(&mut manifest, &solver, started);
-        write_atomic(
-            &out.join("run.json"),
-            serde_json::to_string_pretty(&manifest)
-                .expect("manifest serialises")
-                .as_bytes(),
-        )?;
+        write_manifest(&out, &manifest)?;
         progress.frame(k, format!("t = {t_frame:.3} s, step {}", solver.steps));
     }
     progress.finish();
