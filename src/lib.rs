@@ -10,6 +10,7 @@
 //! z = 0 plane of the same 3D code path (gravity along −y); 3D runs have z up (gravity along −z).
 #![warn(missing_docs)]
 
+pub mod bench;
 pub mod boundary;
 pub mod cli;
 pub mod error;

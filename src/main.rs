@@ -29,6 +29,8 @@ enum Cmd {
     Sdf(cli::sdf::SdfArgs),
     /// Re-read a run directory and check it.
     Check(cli::check::CheckArgs),
+    /// Time the solver on a scene (seconds per step, stages, pairs/s, memory).
+    Bench(cli::bench::BenchArgs),
 }
 
 fn main() {
@@ -49,6 +51,7 @@ fn main() {
         Cmd::Terrain(a) => cli::terrain::run(a),
         Cmd::Sdf(a) => cli::sdf::run(a),
         Cmd::Check(a) => cli::check::run(a),
+        Cmd::Bench(a) => cli::bench::run(a),
     };
     if let Err(e) = res {
         eprintln!("error: {e}");

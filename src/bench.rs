@@ -1,0 +1,330 @@
+//! Throughput benchmark of the solver on a scene (`pcsph bench`).
+//!
+//! Builds the scene's solver exactly as `pcsph run` does, runs warm-up steps, then times `steps`
+//! steps one by one, and reports seconds per step (min and median), the mean per-step stage
+//! breakdown from [`crate::sph::stages::StageTimes`], one frame's export to `.vtu` and `.ply`
+//! (timed separately), pair interactions per second, peak RSS per particle and the machine.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+use crate::export::frame::FrameView;
+use crate::pipeline;
+use crate::scene::Setup;
+use crate::sph::params::Method;
+use crate::sph::solver::Solver;
+use crate::sph::stages::StageTimes;
+
+/// The built-in default scene: a 0.5 × 0.4 × 0.5 m block (about 100k particles at dx = 1 cm)
+/// in a 1.2 × 0.4 × 0.8 m open tank, ideal gas, dt = 5e-4 s, 5 correction iterations.
+pub const DEFAULT_SCENE: &str = r#"
+name = "bench_block"
+dim = 3
+
+[domain]
+min = [0.0, 0.0, 0.0]
+max = [1.2, 0.4, 0.8]
+
+[[fluid]]
+min = [0.0, 0.0, 0.0]
+max = [0.5, 0.4, 0.5]
+
+[[boundary]]
+type = "tank"
+min = [0.0, 0.0, 0.0]
+max = [1.2, 0.4, 0.8]
+open_top = true
+
+[physics]
+eos = "ideal_gas"
+sound_speed = "8 m/s"
+viscosity = 1e-6
+artificial_viscosity = 0.02
+
+[solver]
+method = "bao2009"
+spacing = "0.01 m"
+dt = "5e-4 s"
+
+[solver.correction]
+iterations = 5
+
+[frames]
+fps = 25
+end = "1.0 s"
+
+[output]
+formats = []
+fields = ["velocity", "pressure", "density"]
+"#;
+
+/// What to benchmark.
+#[derive(Debug, Clone)]
+pub struct BenchOptions {
+    /// Scene file (None: [`DEFAULT_SCENE`]).
+    pub scene: Option<PathBuf>,
+    /// Timed steps (after `warmup` untimed ones).
+    pub steps: usize,
+    /// Untimed warm-up steps.
+    pub warmup: usize,
+    /// Override the particle spacing.
+    pub spacing: Option<f32>,
+    /// Skip the one-frame export timing.
+    pub no_export: bool,
+}
+
+impl Default for BenchOptions {
+    fn default() -> Self {
+        BenchOptions {
+            scene: None,
+            steps: 10,
+            warmup: 2,
+            spacing: None,
+            no_export: false,
+        }
+    }
+}
+
+/// The machine the numbers were taken on.
+#[derive(Debug, Clone, Serialize)]
+pub struct Machine {
+    /// CPU model (from /proc/cpuinfo).
+    pub cpu: String,
+    /// Logical cores available to the process.
+    pub cores: usize,
+}
+
+/// Benchmark results (the JSON of `pcsph bench --json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchReport {
+    /// Scene name.
+    pub scene: String,
+    /// Dimension.
+    pub dim: usize,
+    /// Particle spacing.
+    pub spacing: f32,
+    /// Particles.
+    pub particles: usize,
+    /// Mean neighbours per particle (within 2h).
+    pub mean_neighbors: f64,
+    /// Worker threads.
+    pub threads: usize,
+    /// Timed steps.
+    pub steps: usize,
+    /// Fastest step (s).
+    pub s_per_step_min: f64,
+    /// Median step (s).
+    pub s_per_step_median: f64,
+    /// Mean seconds per step per stage (plus `correction_per_iteration`, `export_vtu`,
+    /// `export_ply` for one frame, and `pair_passes` = forces + correction + density).
+    pub stages: std::collections::BTreeMap<String, f64>,
+    /// Median step / (forces + correction + density): overhead outside the pair passes.
+    pub step_over_pair_passes: f64,
+    /// Pair interactions per second: directed pairs × pair passes per step / median step.
+    pub pairs_per_s: f64,
+    /// Pair passes per step counted in `pairs_per_s` (forces, density, 2 per correction iteration).
+    pub pair_passes_per_step: usize,
+    /// Peak resident memory (VmHWM) / particles, bytes.
+    pub rss_bytes_per_particle: f64,
+    /// Peak resident memory (VmHWM), bytes.
+    pub peak_rss_bytes: u64,
+    /// Bytes held by the neighbour lists.
+    pub neighbor_list_bytes: usize,
+    /// Particles × steps per second (median step).
+    pub particle_steps_per_s: f64,
+    /// The machine.
+    pub machine: Machine,
+}
+
+/// CPU model and core count of this machine.
+pub fn machine() -> Machine {
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|m| m.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown".into());
+    Machine {
+        cpu,
+        cores: std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1),
+    }
+}
+
+/// Peak resident set size of this process (VmHWM), in bytes (0 where unavailable).
+pub fn peak_rss_bytes() -> u64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .and_then(|l| l.split_whitespace().nth(1))
+                .and_then(|kb| kb.parse::<u64>().ok())
+        })
+        .map(|kb| kb * 1024)
+        .unwrap_or(0)
+}
+
+/// The scene to benchmark, at the requested spacing.
+pub fn load_setup(opts: &BenchOptions) -> Result<Setup> {
+    let setup = match &opts.scene {
+        Some(p) => crate::scene::load(p)?,
+        None => crate::scene::parse(Path::new("bench_block.toml"), DEFAULT_SCENE)?,
+    };
+    match opts.spacing {
+        Some(dx) => setup.with_spacing(dx),
+        None => Ok(setup),
+    }
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(|a, b| a.total_cmp(b));
+    let n = v.len();
+    if n == 0 {
+        0.0
+    } else if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// Time one frame's export of the solver state to `.vtu` and `.ply` (seconds each).
+fn time_export(setup: &Setup, solver: &Solver) -> Result<(f64, f64)> {
+    let dir = std::env::temp_dir().join(format!("pcsph-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
+    let fields: Vec<String> = ["velocity", "pressure", "density"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    let view = FrameView {
+        index: 0,
+        time: solver.time,
+        positions: &solver.particles.x,
+        fields: pipeline::frame_fields(solver, &fields),
+    };
+    let t = Instant::now();
+    let r1 = crate::export::vtk::write_vtu(&dir.join("frame.vtu"), &view, setup.output.vtu_format());
+    let vtu = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let r2 = crate::export::ply::write_ply(&dir.join("frame.ply"), &view, setup.output.ply_encoding);
+    let ply = t.elapsed().as_secs_f64();
+    let _ = std::fs::remove_dir_all(&dir);
+    r1?;
+    r2?;
+    Ok((vtu, ply))
+}
+
+/// Run the benchmark on the current rayon pool.
+pub fn run(opts: &BenchOptions) -> Result<BenchReport> {
+    let setup = load_setup(opts)?;
+    let mut solver = pipeline::build_solver(&setup)?;
+    let dt = solver.preferred_dt();
+    for _ in 0..opts.warmup {
+        solver.step(dt).map_err(Error::Unstable)?;
+    }
+    solver.stages = StageTimes::default();
+    let mut times = Vec::with_capacity(opts.steps);
+    for _ in 0..opts.steps {
+        let t = Instant::now();
+        solver.step(dt).map_err(Error::Unstable)?;
+        times.push(t.elapsed().as_secs_f64());
+    }
+    let mut stages = solver.stages.per_step();
+    let get = |s: &std::collections::BTreeMap<String, f64>, k: &str| s.get(k).copied().unwrap_or(0.0);
+    let pair_passes = get(&stages, "forces") + get(&stages, "correction") + get(&stages, "density");
+    stages.insert("pair_passes".into(), pair_passes);
+    if !opts.no_export {
+        let (vtu, ply) = time_export(&setup, &solver)?;
+        stages.insert("export_vtu".into(), vtu);
+        stages.insert("export_ply".into(), ply);
+    }
+    let n = solver.particles.len();
+    let pairs = solver.neighbors().pairs();
+    let iterations = if setup.params.method == Method::Bao2009 {
+        setup.params.correction.iterations as usize
+    } else {
+        0
+    };
+    let passes = 2 + 2 * iterations;
+    let min = times.iter().copied().fold(f64::INFINITY, f64::min);
+    let med = median(&mut times);
+    let rss = peak_rss_bytes();
+    Ok(BenchReport {
+        scene: setup.name.clone(),
+        dim: setup.params.dim,
+        spacing: setup.params.spacing,
+        particles: n,
+        mean_neighbors: pairs as f64 / n.max(1) as f64,
+        threads: rayon::current_num_threads(),
+        steps: opts.steps,
+        s_per_step_min: min,
+        s_per_step_median: med,
+        step_over_pair_passes: med / pair_passes.max(1e-300),
+        pairs_per_s: (pairs * passes) as f64 / med,
+        pair_passes_per_step: passes,
+        rss_bytes_per_particle: rss as f64 / n.max(1) as f64,
+        peak_rss_bytes: rss,
+        neighbor_list_bytes: solver.neighbors().bytes(),
+        particle_steps_per_s: n as f64 / med,
+        stages,
+        machine: machine(),
+    })
+}
+
+/// The report as a printable table.
+pub fn table(r: &BenchReport) -> String {
+    let mut s = String::new();
+    let ms = |x: f64| format!("{:9.3} ms", x * 1e3);
+    s += &format!(
+        "machine: {} ({} cores)\nscene: {} ({}D, dx = {} m)\nparticles: {}  mean neighbours: {:.1}  threads: {}  steps: {}\n",
+        r.machine.cpu, r.machine.cores, r.scene, r.dim, r.spacing, r.particles, r.mean_neighbors, r.threads, r.steps
+    );
+    s += &format!(
+        "s/step: min {}  median {}\n",
+        ms(r.s_per_step_min),
+        ms(r.s_per_step_median)
+    );
+    s += "stages (mean per step):\n";
+    let order = [
+        "neighbors",
+        "walls",
+        "eos",
+        "forces",
+        "correction_per_iteration",
+        "correction",
+        "density",
+        "integrate",
+        "guard",
+        "pair_passes",
+        "export_vtu",
+        "export_ply",
+    ];
+    for k in order {
+        if let Some(v) = r.stages.get(k) {
+            s += &format!("  {k:<26}{}\n", ms(*v));
+        }
+    }
+    for (k, v) in &r.stages {
+        if !order.contains(&k.as_str()) {
+            s += &format!("  {k:<26}{}\n", ms(*v));
+        }
+    }
+    s += &format!(
+        "step / pair passes: {:.2}\npairs/s: {:.3e}  particle-steps/s: {:.3e}\npeak RSS: {:.1} MB = {:.0} B/particle (neighbour lists {:.0} B/particle)\n",
+        r.step_over_pair_passes,
+        r.pairs_per_s,
+        r.particle_steps_per_s,
+        r.peak_rss_bytes as f64 / 1e6,
+        r.rss_bytes_per_particle,
+        r.neighbor_list_bytes as f64 / r.particles.max(1) as f64
+    );
+    s
+}

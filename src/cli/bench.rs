@@ -1,0 +1,63 @@
+//! `pcsph bench [SCENE]`: solver throughput on a scene.
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use crate::bench::{self, BenchOptions};
+
+/// Arguments of `pcsph bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Scene file (TOML); default: a built-in 3D block of about 100k particles in a tank.
+    pub scene: Option<PathBuf>,
+    /// Timed steps (after 2 warm-up steps).
+    #[arg(long, default_value_t = 10)]
+    pub steps: usize,
+    /// Particle spacing in metres (overrides the scene).
+    #[arg(long)]
+    pub spacing: Option<f32>,
+    /// Also write the report as JSON.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Do not time the one-frame export.
+    #[arg(long)]
+    pub no_export: bool,
+}
+
+/// Run the benchmark and print its table.
+pub fn run(a: &BenchArgs) -> crate::Result<()> {
+    if a.steps == 0 {
+        return Err(crate::Error::input(
+            "--steps",
+            "",
+            "must be at least 1",
+            "give a positive step count, e.g. --steps 10",
+        ));
+    }
+    if let Some(dx) = a.spacing {
+        if dx.is_nan() || dx <= 0.0 {
+            return Err(crate::Error::input(
+                "--spacing",
+                "",
+                format!("must be positive (got {dx})"),
+                "give the spacing in metres, e.g. --spacing 0.01",
+            ));
+        }
+    }
+    let opts = BenchOptions {
+        scene: a.scene.clone(),
+        steps: a.steps,
+        spacing: a.spacing,
+        no_export: a.no_export,
+        ..Default::default()
+    };
+    // Threads: the global `--threads` flag (also accepted after `bench`) sizes the pool.
+    let report = bench::run(&opts)?;
+    print!("{}", bench::table(&report));
+    if let Some(p) = &a.json {
+        let text = serde_json::to_string_pretty(&report).expect("report serialises");
+        std::fs::write(p, text).map_err(|e| crate::Error::io(p, e))?;
+    }
+    Ok(())
+}
