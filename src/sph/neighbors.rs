@@ -6,6 +6,14 @@
 //! of [`CHUNK`] particles built in parallel, and reused by every pass of the step (all
 //! correction iterations included). Each entry stores the neighbour index j and the kernel
 //! gradient factor F_ij, with ∇_i W_ij = F_ij (x_i − x_j).
+//!
+//! Verlet skin ([`VerletLists`]): the sort and a candidate list of radius `2h + skin` are
+//! rebuilt only when some particle has moved more than `skin/2` since the last rebuild (so no
+//! pair can have come closer than `2h` unseen). Every step the exact lists (pairs with
+//! `r < 2h`, with F_ij at the current positions) are filtered from the candidates
+//! ([`NeighborList::refresh`]). Both keep every row in ascending j, the order a full grid
+//! rebuild gives, so the lists equal the brute-force lists at the same positions (entries, order
+//! and F_ij); the storage is reused between steps (no allocation per step).
 
 use glam::Vec3A;
 use rayon::prelude::*;
@@ -82,22 +90,151 @@ impl CellGrid {
         perm
     }
 
-    /// Call `f(j)` for every sorted particle j in the cells around `x` (3^d cells).
+    /// The (up to 3^(d−1)) ranges of sorted particles in the cells around cell `c`, in
+    /// ascending order (cells along x are contiguous: one range per (y, z)).
     #[inline]
-    fn for_each_near(&self, x: Vec3A, mut f: impl FnMut(usize)) {
-        let c = self.coords(x);
+    fn ranges_near(&self, c: [usize; 3], out: &mut Vec<(u32, u32)>) {
+        out.clear();
         let lo = |a: usize| c[a].saturating_sub(1);
         let hi = |a: usize| (c[a] + 1).min(self.dims[a] - 1);
         for z in lo(2)..=hi(2) {
             for y in lo(1)..=hi(1) {
-                // Cells along x are contiguous: one range per (y, z).
-                let a = self.cell_start[self.index([lo(0), y, z])] as usize;
-                let b = self.cell_start[self.index([hi(0), y, z]) + 1] as usize;
-                for j in a..b {
-                    f(j);
+                let a = self.cell_start[self.index([lo(0), y, z])];
+                let b = self.cell_start[self.index([hi(0), y, z]) + 1];
+                if b > a {
+                    out.push((a, b));
                 }
             }
         }
+    }
+
+    /// Call `f(j)` for every sorted particle j in the cells around `x` (3^d cells).
+    #[inline]
+    fn for_each_near(&self, x: Vec3A, mut f: impl FnMut(usize)) {
+        let mut r = Vec::with_capacity(9);
+        self.ranges_near(self.coords(x), &mut r);
+        for (a, b) in r {
+            for j in a..b {
+                f(j as usize);
+            }
+        }
+    }
+}
+
+/// Candidate rows (indices only) of one chunk of particles.
+#[derive(Debug, Clone, Default)]
+struct CandChunk {
+    start: Vec<u32>,
+    j: Vec<u32>,
+}
+
+/// Verlet candidate lists: every j within `2h + skin` of i at the last rebuild (ascending j).
+#[derive(Debug, Clone, Default)]
+pub struct VerletLists {
+    skin: f32,
+    radius: f32,
+    x_ref: Vec<Vec3A>,
+    chunks: Vec<CandChunk>,
+    /// Rebuilds so far (sort + candidate lists).
+    pub rebuilds: u64,
+}
+
+impl VerletLists {
+    /// Candidate lists for kernel support `support` with a skin of `skin` (0: rebuild every
+    /// step).
+    pub fn new(support: f32, skin: f32) -> Self {
+        VerletLists {
+            skin,
+            radius: support + skin,
+            ..Default::default()
+        }
+    }
+
+    /// Candidate radius `2h + skin` (the cell grid's cell must be at least this).
+    pub fn radius(&self) -> f32 {
+        self.radius
+    }
+
+    /// Skin width.
+    pub fn skin(&self) -> f32 {
+        self.skin
+    }
+
+    /// True when the lists must be rebuilt for positions `x`: none yet, another particle
+    /// count, or some particle moved 0.49·skin or more since the last rebuild (0.49, not ½,
+    /// leaves a margin for rounding in the distance tests).
+    pub fn needs_rebuild(&self, x: &[Vec3A]) -> bool {
+        if self.skin <= 0.0 || x.len() != self.x_ref.len() || self.chunks.is_empty() {
+            return true;
+        }
+        let lim = 0.49 * self.skin;
+        let max2 = x
+            .par_iter()
+            .zip(self.x_ref.par_iter())
+            .map(|(a, b)| (*a - *b).length_squared())
+            .reduce(|| 0.0, f32::max);
+        !(max2 < lim * lim)
+    }
+
+    /// Rebuild the candidate lists for sorted positions `x` on a sorted `grid` (cells of side
+    /// at least [`Self::radius`]).
+    pub fn rebuild(&mut self, x: &[Vec3A], grid: &CellGrid) {
+        let r2max = self.radius * self.radius;
+        self.chunks.resize_with(x.len().div_ceil(CHUNK), Default::default);
+        self.chunks
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(c, ch)| {
+                let range = c * CHUNK..((c + 1) * CHUNK).min(x.len());
+                ch.start.clear();
+                ch.j.clear();
+                ch.start.push(0);
+                let mut ranges = Vec::with_capacity(9);
+                let mut cell = [usize::MAX; 3];
+                for i in range {
+                    let xi = x[i];
+                    // Sorted particles share cells: the ranges change only with the cell.
+                    let ci = grid.coords(xi);
+                    if ci != cell {
+                        cell = ci;
+                        grid.ranges_near(ci, &mut ranges);
+                    }
+                    for &(a, b) in &ranges {
+                        let (a, b) = (a as usize, b as usize);
+                        for (k, &xj) in x[a..b].iter().enumerate() {
+                            if (xi - xj).length_squared() < r2max && a + k != i {
+                                ch.j.push((a + k) as u32);
+                            }
+                        }
+                    }
+                    ch.start.push(ch.j.len() as u32);
+                }
+            });
+        self.x_ref.clear();
+        self.x_ref.extend_from_slice(x);
+        self.rebuilds += 1;
+    }
+
+    /// Candidates of particle i.
+    #[inline(always)]
+    pub fn of(&self, i: usize) -> &[u32] {
+        let ch = &self.chunks[i / CHUNK];
+        let k = i % CHUNK;
+        &ch.j[ch.start[k] as usize..ch.start[k + 1] as usize]
+    }
+
+    /// Total number of candidate (directed) pairs.
+    pub fn pairs(&self) -> usize {
+        self.chunks.iter().map(|c| c.j.len()).sum()
+    }
+
+    /// Bytes held (candidate rows and reference positions).
+    pub fn bytes(&self) -> usize {
+        self.chunks
+            .iter()
+            .map(|c| (c.j.capacity() + c.start.capacity()) * 4)
+            .sum::<usize>()
+            + self.x_ref.capacity() * std::mem::size_of::<Vec3A>()
     }
 }
 
@@ -145,6 +282,32 @@ impl NeighborList {
         NeighborList { chunks }
     }
 
+    /// Refill the lists in place from Verlet candidates `cand` for positions `x`: the pairs
+    /// with `r < 2h`, in the candidates' (ascending) order, with F_ij at `x`.
+    pub fn refresh(&mut self, x: &[Vec3A], cand: &VerletLists, kernel: &CubicSpline) {
+        let r2max = kernel.support() * kernel.support();
+        self.chunks
+            .resize_with(x.len().div_ceil(CHUNK), Default::default);
+        self.chunks.par_iter_mut().enumerate().for_each(|(c, ch)| {
+            let range = c * CHUNK..((c + 1) * CHUNK).min(x.len());
+            ch.start.clear();
+            ch.j.clear();
+            ch.f.clear();
+            ch.start.push(0);
+            for i in range {
+                let xi = x[i];
+                for &j in cand.of(i) {
+                    let r2 = (xi - x[j as usize]).length_squared();
+                    if r2 < r2max {
+                        ch.j.push(j);
+                        ch.f.push(kernel.grad_factor(r2.sqrt()));
+                    }
+                }
+                ch.start.push(ch.j.len() as u32);
+            }
+        });
+    }
+
     /// Neighbours of particle i: indices and gradient factors F_ij.
     #[inline(always)]
     pub fn of(&self, i: usize) -> (&[u32], &[f32]) {
@@ -163,7 +326,7 @@ impl NeighborList {
     pub fn bytes(&self) -> usize {
         self.chunks
             .iter()
-            .map(|c| c.j.capacity() * 8 + c.start.capacity() * 4)
+            .map(|c| (c.j.capacity() + c.f.capacity() + c.start.capacity()) * 4)
             .sum()
     }
 }
@@ -216,6 +379,75 @@ mod tests {
                     assert_eq!(f, k.grad_factor((x[i] - x[j as usize]).length()));
                 }
             }
+        }
+    }
+
+    /// Brute-force rows: every j ≠ i with r < 2h, ascending, with F_ij.
+    fn brute(x: &[Vec3A], k: &CubicSpline, i: usize) -> (Vec<u32>, Vec<f32>) {
+        (0..x.len())
+            .filter(|&j| j != i && (x[i] - x[j]).length_squared() < k.support() * k.support())
+            .map(|j| {
+                let r2 = (x[i] - x[j]).length_squared();
+                (j as u32, k.grad_factor(r2.sqrt()))
+            })
+            .unzip()
+    }
+
+    #[test]
+    fn verlet_skin_lists_equal_brute_force_at_the_same_positions() {
+        for dim in [2, 3] {
+            let k = CubicSpline::new(0.04, dim);
+            let skin = 0.3 * k.h();
+            let mut cand = VerletLists::new(k.support(), skin);
+            let x0 = rand_points(2500, dim, 11 + dim as u64);
+            let mut grid = CellGrid::new(Vec3A::ZERO, Vec3A::ONE, cand.radius(), dim);
+            let perm = grid.sort(&x0);
+            let mut x: Vec<Vec3A> = perm.iter().map(|&p| x0[p as usize]).collect();
+            assert!(cand.needs_rebuild(&x));
+            cand.rebuild(&x, &grid);
+            let mut nl = NeighborList::default();
+            let mut rebuilt_once = false;
+            // Small random moves: the candidates stay valid for a while, then need a rebuild.
+            for step in 0..8 {
+                if cand.needs_rebuild(&x) {
+                    rebuilt_once = step > 0;
+                    let perm = grid.sort(&x);
+                    x = perm.iter().map(|&p| x[p as usize]).collect();
+                    cand.rebuild(&x, &grid);
+                }
+                nl.refresh(&x, &cand, &k);
+                for i in 0..x.len() {
+                    let (bj, bf) = brute(&x, &k, i);
+                    let (js, fs) = nl.of(i);
+                    assert_eq!(js, &bj[..], "dim {dim} step {step} particle {i}");
+                    assert_eq!(fs, &bf[..], "dim {dim} step {step} particle {i}");
+                }
+                let d = rand_points(x.len(), dim, 100 + step);
+                for (p, q) in x.iter_mut().zip(d) {
+                    *p += (q - Vec3A::splat(0.5)) * (0.2 * skin);
+                    if dim == 2 {
+                        p.z = 0.0;
+                    }
+                }
+            }
+            assert!(rebuilt_once, "dim {dim}: the moves never triggered a rebuild");
+        }
+    }
+
+    #[test]
+    fn full_grid_build_equals_verlet_refresh_without_skin() {
+        let k = CubicSpline::new(0.04, 3);
+        let x0 = rand_points(3000, 3, 5);
+        let mut grid = CellGrid::new(Vec3A::ZERO, Vec3A::ONE, k.support(), 3);
+        let perm = grid.sort(&x0);
+        let x: Vec<Vec3A> = perm.iter().map(|&p| x0[p as usize]).collect();
+        let full = NeighborList::build(&x, &grid, &k);
+        let mut cand = VerletLists::new(k.support(), 0.0);
+        cand.rebuild(&x, &grid);
+        let mut nl = NeighborList::default();
+        nl.refresh(&x, &cand, &k);
+        for i in 0..x.len() {
+            assert_eq!(full.of(i), nl.of(i));
         }
     }
 }

@@ -1,14 +1,18 @@
 //! The solver state and one time step.
 //!
 //! A step (symplectic Euler with the correction between the velocity and position updates):
-//! 1. sort particles by cell, build neighbour lists, sample the walls;
+//! 1. neighbour lists: when some particle moved more than half the Verlet skin since the last
+//!    rebuild, sort particles by cell and rebuild the candidate lists; then filter the exact
+//!    lists (r < 2h, F_ij) from the candidates (see `neighbors`). Wall samples at the current
+//!    positions are kept from the end of the previous step;
 //! 2. `p = EOS(ρ)` (eq 6/7);
 //! 3. `v* = v + δt (−∇p/ρ + ν∇²v + g)` (eq 4);
 //! 4. `bao2009` only: the correction loop on v* (eqs 11, 12, 15) → v^{n+1}, and the reported
 //!    pressure `p + ω Σ δp`;
 //! 5. kinematic wall guard: remove the velocity component into a wall closer than dx/2;
 //! 6. `ρ += δt dρ/dt` from v^{n+1} (eq 5), `x += δt v^{n+1}`; particles that end up inside a
-//!    solid (φ < 0) are projected back to the surface and counted;
+//!    solid (φ < 0) are projected back to the surface and counted; the walls are sampled at
+//!    the new positions in the same pass (for the next step);
 //! 7. the stability guard.
 
 use std::sync::Arc;
@@ -19,7 +23,7 @@ use rayon::prelude::*;
 
 use super::bao2009_correction::{self, LoopReport, Scratch};
 use super::kernel::CubicSpline;
-use super::neighbors::{CellGrid, NeighborList};
+use super::neighbors::{CellGrid, NeighborList, VerletLists};
 use super::params::{Method, SimParams, TimeStep};
 use super::stages::StageTimes;
 use super::terms::{self, PairCtx};
@@ -111,6 +115,7 @@ pub struct Solver {
     /// Time spent per stage.
     pub stages: StageTimes,
     grid: CellGrid,
+    verlet: VerletLists,
     nl: NeighborList,
     walls: Vec<BoundarySample>,
     acc: Vec<Vec3A>,
@@ -118,6 +123,10 @@ pub struct Solver {
     drho: Vec<f32>,
     scratch: Scratch,
 }
+
+/// Verlet skin width in units of h: candidate lists reach 2h + skin and are rebuilt when some
+/// particle moved more than skin/2 (0.49 skin) since the last rebuild.
+pub const SKIN_RATIO: f32 = 0.3;
 
 /// Deterministic f64 sum of per-particle values (fixed chunking, whatever the thread count).
 pub fn det_sum(n: usize, f: impl Fn(usize) -> f64 + Sync) -> f64 {
@@ -144,7 +153,8 @@ impl Solver {
             lo.z = 0.0;
             hi.z = 0.0;
         }
-        let grid = CellGrid::new(lo, hi, kernel.support(), params.dim);
+        let verlet = VerletLists::new(kernel.support(), SKIN_RATIO * params.h);
+        let grid = CellGrid::new(lo, hi, verlet.radius(), params.dim);
         let mut s = Solver {
             params,
             kernel,
@@ -156,6 +166,7 @@ impl Solver {
             wall_guard_hits: 0,
             stages: StageTimes::default(),
             grid,
+            verlet,
             nl: NeighborList::default(),
             walls: Vec::new(),
             acc: Vec::new(),
@@ -168,19 +179,51 @@ impl Solver {
         s
     }
 
-    /// Sort by cell, rebuild neighbour lists and wall samples for the current positions.
+    /// Neighbour lists and wall samples for the current positions (re-sorting by cell and
+    /// rebuilding the Verlet candidates when needed).
     pub fn refresh_neighbors(&mut self) {
+        self.update_neighbors(true);
+    }
+
+    /// Verlet rebuilds (sort + candidate lists) so far.
+    pub fn neighbor_rebuilds(&self) -> u64 {
+        self.verlet.rebuilds
+    }
+
+    /// The Verlet candidate lists (radius 2h + skin).
+    pub fn verlet(&self) -> &VerletLists {
+        &self.verlet
+    }
+
+    /// Update the lists; sample the walls when `resample_walls` (otherwise the samples are
+    /// already at the current positions and only follow a re-sort).
+    fn update_neighbors(&mut self, resample_walls: bool) {
         let t = Instant::now();
-        let perm = self.grid.sort(&self.particles.x);
-        self.particles.permute(&perm);
-        self.nl = NeighborList::build(&self.particles.x, &self.grid, &self.kernel);
+        let mut resample = resample_walls || self.walls.len() != self.particles.len();
+        if self.verlet.needs_rebuild(&self.particles.x) {
+            let perm = self.grid.sort(&self.particles.x);
+            self.particles.permute(&perm);
+            if !resample && self.boundary.is_some() {
+                self.walls = perm.par_iter().map(|&k| self.walls[k as usize]).collect();
+            }
+            self.verlet.rebuild(&self.particles.x, &self.grid);
+        }
+        self.nl.refresh(&self.particles.x, &self.verlet, &self.kernel);
         self.stages.add("neighbors", t);
-        let t = Instant::now();
-        self.walls = match &self.boundary {
-            Some(b) => self.particles.x.par_iter().map(|&x| b.sample(x)).collect(),
-            None => Vec::new(),
-        };
-        self.stages.add("walls", t);
+        if self.boundary.is_none() {
+            self.walls.clear();
+            resample = false;
+        }
+        if resample {
+            let t = Instant::now();
+            let b = self.boundary.as_ref().expect("walls");
+            self.walls.resize(self.particles.len(), BoundarySample::default());
+            self.walls
+                .par_iter_mut()
+                .zip(self.particles.x.par_iter())
+                .for_each(|(w, &x)| *w = b.sample(x));
+            self.stages.add("walls", t);
+        }
     }
 
     /// The neighbour lists of the current (sorted) state.
@@ -234,7 +277,7 @@ impl Solver {
     /// Advance by `dt`. On failure the state is left as it was after the failing step.
     pub fn step(&mut self, dt: f64) -> Result<StepReport, Box<Diagnostic>> {
         if self.steps > 0 {
-            self.refresh_neighbors();
+            self.update_neighbors(false);
         }
         let n = self.particles.len();
         let dtf = dt as f32;
@@ -313,11 +356,14 @@ impl Solver {
         ps.x.par_iter_mut()
             .zip(ps.v.par_iter())
             .for_each(|(x, v)| *x += dtf * *v);
+        self.stages.add("integrate", t);
+        // Projection out of solids and the wall samples for the next step, in one pass.
+        let t = Instant::now();
         let hits_x = self.project_out_of_solids()?;
         self.wall_guard_hits += hits_v + hits_x;
         self.time += dt;
         self.steps += 1;
-        self.stages.add("integrate", t);
+        self.stages.add("walls", t);
 
         let t = Instant::now();
         let res = self.guard();
@@ -357,15 +403,21 @@ impl Solver {
             return Ok(0);
         };
         let limit = -self.params.guard.max_penetration_dx * self.params.spacing;
+        self.walls
+            .resize(self.particles.len(), BoundarySample::default());
         let deepest = self
             .particles
             .x
             .par_iter_mut()
+            .zip(self.walls.par_iter_mut())
             .enumerate()
-            .map(|(i, x)| {
+            .map(|(i, (x, w))| {
                 let s = b.sample(*x);
                 if s.phi < 0.0 && s.phi >= limit {
                     *x -= s.phi * s.normal;
+                    *w = b.sample(*x);
+                } else {
+                    *w = s;
                 }
                 (if s.phi < 0.0 { 1u64 } else { 0 }, s.phi, i)
             })
