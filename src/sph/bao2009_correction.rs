@@ -41,6 +41,8 @@ pub fn divergence_stats(ctx: &PairCtx, v: &[Vec3A], rho: &[f32]) -> IterationSta
 #[derive(Debug, Default, Clone)]
 pub struct Scratch {
     dp: Vec<f32>,
+    /// δp_i/ρ_i², computed once per iteration instead of once per pair.
+    a: Vec<f32>,
 }
 
 impl Scratch {
@@ -81,6 +83,7 @@ pub fn correct(
     let rho0 = ctx.params.rest_density;
     let m = ctx.params.mass;
     scratch.dp.resize(v.len(), 0.0);
+    scratch.a.resize(v.len(), 0.0);
     let mut report = LoopReport {
         iterations: 0,
         first_max_dp: 0.0,
@@ -93,10 +96,12 @@ pub fn correct(
         let vv: &[Vec3A] = v;
         dp.par_iter_mut()
             .zip(p.par_iter_mut())
+            .zip(scratch.a.par_iter_mut())
             .enumerate()
-            .for_each(|(i, (dpi, pi))| {
+            .for_each(|(i, ((dpi, pi), ai))| {
                 *dpi = c2dt * ctx.compression(i, vv);
                 *pi += omega * *dpi;
+                *ai = *dpi / (rho[i] * rho[i]);
             });
         let max_dp = dp.par_iter().map(|d| d.abs()).reduce(|| 0.0, f32::max);
         if n == 0 {
@@ -105,15 +110,15 @@ pub fn correct(
         report.last_max_dp = max_dp;
         report.iterations = n + 1;
         // (15): velocity correction, symmetric gradient of δp.
-        let dp: &[f32] = dp;
+        let a: &[f32] = &scratch.a;
         v.par_iter_mut().enumerate().for_each(|(i, vi)| {
             let (js, fs) = ctx.nl.of(i);
             let xi = ctx.x[i];
-            let ai = dp[i] / (rho[i] * rho[i]);
+            let ai = a[i];
             let mut s = Vec3A::ZERO;
             for (&j, &f) in js.iter().zip(fs) {
                 let j = j as usize;
-                s += (f * (ai + dp[j] / (rho[j] * rho[j]))) * (xi - ctx.x[j]);
+                s += (f * (ai + a[j])) * (xi - ctx.x[j]);
             }
             let grad = m * s + (rho0 * 2.0 * ai) * ctx.wall(i).grad_psi;
             *vi -= (big_omega * dt) * grad;

@@ -290,20 +290,30 @@ impl NeighborList {
             .resize_with(x.len().div_ceil(CHUNK), Default::default);
         self.chunks.par_iter_mut().enumerate().for_each(|(c, ch)| {
             let range = c * CHUNK..((c + 1) * CHUNK).min(x.len());
+            // Rows are written into buffers sized for all candidates (no capacity checks per
+            // pair, branch-free append), then cut to length.
+            let cc = &cand.chunks[c];
+            let total = cc.j.len();
             ch.start.clear();
-            ch.j.clear();
-            ch.f.clear();
             ch.start.push(0);
-            for i in range {
+            ch.j.resize(total, 0);
+            ch.f.resize(total, 0.0);
+            let mut n = 0usize;
+            for (k, i) in range.enumerate() {
                 let xi = x[i];
-                for &j in cand.of(i) {
+                let row = &cc.j[cc.start[k] as usize..cc.start[k + 1] as usize];
+                for &j in row {
                     let r2 = (xi - x[j as usize]).length_squared();
-                    if r2 < r2max {
-                        ch.j.push(j);
-                        ch.f.push(kernel.grad_factor(r2.sqrt()));
-                    }
+                    ch.j[n] = j;
+                    ch.f[n] = r2;
+                    n += (r2 < r2max) as usize;
                 }
-                ch.start.push(ch.j.len() as u32);
+                ch.start.push(n as u32);
+            }
+            ch.j.truncate(n);
+            ch.f.truncate(n);
+            for f in ch.f.iter_mut() {
+                *f = kernel.grad_factor(f.sqrt());
             }
         });
     }
