@@ -39,10 +39,18 @@ fn main() {
     let mut t = Vec::new();
     for _ in 0..reps {
         let s = Instant::now();
+        solver.rebuild_neighbors();
+        t.push(s.elapsed().as_secs_f64());
+    }
+    report("full rebuild + walls", t);
+
+    let mut t = Vec::new();
+    for _ in 0..reps {
+        let s = Instant::now();
         solver.refresh_neighbors();
         t.push(s.elapsed().as_secs_f64());
     }
-    report("neighbour build + walls", t);
+    report("skin refresh + walls", t);
 
     let mut cfg = setup.params.correction;
     cfg.iterations = 1;

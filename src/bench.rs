@@ -131,8 +131,15 @@ pub struct BenchReport {
     pub rss_bytes_per_particle: f64,
     /// Peak resident memory (VmHWM), bytes.
     pub peak_rss_bytes: u64,
-    /// Bytes held by the neighbour lists.
+    /// Peak resident memory (VmHWM) right after the solver was built (boundary grid, particles,
+    /// first lists), bytes.
+    pub peak_rss_setup_bytes: u64,
+    /// Bytes held by the neighbour lists (exact lists with F_ij, plus the Verlet candidates).
     pub neighbor_list_bytes: usize,
+    /// Verlet rebuilds (sort + candidate lists) during the timed steps.
+    pub neighbor_rebuilds: u64,
+    /// Candidate pairs per particle (radius 2h + skin).
+    pub mean_candidates: f64,
     /// Particles × steps per second (median step).
     pub particle_steps_per_s: f64,
     /// The machine.
@@ -226,11 +233,13 @@ fn time_export(setup: &Setup, solver: &Solver) -> Result<(f64, f64)> {
 pub fn run(opts: &BenchOptions) -> Result<BenchReport> {
     let setup = load_setup(opts)?;
     let mut solver = pipeline::build_solver(&setup)?;
+    let rss_setup = peak_rss_bytes();
     let dt = solver.preferred_dt();
     for _ in 0..opts.warmup {
         solver.step(dt).map_err(Error::Unstable)?;
     }
     solver.stages = StageTimes::default();
+    let rebuilds0 = solver.neighbor_rebuilds();
     let mut times = Vec::with_capacity(opts.steps);
     for _ in 0..opts.steps {
         let t = Instant::now();
@@ -272,7 +281,10 @@ pub fn run(opts: &BenchOptions) -> Result<BenchReport> {
         pair_passes_per_step: passes,
         rss_bytes_per_particle: rss as f64 / n.max(1) as f64,
         peak_rss_bytes: rss,
-        neighbor_list_bytes: solver.neighbors().bytes(),
+        peak_rss_setup_bytes: rss_setup,
+        neighbor_list_bytes: solver.neighbors().bytes() + solver.verlet().bytes(),
+        neighbor_rebuilds: solver.neighbor_rebuilds() - rebuilds0,
+        mean_candidates: solver.verlet().pairs() as f64 / n.max(1) as f64,
         particle_steps_per_s: n as f64 / med,
         stages,
         machine: machine(),
@@ -292,7 +304,7 @@ pub fn table(r: &BenchReport) -> String {
         ms(r.s_per_step_min),
         ms(r.s_per_step_median)
     );
-    s += "stages (mean per step):\n";
+    s += "stages (mean per step; integrate includes walls, which resamples the walls at the new positions):\n";
     let order = [
         "neighbors",
         "walls",
@@ -318,12 +330,16 @@ pub fn table(r: &BenchReport) -> String {
         }
     }
     s += &format!(
-        "step / pair passes: {:.2}\npairs/s: {:.3e}  particle-steps/s: {:.3e}\npeak RSS: {:.1} MB = {:.0} B/particle (neighbour lists {:.0} B/particle)\n",
+        "neighbour rebuilds: {} in {} steps ({:.1} candidates per particle)\nstep / pair passes: {:.2}\npairs/s: {:.3e}  particle-steps/s: {:.3e}\npeak RSS: {:.1} MB = {:.0} B/particle (after setup {:.1} MB; neighbour lists {:.0} B/particle)\n",
+        r.neighbor_rebuilds,
+        r.steps,
+        r.mean_candidates,
         r.step_over_pair_passes,
         r.pairs_per_s,
         r.particle_steps_per_s,
         r.peak_rss_bytes as f64 / 1e6,
         r.rss_bytes_per_particle,
+        r.peak_rss_setup_bytes as f64 / 1e6,
         r.neighbor_list_bytes as f64 / r.particles.max(1) as f64
     );
     s

@@ -14,7 +14,7 @@ use super::SignedDistance;
 use crate::sph::kernel::CubicSpline;
 
 /// What the solver needs from the walls at one point.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BoundarySample {
     /// Signed distance (negative in solid).
     pub phi: f32,

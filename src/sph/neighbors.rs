@@ -150,6 +150,11 @@ impl VerletLists {
         }
     }
 
+    /// Force a rebuild at the next update.
+    pub fn invalidate(&mut self) {
+        self.x_ref.clear();
+    }
+
     /// Candidate radius `2h + skin` (the cell grid's cell must be at least this).
     pub fn radius(&self) -> f32 {
         self.radius

@@ -124,6 +124,15 @@ pub struct Solver {
     scratch: Scratch,
 }
 
+/// Placeholder wall sample (overwritten before use).
+const NO_WALL: BoundarySample = BoundarySample {
+    phi: f32::INFINITY,
+    normal: Vec3A::ZERO,
+    psi: 0.0,
+    grad_psi: Vec3A::ZERO,
+    hydro: Vec3A::ZERO,
+};
+
 /// Verlet skin width in units of h: candidate lists reach 2h + skin and are rebuilt when some
 /// particle moved more than skin/2 (0.49 skin) since the last rebuild.
 pub const SKIN_RATIO: f32 = 0.3;
@@ -185,6 +194,13 @@ impl Solver {
         self.update_neighbors(true);
     }
 
+    /// Re-sort by cell and rebuild the candidate and exact lists now (and the wall samples),
+    /// whatever the particles moved.
+    pub fn rebuild_neighbors(&mut self) {
+        self.verlet.invalidate();
+        self.update_neighbors(true);
+    }
+
     /// Verlet rebuilds (sort + candidate lists) so far.
     pub fn neighbor_rebuilds(&self) -> u64 {
         self.verlet.rebuilds
@@ -217,7 +233,7 @@ impl Solver {
         if resample {
             let t = Instant::now();
             let b = self.boundary.as_ref().expect("walls");
-            self.walls.resize(self.particles.len(), BoundarySample::default());
+            self.walls.resize(self.particles.len(), NO_WALL);
             self.walls
                 .par_iter_mut()
                 .zip(self.particles.x.par_iter())
@@ -356,14 +372,11 @@ impl Solver {
         ps.x.par_iter_mut()
             .zip(ps.v.par_iter())
             .for_each(|(x, v)| *x += dtf * *v);
-        self.stages.add("integrate", t);
-        // Projection out of solids and the wall samples for the next step, in one pass.
-        let t = Instant::now();
         let hits_x = self.project_out_of_solids()?;
         self.wall_guard_hits += hits_v + hits_x;
         self.time += dt;
         self.steps += 1;
-        self.stages.add("walls", t);
+        self.stages.add("integrate", t);
 
         let t = Instant::now();
         let res = self.guard();
@@ -397,14 +410,16 @@ impl Solver {
     }
 
     /// Project particles that moved into a solid back onto its surface; fail if one went
-    /// deeper than the allowed penetration.
+    /// deeper than the allowed penetration. The same pass stores the wall samples at the final
+    /// positions for the next step (timed as `walls`, inside `integrate`).
     fn project_out_of_solids(&mut self) -> Result<u64, Box<Diagnostic>> {
         let Some(b) = &self.boundary else {
             return Ok(0);
         };
+        let t = Instant::now();
         let limit = -self.params.guard.max_penetration_dx * self.params.spacing;
         self.walls
-            .resize(self.particles.len(), BoundarySample::default());
+            .resize(self.particles.len(), NO_WALL);
         let deepest = self
             .particles
             .x
@@ -432,6 +447,7 @@ impl Solver {
                     (a.0 + b.0, worst.0, worst.1)
                 },
             );
+        self.stages.add("walls", t);
         if deepest.1 < limit {
             let i = deepest.2;
             return Err(self.diagnostic(
