@@ -14,7 +14,11 @@ fn stats(mut t: Vec<f64>) -> (f64, f64) {
 
 fn report(name: &str, t: Vec<f64>) {
     let (min, med) = stats(t);
-    println!("{name:<28} min {:9.3} ms  median {:9.3} ms", min * 1e3, med * 1e3);
+    println!(
+        "{name:<28} min {:9.3} ms  median {:9.3} ms",
+        min * 1e3,
+        med * 1e3
+    );
 }
 
 fn main() {

@@ -218,10 +218,12 @@ fn time_export(setup: &Setup, solver: &Solver) -> Result<(f64, f64)> {
         fields: pipeline::frame_fields(solver, &fields),
     };
     let t = Instant::now();
-    let r1 = crate::export::vtk::write_vtu(&dir.join("frame.vtu"), &view, setup.output.vtu_format());
+    let r1 =
+        crate::export::vtk::write_vtu(&dir.join("frame.vtu"), &view, setup.output.vtu_format());
     let vtu = t.elapsed().as_secs_f64();
     let t = Instant::now();
-    let r2 = crate::export::ply::write_ply(&dir.join("frame.ply"), &view, setup.output.ply_encoding);
+    let r2 =
+        crate::export::ply::write_ply(&dir.join("frame.ply"), &view, setup.output.ply_encoding);
     let ply = t.elapsed().as_secs_f64();
     let _ = std::fs::remove_dir_all(&dir);
     r1?;
@@ -247,7 +249,8 @@ pub fn run(opts: &BenchOptions) -> Result<BenchReport> {
         times.push(t.elapsed().as_secs_f64());
     }
     let mut stages = solver.stages.per_step();
-    let get = |s: &std::collections::BTreeMap<String, f64>, k: &str| s.get(k).copied().unwrap_or(0.0);
+    let get =
+        |s: &std::collections::BTreeMap<String, f64>, k: &str| s.get(k).copied().unwrap_or(0.0);
     let pair_passes = get(&stages, "forces") + get(&stages, "correction") + get(&stages, "density");
     stages.insert("pair_passes".into(), pair_passes);
     if !opts.no_export {

@@ -178,43 +178,41 @@ impl VerletLists {
             .zip(self.x_ref.par_iter())
             .map(|(a, b)| (*a - *b).length_squared())
             .reduce(|| 0.0, f32::max);
-        !(max2 < lim * lim)
+        max2.is_nan() || max2 >= lim * lim
     }
 
     /// Rebuild the candidate lists for sorted positions `x` on a sorted `grid` (cells of side
     /// at least [`Self::radius`]).
     pub fn rebuild(&mut self, x: &[Vec3A], grid: &CellGrid) {
         let r2max = self.radius * self.radius;
-        self.chunks.resize_with(x.len().div_ceil(CHUNK), Default::default);
         self.chunks
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(c, ch)| {
-                let range = c * CHUNK..((c + 1) * CHUNK).min(x.len());
-                ch.start.clear();
-                ch.j.clear();
-                ch.start.push(0);
-                let mut ranges = Vec::with_capacity(9);
-                let mut cell = [usize::MAX; 3];
-                for i in range {
-                    let xi = x[i];
-                    // Sorted particles share cells: the ranges change only with the cell.
-                    let ci = grid.coords(xi);
-                    if ci != cell {
-                        cell = ci;
-                        grid.ranges_near(ci, &mut ranges);
-                    }
-                    for &(a, b) in &ranges {
-                        let (a, b) = (a as usize, b as usize);
-                        for (k, &xj) in x[a..b].iter().enumerate() {
-                            if (xi - xj).length_squared() < r2max && a + k != i {
-                                ch.j.push((a + k) as u32);
-                            }
+            .resize_with(x.len().div_ceil(CHUNK), Default::default);
+        self.chunks.par_iter_mut().enumerate().for_each(|(c, ch)| {
+            let range = c * CHUNK..((c + 1) * CHUNK).min(x.len());
+            ch.start.clear();
+            ch.j.clear();
+            ch.start.push(0);
+            let mut ranges = Vec::with_capacity(9);
+            let mut cell = [usize::MAX; 3];
+            for i in range {
+                let xi = x[i];
+                // Sorted particles share cells: the ranges change only with the cell.
+                let ci = grid.coords(xi);
+                if ci != cell {
+                    cell = ci;
+                    grid.ranges_near(ci, &mut ranges);
+                }
+                for &(a, b) in &ranges {
+                    let (a, b) = (a as usize, b as usize);
+                    for (k, &xj) in x[a..b].iter().enumerate() {
+                        if (xi - xj).length_squared() < r2max && a + k != i {
+                            ch.j.push((a + k) as u32);
                         }
                     }
-                    ch.start.push(ch.j.len() as u32);
                 }
-            });
+                ch.start.push(ch.j.len() as u32);
+            }
+        });
         self.x_ref.clear();
         self.x_ref.extend_from_slice(x);
         self.rebuilds += 1;
@@ -445,7 +443,10 @@ mod tests {
                     }
                 }
             }
-            assert!(rebuilt_once, "dim {dim}: the moves never triggered a rebuild");
+            assert!(
+                rebuilt_once,
+                "dim {dim}: the moves never triggered a rebuild"
+            );
         }
     }
 

@@ -224,7 +224,8 @@ impl Solver {
             }
             self.verlet.rebuild(&self.particles.x, &self.grid);
         }
-        self.nl.refresh(&self.particles.x, &self.verlet, &self.kernel);
+        self.nl
+            .refresh(&self.particles.x, &self.verlet, &self.kernel);
         self.stages.add("neighbors", t);
         if self.boundary.is_none() {
             self.walls.clear();
@@ -418,8 +419,7 @@ impl Solver {
         };
         let t = Instant::now();
         let limit = -self.params.guard.max_penetration_dx * self.params.spacing;
-        self.walls
-            .resize(self.particles.len(), NO_WALL);
+        self.walls.resize(self.particles.len(), NO_WALL);
         let deepest = self
             .particles
             .x
