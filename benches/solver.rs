@@ -40,49 +40,47 @@ fn main() {
         rayon::current_num_threads()
     );
 
-    let mut t = Vec::new();
-    for _ in 0..reps {
-        let s = Instant::now();
-        solver.rebuild_neighbors();
-        t.push(s.elapsed().as_secs_f64());
-    }
-    report("full rebuild + walls", t);
-
-    let mut t = Vec::new();
-    for _ in 0..reps {
-        let s = Instant::now();
-        solver.refresh_neighbors();
-        t.push(s.elapsed().as_secs_f64());
-    }
-    report("skin refresh + walls", t);
+    let time = |f: &mut dyn FnMut()| -> Vec<f64> {
+        (0..reps)
+            .map(|_| {
+                let s = Instant::now();
+                f();
+                s.elapsed().as_secs_f64()
+            })
+            .collect()
+    };
+    report(
+        "full rebuild + walls",
+        time(&mut || solver.rebuild_neighbors()),
+    );
+    report(
+        "skin refresh + walls",
+        time(&mut || solver.refresh_neighbors()),
+    );
 
     let mut cfg = setup.params.correction;
     cfg.iterations = 1;
     let mut scratch = Scratch::default();
     let (mut v, mut p) = (solver.particles.v.clone(), solver.particles.p.clone());
-    let mut t = Vec::new();
-    for _ in 0..reps {
-        let ctx = solver.ctx();
-        let s = Instant::now();
+    let ctx = solver.ctx();
+    let rho = &solver.particles.rho;
+    let t = time(&mut || {
         bao2009_correction::correct(
             &ctx,
             &cfg,
             dt as f32,
             &mut v,
-            &solver.particles.rho,
+            rho,
             &mut p,
             &mut scratch,
             |_, _| {},
         );
-        t.push(s.elapsed().as_secs_f64());
-    }
+    });
     report("one correction iteration", t);
-
-    let mut t = Vec::new();
-    for _ in 0..reps {
-        let s = Instant::now();
-        solver.step(dt).expect("step");
-        t.push(s.elapsed().as_secs_f64());
-    }
-    report("full step", t);
+    report(
+        "full step",
+        time(&mut || {
+            solver.step(dt).expect("step");
+        }),
+    );
 }

@@ -35,16 +35,7 @@ pub fn run(a: &BenchArgs) -> crate::Result<()> {
             "give a positive step count, e.g. --steps 10",
         ));
     }
-    if let Some(dx) = a.spacing {
-        if dx.is_nan() || dx <= 0.0 {
-            return Err(crate::Error::input(
-                "--spacing",
-                "",
-                format!("must be positive (got {dx})"),
-                "give the spacing in metres, e.g. --spacing 0.01",
-            ));
-        }
-    }
+    super::run::check_spacing(a.spacing)?;
     let opts = BenchOptions {
         scene: a.scene.clone(),
         steps: a.steps,

@@ -28,19 +28,23 @@ pub struct RunArgs {
     pub quiet: bool,
 }
 
+/// Refuse a `--spacing` that is not a positive number.
+pub fn check_spacing(spacing: Option<f32>) -> crate::Result<()> {
+    match spacing {
+        Some(dx) if dx.is_nan() || dx <= 0.0 => Err(crate::Error::input(
+            "--spacing",
+            "",
+            format!("must be positive (got {dx})"),
+            "give the spacing in metres, e.g. --spacing 0.04",
+        )),
+        _ => Ok(()),
+    }
+}
+
 /// Run a scene and print a summary.
 pub fn run(a: &RunArgs) -> crate::Result<()> {
     let setup = crate::scene::load(&a.scene)?;
-    if let Some(dx) = a.spacing {
-        if dx.is_nan() || dx <= 0.0 {
-            return Err(crate::Error::input(
-                "--spacing",
-                "",
-                format!("must be positive (got {dx})"),
-                "give the spacing in metres, e.g. --spacing 0.04",
-            ));
-        }
-    }
+    check_spacing(a.spacing)?;
     let opts = RunOptions {
         out: a.out.clone(),
         spacing: a.spacing,
