@@ -212,6 +212,8 @@ impl VerletLists {
                 }
                 ch.start.push(ch.j.len() as u32);
             }
+            // Rebuilds are rare: give back what the growth of the rows over-allocated.
+            ch.j.shrink_to_fit();
         });
         self.x_ref.clear();
         self.x_ref.extend_from_slice(x);
@@ -299,6 +301,9 @@ impl NeighborList {
             let total = cc.j.len();
             ch.start.clear();
             ch.start.push(0);
+            // Exact capacity (no doubling): the rows never hold more than the candidates.
+            ch.j.reserve_exact(total.saturating_sub(ch.j.len()));
+            ch.f.reserve_exact(total.saturating_sub(ch.f.len()));
             ch.j.resize(total, 0);
             ch.f.resize(total, 0.0);
             let mut n = 0usize;
