@@ -35,6 +35,8 @@ enum Cmd {
     Casa2009(cli::casa2009::Casa2009Args),
     /// Speed against accuracy: run a scene over a grid of methods and settings.
     Sweep(cli::sweep::SweepArgs),
+    /// Time the solver on a scene (seconds per step, stages, pairs/s, memory).
+    Bench(cli::bench::BenchArgs),
 }
 
 fn main() {
@@ -58,6 +60,7 @@ fn main() {
         Cmd::Scene(a) => cli::scene::run(a),
         Cmd::Casa2009(a) => cli::casa2009::run(a),
         Cmd::Sweep(a) => cli::sweep::run(a),
+        Cmd::Bench(a) => cli::bench::run(a),
     };
     if let Err(e) = res {
         eprintln!("error: {e}");
