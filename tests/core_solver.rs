@@ -336,3 +336,47 @@ fn hydrostatic_tank_keeps_pressure_and_stays_at_rest() {
         }
     }
 }
+
+/// Where WCSPH becomes unstable the correction still runs, at the same c and dt: Tait with
+/// c = 14 m/s (Mach ≈ 0.4) and the preview's dt. Measured peak |ρ/ρ0 − 1|: WCSPH 0.18,
+/// Bao (20 iterations) 0.087; the guard is set at 0.12.
+#[test]
+fn correction_runs_where_wcsph_fails_at_the_same_c_and_dt() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = SCENE
+        .replace("eos = \"ideal_gas\"", "eos = \"tait\"")
+        .replace("sound_speed = \"30 m/s\"", "sound_speed = 14")
+        .replace("dt = \"2e-4 s\"", "dt = \"1e-3 s\"")
+        .replace("iterations = 5", "iterations = 20")
+        .replace("max_density_error = 0.2", "max_density_error = 0.12");
+    for (method, code) in [("wcsph", 3), ("bao2009", 0)] {
+        let text = base.replace("method = \"bao2009\"", &format!("method = \"{method}\""));
+        let path = write_scene(dir.path(), &format!("{method}.toml"), &text);
+        let out = dir.path().join(method);
+        let o = pcsph(&[
+            "run",
+            &path,
+            "--preview",
+            "--out",
+            out.to_str().unwrap(),
+            "-q",
+        ]);
+        assert_eq!(
+            o.status.code(),
+            Some(code),
+            "{method}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let m = pcsph::export::check::read_manifest(&out).unwrap();
+        let peak = m
+            .frames
+            .iter()
+            .map(|f| f.max_density_error)
+            .fold(0.0, f64::max);
+        if code == 0 {
+            assert!(peak < 0.12, "{method}: peak density error {peak}");
+        } else {
+            assert_eq!(m.failure.unwrap().check, "density");
+        }
+    }
+}
