@@ -353,6 +353,7 @@ pub fn run(setup: &Setup, opts: &RunOptions) -> Result<RunManifest> {
         scene_name: setup.name.clone(),
     };
     let mut sinks = crate::export::make_sinks(&setup.output, &info)?;
+    write_solid_surfaces(&setup, &out)?;
     if setup.output.formats.iter().any(|f| f == "pov") {
         crate::export::shot::write_scene_pov(
             &info,
@@ -454,6 +455,91 @@ pub fn run(setup: &Setup, opts: &RunOptions) -> Result<RunManifest> {
     Ok(manifest)
 }
 
+/// Write the scene's terrain and obstacle meshes for the renderers: with `pov` output,
+/// `pov/terrain.png` + `pov/terrain.inc` (a 16-bit height_field, first terrain only) and
+/// `pov/obstacles.inc` (all meshes as one mesh2); with `vtu` output, `terrain.vtp` and
+/// `obstacles.vtp` surfaces for ParaView.
+pub fn write_solid_surfaces(setup: &Setup, out: &Path) -> Result<()> {
+    let has = |f: &str| setup.output.formats.iter().any(|g| g == f);
+    let (pov, vtu) = (has("pov"), has("vtu"));
+    if !(pov || vtu) || setup.params.dim != 3 {
+        return Ok(());
+    }
+    let pov_dir = out.join("pov");
+    let mut terrain_done = false;
+    let (mut verts, mut tris): (Vec<[f32; 3]>, Vec<[u32; 3]>) = (Vec::new(), Vec::new());
+    for b in &setup.boundaries {
+        match b {
+            BoundarySpec::Terrain(t) if !terrain_done => {
+                terrain_done = true;
+                let (hm, _) = t.heightmap(&setup.dir)?;
+                if pov {
+                    std::fs::create_dir_all(&pov_dir).map_err(|e| Error::io(&pov_dir, e))?;
+                    let grid = crate::export::pov::HeightGrid {
+                        nx: hm.nx,
+                        ny: hm.ny,
+                        cell: [hm.dx as f32, hm.dy as f32],
+                        origin: [hm.x0 as f32, hm.y0 as f32],
+                        z: &hm.z,
+                    };
+                    crate::export::pov::write_terrain_pov(&pov_dir, &grid)?;
+                }
+                if vtu {
+                    let (v, t) = heightmap_surface(&hm);
+                    crate::export::vtk::write_vtp_surface(&out.join("terrain.vtp"), &v, &t)?;
+                }
+            }
+            BoundarySpec::Mesh(m) => {
+                let (v, t) = m.mesh(&setup.dir)?.surface();
+                let base = verts.len() as u32;
+                verts.extend(v);
+                tris.extend(t.iter().map(|f| [f[0] + base, f[1] + base, f[2] + base]));
+            }
+            _ => {}
+        }
+    }
+    if !tris.is_empty() {
+        if pov {
+            std::fs::create_dir_all(&pov_dir).map_err(|e| Error::io(&pov_dir, e))?;
+            crate::export::pov::write_pov_mesh(
+                &pov_dir.join("obstacles.inc"),
+                "Obstacles",
+                &verts,
+                &tris,
+                3,
+            )?;
+        }
+        if vtu {
+            crate::export::vtk::write_vtp_surface(&out.join("obstacles.vtp"), &verts, &tris)?;
+        }
+    }
+    Ok(())
+}
+
+/// Two triangles per heightmap cell, in simulation coordinates.
+fn heightmap_surface(hm: &crate::terrain::heightmap::Heightmap) -> (Vec<[f32; 3]>, Vec<[u32; 3]>) {
+    let mut v = Vec::with_capacity(hm.nx * hm.ny);
+    for j in 0..hm.ny {
+        for i in 0..hm.nx {
+            v.push([
+                (hm.x0 + i as f64 * hm.dx) as f32,
+                (hm.y0 + j as f64 * hm.dy) as f32,
+                hm.at(i, j),
+            ]);
+        }
+    }
+    let mut t = Vec::with_capacity(2 * hm.nx * hm.ny);
+    for j in 0..hm.ny.saturating_sub(1) {
+        for i in 0..hm.nx.saturating_sub(1) {
+            let a = (j * hm.nx + i) as u32;
+            let (b, c, d) = (a + 1, a + hm.nx as u32, a + hm.nx as u32 + 1);
+            t.push([a, b, d]);
+            t.push([a, d, c]);
+        }
+    }
+    (v, t)
+}
+
 fn prepare_out_dir(out: &Path) -> Result<()> {
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
     for sub in ["vtk", "ply", "pov", "png"] {
@@ -462,7 +548,13 @@ fn prepare_out_dir(out: &Path) -> Result<()> {
             std::fs::remove_dir_all(&d).map_err(|e| Error::io(&d, e))?;
         }
     }
-    for f in ["frames.pvd", "run.json", "stats.csv"] {
+    for f in [
+        "frames.pvd",
+        "run.json",
+        "stats.csv",
+        "terrain.vtp",
+        "obstacles.vtp",
+    ] {
         let _ = std::fs::remove_file(out.join(f));
     }
     Ok(())

@@ -307,7 +307,7 @@ pub fn write_vti(path: &Path, grid: &BoundaryGrid) -> Result<u64> {
     );
     let o = grid.origin;
     let c = grid.cell;
-    let mut x = VtkXml::new("ImageData", VtuFormat::default());
+    let mut x = VtkXml::new("ImageData", ONCE_PER_RUN);
     x.open(
         "ImageData",
         &format!(
@@ -325,6 +325,13 @@ pub fn write_vti(path: &Path, grid: &BoundaryGrid) -> Result<u64> {
     x.close("Piece");
     x.write("ImageData", path)
 }
+
+/// Files written once per run (grids, surfaces) use inline base64: a little larger than
+/// appended raw, but every VTK XML reader takes it (vtkio 0.6 cannot parse appended raw data).
+const ONCE_PER_RUN: VtuFormat = VtuFormat {
+    encoding: crate::export::spec::VtuEncoding::Base64,
+    compression: crate::export::spec::VtuCompression::None,
+};
 
 /// Write a triangle surface (terrain, obstacle) as `.vtp` PolyData. Returns the file size.
 pub fn write_vtp_surface(
@@ -347,7 +354,7 @@ pub fn write_vtp_surface(
             "pass triangles that index the given vertices",
         ));
     }
-    let mut x = VtkXml::new("PolyData", VtuFormat::default());
+    let mut x = VtkXml::new("PolyData", ONCE_PER_RUN);
     x.open("PolyData", "");
     x.open(
         "Piece",

@@ -163,6 +163,17 @@ pub struct MeshSolid {
 }
 
 impl MeshSolid {
+    /// The transformed surface as vertex positions and triangles (for exporters).
+    pub fn surface(&self) -> (Vec<[f32; 3]>, Vec<[u32; 3]>) {
+        let v = self
+            .mesh
+            .vertices()
+            .iter()
+            .map(|p| [p.x, p.y, p.z])
+            .collect();
+        (v, self.mesh.indices().to_vec())
+    }
+
     /// Check `raw` and build the solid; `path` names the mesh in errors.
     pub fn new(mut raw: RawMesh, path: &Path, allow_open: bool, tag: &str) -> Result<Self> {
         let report = topology::check(&raw);
