@@ -143,7 +143,7 @@ fn cache_reuses_identical_grid_and_vti_reads_back() {
     assert!(!bake(&k, lo, Vec3A::ZERO).1);
 
     let out = dir.path().join("b.vti");
-    pcsph::boundary::vti::write_vti(&out, &a, 2).unwrap();
+    pcsph::export::vtk::write_vti(&out, &a.to_dense(2)).unwrap();
     let v = vtkio::Vtk::import(&out).unwrap();
     match v.data {
         vtkio::model::DataSet::ImageData { extent, pieces, .. } => {

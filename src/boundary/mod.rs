@@ -10,7 +10,6 @@ pub mod cache;
 pub mod dense;
 pub mod grid;
 pub mod shapes;
-pub mod vti;
 
 use glam::Vec3A;
 

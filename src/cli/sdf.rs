@@ -77,7 +77,7 @@ fn run_scene(args: &SdfArgs, cache: &Path) -> Result<()> {
     };
     report(&g, b.cached, b.seconds);
     if let Some(p) = &args.vti {
-        boundary::vti::write_vti(p, &g, args.stride)?;
+        crate::export::vtk::write_vti(p, &g.to_dense(args.stride))?;
     }
     Ok(())
 }
@@ -153,7 +153,7 @@ pub fn run(args: &SdfArgs) -> Result<()> {
     )?;
     report(&g, cached, t.elapsed().as_secs_f64());
     if let Some(p) = &args.vti {
-        boundary::vti::write_vti(p, &g, args.stride)?;
+        crate::export::vtk::write_vti(p, &g.to_dense(args.stride))?;
     }
     Ok(())
 }
