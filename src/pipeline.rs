@@ -1,5 +1,6 @@
 //! The only place that wires scene → terrain/geometry → boundary → solver → sinks.
 
+use crate::boundary::grid::GridSpec;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -87,30 +88,29 @@ pub struct BoundaryBuild {
     pub bytes: usize,
 }
 
-/// The arguments of [`BoundaryGrid::build`] for a scene, after the solid.
-fn grid_inputs(setup: &Setup) -> (Vec3A, Vec3A, f32, CubicSpline, Vec3A, f32, Vec3A) {
+/// What a scene's boundary grid is baked from: the domain, `boundary_cell` × dx, the kernel,
+/// the first fluid block's seed lattice and gravity.
+pub fn grid_spec(setup: &Setup) -> GridSpec {
     let p = &setup.params;
-    let lattice = setup
-        .fluids
-        .first()
-        .map(|f| f.min)
-        .unwrap_or(setup.domain.0);
-    (
-        setup.domain.0,
-        setup.domain.1,
-        setup.boundary_cell * p.spacing,
-        CubicSpline::new(p.h, p.dim),
-        lattice,
-        p.spacing,
-        Vec3A::from(p.gravity),
-    )
+    GridSpec {
+        lo: setup.domain.0,
+        hi: setup.domain.1,
+        cell: setup.boundary_cell * p.spacing,
+        kernel: CubicSpline::new(p.h, p.dim),
+        lattice_origin: setup
+            .fluids
+            .first()
+            .map(|f| f.min)
+            .unwrap_or(setup.domain.0),
+        dx: p.spacing,
+        gravity: Vec3A::from(p.gravity),
+    }
 }
 
 /// Bake the boundary grid of a scene (no cache).
 pub fn build_boundary(setup: &Setup) -> Result<Option<BoundaryGrid>> {
-    let (lo, hi, cell, kernel, lattice, dx, g) = grid_inputs(setup);
-    Ok(build_solid(setup)?
-        .map(|s| BoundaryGrid::build(s.as_ref(), lo, hi, cell, &kernel, lattice, dx, g)))
+    let spec = grid_spec(setup);
+    Ok(build_solid(setup)?.map(|s| BoundaryGrid::build(s.as_ref(), &spec)))
 }
 
 /// Load the boundary grid of a scene from `cache_dir` or bake and store it there.
@@ -122,18 +122,8 @@ pub fn cached_boundary(
     let Some(solid) = build_solid(setup)? else {
         return Ok(None);
     };
-    let (lo, hi, cell, kernel, lattice, dx, g) = grid_inputs(setup);
-    let (grid, cached) = crate::boundary::cache::load_or_build(
-        cache_dir,
-        solid.as_ref(),
-        lo,
-        hi,
-        cell,
-        &kernel,
-        lattice,
-        dx,
-        g,
-    )?;
+    let (grid, cached) =
+        crate::boundary::cache::load_or_build(cache_dir, solid.as_ref(), &grid_spec(setup))?;
     let bytes = grid.bytes();
     Ok(Some((
         grid,

@@ -1,6 +1,7 @@
 //! Build time, memory and sample cost of the boundary for a 10 m × 10 m terrain
 //! (`cargo test --test bench_boundary -- --ignored --nocapture`). No timed assertions.
 
+use pcsph::boundary::grid::GridSpec;
 use std::path::Path;
 use std::time::Instant;
 
@@ -29,13 +30,15 @@ fn terrain_10m_at_dx_004() {
         let t = Instant::now();
         let g = BoundaryGrid::build(
             &solid,
-            Vec3A::ZERO,
-            Vec3A::new(10.0, 10.0, 2.5),
-            cell,
-            &k,
-            Vec3A::ZERO,
-            dx,
-            Vec3A::new(0.0, 0.0, -9.81),
+            &GridSpec {
+                lo: Vec3A::ZERO,
+                hi: Vec3A::new(10.0, 10.0, 2.5),
+                cell,
+                kernel: k,
+                lattice_origin: Vec3A::ZERO,
+                dx,
+                gravity: Vec3A::new(0.0, 0.0, -9.81),
+            },
         );
         let build = t.elapsed().as_secs_f64();
         let n: usize = g.dims.iter().product();

@@ -1,6 +1,7 @@
 //! Baked boundary grid: analytic walls, a sloped heightfield, the disk cache and .vti export.
 
 use glam::Vec3A;
+use pcsph::boundary::grid::GridSpec;
 use pcsph::boundary::{
     cache,
     dense::DenseGrid,
@@ -32,13 +33,15 @@ fn plane_and_box_in_3d() {
     ]);
     let g = BoundaryGrid::build(
         &solid,
-        Vec3A::ZERO,
-        Vec3A::ONE,
-        dx / 2.0,
-        &k,
-        Vec3A::ZERO,
-        dx,
-        Vec3A::new(0.0, 0.0, -9.81),
+        &GridSpec {
+            lo: Vec3A::ZERO,
+            hi: Vec3A::ONE,
+            cell: dx / 2.0,
+            kernel: k,
+            lattice_origin: Vec3A::ZERO,
+            dx,
+            gravity: Vec3A::new(0.0, 0.0, -9.81),
+        },
     );
     let wall = g.sample(Vec3A::new(0.15, 0.8, 0.2));
     assert!((wall.psi - 0.5).abs() < 0.01, "flat wall Ψ {}", wall.psi);
@@ -98,13 +101,15 @@ fn sloped_heightfield() {
     let k = CubicSpline::new(1.3 * dx, 3);
     let g = BoundaryGrid::build(
         &t,
-        Vec3A::ZERO,
-        Vec3A::new(2.0, 2.0, 1.5),
-        dx / 2.0,
-        &k,
-        Vec3A::ZERO,
-        dx,
-        Vec3A::new(0.0, 0.0, -9.81),
+        &GridSpec {
+            lo: Vec3A::ZERO,
+            hi: Vec3A::new(2.0, 2.0, 1.5),
+            cell: dx / 2.0,
+            kernel: k,
+            lattice_origin: Vec3A::ZERO,
+            dx,
+            gravity: Vec3A::new(0.0, 0.0, -9.81),
+        },
     );
     let n_plane = Vec3A::new(-0.2, -0.2 * (2.0f32).cos(), 1.0).normalize(); // at y = 1 (d/dy 0.1 sin 2y = 0.2 cos 2y)
     let p0 = Vec3A::new(1.0, 1.0, t.surface_height(1.0, 1.0));
@@ -129,7 +134,20 @@ fn cache_reuses_identical_grid_and_vti_reads_back() {
     let (lo, hi) = (Vec3A::ZERO, Vec3A::new(2.0, 2.0, 1.2));
     let g = Vec3A::new(0.0, 0.0, -9.81);
     let bake = |k: &CubicSpline, origin: Vec3A, gravity: Vec3A| {
-        cache::load_or_build(dir.path(), &t, lo, hi, 0.04, k, origin, 0.04, gravity).unwrap()
+        cache::load_or_build(
+            dir.path(),
+            &t,
+            &GridSpec {
+                lo,
+                hi,
+                cell: 0.04,
+                kernel: *k,
+                lattice_origin: origin,
+                dx: 0.04,
+                gravity,
+            },
+        )
+        .unwrap()
     };
     let (a, cached_a) = bake(&k, lo, g);
     let (b, cached_b) = bake(&k, lo, g);
@@ -201,8 +219,30 @@ fn sparse_agrees_with_dense_near_walls() {
         let solid = Union(vec![Box::new(tank), Box::new(slope)]);
         let origin = Vec3A::new(0.003, 0.001, 0.0);
         let cell = if dim == 2 { dx / 2.0 } else { dx };
-        let s = BoundaryGrid::build(&solid, Vec3A::ZERO, hi, cell, &k, origin, dx, gravity);
-        let d = DenseGrid::build(&solid, Vec3A::ZERO, hi, cell, &k, origin, dx, gravity);
+        let s = BoundaryGrid::build(
+            &solid,
+            &GridSpec {
+                lo: Vec3A::ZERO,
+                hi,
+                cell,
+                kernel: k,
+                lattice_origin: origin,
+                dx,
+                gravity,
+            },
+        );
+        let d = DenseGrid::build(
+            &solid,
+            &GridSpec {
+                lo: Vec3A::ZERO,
+                hi,
+                cell,
+                kernel: k,
+                lattice_origin: origin,
+                dx,
+                gravity,
+            },
+        );
         assert!(
             (s.origin - d.origin).length() < 1e-6,
             "{:?} {:?}",

@@ -1,5 +1,6 @@
 //! Mesh readers, topology checks and signed-distance accuracy against analytic shapes.
 
+use pcsph::boundary::grid::GridSpec;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -143,7 +144,18 @@ fn spot_is_watertight_and_its_grid_volume_matches() {
     assert!((vol - 0.71826).abs() < 0.01, "grid volume {vol}");
     // The baked grid agrees with the exact mesh distance near the surface.
     let k = CubicSpline::new(0.026, 3);
-    let g = BoundaryGrid::build(&m, lo, hi, 0.01, &k, lo, 0.02, Vec3A::new(0.0, 0.0, -9.81));
+    let g = BoundaryGrid::build(
+        &m,
+        &GridSpec {
+            lo,
+            hi,
+            cell: 0.01,
+            kernel: k,
+            lattice_origin: lo,
+            dx: 0.02,
+            gravity: Vec3A::new(0.0, 0.0, -9.81),
+        },
+    );
     let mut worst = 0.0f32;
     for s in 0..2000 {
         let u = (
@@ -190,13 +202,15 @@ fn icosphere_stl_ply_obj_distance_is_accurate() {
         let k = CubicSpline::new(0.05, 3);
         let g = BoundaryGrid::build(
             &m,
-            c - Vec3A::splat(0.8),
-            c + Vec3A::splat(0.8),
-            0.02,
-            &k,
-            c,
-            0.04,
-            Vec3A::new(0.0, 0.0, -9.81),
+            &GridSpec {
+                lo: c - Vec3A::splat(0.8),
+                hi: c + Vec3A::splat(0.8),
+                cell: 0.02,
+                kernel: k,
+                lattice_origin: c,
+                dx: 0.04,
+                gravity: Vec3A::new(0.0, 0.0, -9.81),
+            },
         );
         let p = c + Vec3A::new(0.0, 0.0, r + 0.03);
         let s = g.sample(p);

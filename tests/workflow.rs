@@ -164,8 +164,11 @@ fn dem_shot_end_to_end_with_cost_estimate() {
     )
     .unwrap();
     let out = dir.path().join("run");
+    // A fresh boundary cache: the estimate includes the boundary build, so the run must pay it.
+    let cache = dir.path().join("cache");
     run_ok(
         bin()
+            .env("PCSPH_CACHE_DIR", &cache)
             .arg("run")
             .arg(&scene)
             .args(["--preview", "--until", until, "-q", "--out"])

@@ -2,6 +2,7 @@
 //! the solid's `cache_key()`, the box, the node spacing, the kernel (h, dimension), the seed
 //! lattice (origin, spacing), gravity, the grid format version and the crate version. Files are written atomically (temp file + rename).
 
+use crate::boundary::grid::GridSpec;
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
@@ -10,7 +11,6 @@ use sha2::{Digest, Sha256};
 
 use super::grid::{BoundaryGrid, Node};
 use super::SignedDistance;
-use crate::sph::kernel::CubicSpline;
 use crate::{Error, Result};
 
 const MAGIC: &[u8; 8] = b"PCSPHBG3";
@@ -23,17 +23,16 @@ pub fn default_dir() -> PathBuf {
 }
 
 /// Hex key of a grid build (the arguments of [`BoundaryGrid::build`]).
-#[allow(clippy::too_many_arguments)]
-pub fn key(
-    solid: &dyn SignedDistance,
-    lo: Vec3A,
-    hi: Vec3A,
-    cell: f32,
-    kernel: &CubicSpline,
-    lattice_origin: Vec3A,
-    dx: f32,
-    gravity: Vec3A,
-) -> String {
+pub fn key(solid: &dyn SignedDistance, spec: &GridSpec) -> String {
+    let GridSpec {
+        lo,
+        hi,
+        cell,
+        kernel,
+        lattice_origin,
+        dx,
+        gravity,
+    } = *spec;
     let mut h = Sha256::new();
     h.update(solid.cache_key().as_bytes());
     let (o, g) = (lattice_origin, gravity);
@@ -64,26 +63,19 @@ pub fn key(
 
 /// Load the grid for these inputs (the arguments of [`BoundaryGrid::build`]) from
 /// `cache_dir`, or build and store it. Returns the grid and whether it came from the cache.
-#[allow(clippy::too_many_arguments)]
 pub fn load_or_build(
     cache_dir: &Path,
     solid: &dyn SignedDistance,
-    lo: Vec3A,
-    hi: Vec3A,
-    cell: f32,
-    kernel: &CubicSpline,
-    lattice_origin: Vec3A,
-    dx: f32,
-    gravity: Vec3A,
+    spec: &GridSpec,
 ) -> Result<(BoundaryGrid, bool)> {
-    let k = key(solid, lo, hi, cell, kernel, lattice_origin, dx, gravity);
+    let k = key(solid, spec);
     let path = cache_dir.join(format!("boundary-{k}.bin"));
     if let Ok(bytes) = std::fs::read(&path) {
         if let Some(g) = decode(&bytes) {
             return Ok((g, true));
         }
     }
-    let g = BoundaryGrid::build(solid, lo, hi, cell, kernel, lattice_origin, dx, gravity);
+    let g = BoundaryGrid::build(solid, spec);
     std::fs::create_dir_all(cache_dir).map_err(|e| Error::io(cache_dir, e))?;
     let tmp = cache_dir.join(format!(
         ".tmp-{}-{}",

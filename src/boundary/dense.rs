@@ -4,6 +4,7 @@
 //! the sparse [`super::grid::BoundaryGrid`], which stores the same values (built by the same
 //! ghost-lattice sums) only in band blocks; [`super::grid::BoundaryGrid::to_dense`] converts.
 
+use crate::boundary::grid::GridSpec;
 use glam::Vec3A;
 use rayon::prelude::*;
 
@@ -37,17 +38,17 @@ pub struct DenseGrid {
 impl DenseGrid {
     /// Bake `solid` over the box `[lo, hi]` (enlarged by the kernel support) with node spacing
     /// `cell`, using `kernel` for Ψ.
-    #[allow(clippy::too_many_arguments)]
-    pub fn build(
-        solid: &dyn SignedDistance,
-        lo: Vec3A,
-        hi: Vec3A,
-        cell: f32,
-        kernel: &CubicSpline,
-        lattice_origin: Vec3A,
-        dx: f32,
-        gravity: Vec3A,
-    ) -> Self {
+    pub fn build(solid: &dyn SignedDistance, spec: &GridSpec) -> Self {
+        let GridSpec {
+            lo,
+            hi,
+            cell,
+            lattice_origin,
+            dx,
+            gravity,
+            ..
+        } = *spec;
+        let kernel = &spec.kernel;
         let dim = kernel.dim();
         let pad = kernel.support() + 2.0 * cell;
         // Nodes sit on the seed lattice's particle positions (lattice_origin + (k + ½) dx), so

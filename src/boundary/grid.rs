@@ -274,21 +274,40 @@ pub(crate) fn node_frame(
     (origin, cells)
 }
 
+/// Everything a boundary grid is baked from besides the solid (also its cache key).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GridSpec {
+    /// Minimum corner of the box to cover (enlarged by the kernel support).
+    pub lo: Vec3A,
+    /// Maximum corner.
+    pub hi: Vec3A,
+    /// Node spacing.
+    pub cell: f32,
+    /// Kernel for Ψ, ∇Ψ and G.
+    pub kernel: CubicSpline,
+    /// A point of the particle seed lattice (the ghost lattice continues it into the solid).
+    pub lattice_origin: Vec3A,
+    /// Particle spacing.
+    pub dx: f32,
+    /// Gravity (for G).
+    pub gravity: Vec3A,
+}
+
 impl BoundaryGrid {
     /// Bake `solid` over the box `[lo, hi]` (enlarged by the kernel support) with node spacing
     /// `cell`, using `kernel` for Ψ, the seed lattice (`lattice_origin`, spacing `dx`) for the
     /// ghost sums and `gravity` for G.
-    #[allow(clippy::too_many_arguments)]
-    pub fn build(
-        solid: &dyn SignedDistance,
-        lo: Vec3A,
-        hi: Vec3A,
-        cell: f32,
-        kernel: &CubicSpline,
-        lattice_origin: Vec3A,
-        dx: f32,
-        gravity: Vec3A,
-    ) -> Self {
+    pub fn build(solid: &dyn SignedDistance, spec: &GridSpec) -> Self {
+        let GridSpec {
+            lo,
+            hi,
+            cell,
+            lattice_origin,
+            dx,
+            gravity,
+            ..
+        } = *spec;
+        let kernel = &spec.kernel;
         let dim = kernel.dim();
         let pad = kernel.support() + 2.0 * cell;
         let (origin, cells) = node_frame(dim, lo, hi, pad, cell, lattice_origin, dx);
@@ -808,13 +827,15 @@ mod tests {
         let k = CubicSpline::new(1.3 * dx, 2);
         let g = BoundaryGrid::build(
             &tank2d(),
-            Vec3A::ZERO,
-            Vec3A::new(1.0, 1.0, 0.0),
-            dx / 2.0,
-            &k,
-            Vec3A::ZERO,
-            dx,
-            Vec3A::new(0.0, -9.81, 0.0),
+            &GridSpec {
+                lo: Vec3A::ZERO,
+                hi: Vec3A::new(1.0, 1.0, 0.0),
+                cell: dx / 2.0,
+                kernel: k,
+                lattice_origin: Vec3A::ZERO,
+                dx,
+                gravity: Vec3A::new(0.0, -9.81, 0.0),
+            },
         );
         let wall = g.sample(Vec3A::new(0.5, 0.0, 0.0));
         assert!((wall.psi - 0.5).abs() < 0.02, "{}", wall.psi);
@@ -845,13 +866,15 @@ mod tests {
         let o = Vec3A::new(0.013, 0.007, 0.0);
         let g = BoundaryGrid::build(
             &tank2d(),
-            Vec3A::ZERO,
-            Vec3A::new(1.0, 1.0, 0.0),
-            dx,
-            &k,
-            o,
-            dx,
-            Vec3A::new(0.0, -9.81, 0.0),
+            &GridSpec {
+                lo: Vec3A::ZERO,
+                hi: Vec3A::new(1.0, 1.0, 0.0),
+                cell: dx,
+                kernel: k,
+                lattice_origin: o,
+                dx,
+                gravity: Vec3A::new(0.0, -9.81, 0.0),
+            },
         );
         for a in 0..2 {
             let f = (g.origin[a] - o[a]) / dx - 0.5;

@@ -4,6 +4,7 @@
 //! entry; `--preview`/`--spacing` as for `run`). A DEM or mesh file is taken as it is, over
 //! its bounds plus a margin.
 
+use crate::boundary::grid::GridSpec;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
@@ -143,13 +144,15 @@ pub fn run(args: &SdfArgs) -> Result<()> {
     let (g, cached) = boundary::cache::load_or_build(
         &cache,
         solid.as_ref(),
-        lo,
-        hi,
-        cell,
-        &kernel,
-        lo,
-        cell,
-        Vec3A::new(0.0, 0.0, -9.81),
+        &GridSpec {
+            lo,
+            hi,
+            cell,
+            kernel,
+            lattice_origin: lo,
+            dx: cell,
+            gravity: Vec3A::new(0.0, 0.0, -9.81),
+        },
     )?;
     report(&g, cached, t.elapsed().as_secs_f64());
     if let Some(p) = &args.vti {

@@ -2,6 +2,7 @@
 //! pressure method (WCSPH, the Bao correction, IISPH). The time-averaged pressure measure is
 //! [`PressureAverage`], shared with `pcsph sweep` and the boundary-scene tests.
 
+use crate::boundary::grid::GridSpec;
 use glam::Vec3A;
 use serde::Serialize;
 
@@ -158,13 +159,15 @@ pub fn run_method(s: &HydrostaticSetup, method: Method) -> Result<HydrostaticRun
     let kernel = CubicSpline::new(p.h, s.dim);
     let grid = BoundaryGrid::build(
         &tank,
-        Vec3A::ZERO,
-        hi,
-        0.5 * s.spacing,
-        &kernel,
-        Vec3A::ZERO,
-        s.spacing,
-        Vec3A::from(g3),
+        &GridSpec {
+            lo: Vec3A::ZERO,
+            hi,
+            cell: 0.5 * s.spacing,
+            kernel,
+            lattice_origin: Vec3A::ZERO,
+            dx: s.spacing,
+            gravity: Vec3A::from(g3),
+        },
     );
     let n = (s.width / s.spacing).round() as usize;
     let nz = (s.depth / s.spacing).round() as usize;
