@@ -8,7 +8,7 @@ use crate::boundary::grid::GridSpec;
 use glam::Vec3A;
 use rayon::prelude::*;
 
-use super::grid::{ghost_sum, node_frame, BoundarySample, Lattice, LatticeBox};
+use super::grid::{ghost_sum, BoundarySample, Lattice, LatticeBox};
 use super::SignedDistance;
 use crate::sph::kernel::CubicSpline;
 
@@ -40,8 +40,6 @@ impl DenseGrid {
     /// `cell`, using `kernel` for Ψ.
     pub fn build(solid: &dyn SignedDistance, spec: &GridSpec) -> Self {
         let GridSpec {
-            lo,
-            hi,
             cell,
             lattice_origin,
             dx,
@@ -50,10 +48,7 @@ impl DenseGrid {
         } = *spec;
         let kernel = &spec.kernel;
         let dim = kernel.dim();
-        let pad = kernel.support() + 2.0 * cell;
-        // Nodes sit on the seed lattice's particle positions (lattice_origin + (k + ½) dx), so
-        // particles at rest sample Ψ and ∇Ψ exactly where the ghost sums were taken.
-        let (origin, cells) = node_frame(dim, lo, hi, pad, cell, lattice_origin, dx);
+        let (origin, cells) = spec.node_frame();
         let mut dims = [1usize; 3];
         for a in 0..dim {
             dims[a] = cells[a] + 1;

@@ -251,29 +251,6 @@ fn unsnorm(v: [i16; 3]) -> Vec3A {
     Vec3A::new(v[0] as f32, v[1] as f32, v[2] as f32) * (1.0 / 32767.0)
 }
 
-/// Position of node (0, 0, 0) and the number of cells per axis of a grid over `[lo, hi]`
-/// padded by `pad`, with nodes on the seed lattice of `lattice_origin`, `dx`.
-pub(crate) fn node_frame(
-    dim: usize,
-    lo: Vec3A,
-    hi: Vec3A,
-    pad: f32,
-    cell: f32,
-    lattice_origin: Vec3A,
-    dx: f32,
-) -> (Vec3A, [usize; 3]) {
-    let anchor = lattice_origin + Vec3A::splat(0.5 * dx);
-    let mut origin = anchor + ((lo - Vec3A::splat(pad) - anchor) / cell).floor() * cell;
-    let mut cells = [0usize; 3];
-    for (a, c) in cells.iter_mut().enumerate().take(dim) {
-        *c = ((hi[a] + pad - origin[a]) / cell).ceil().max(1.0) as usize;
-    }
-    if dim == 2 {
-        origin.z = 0.0;
-    }
-    (origin, cells)
-}
-
 /// Everything a boundary grid is baked from besides the solid (also its cache key).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GridSpec {
@@ -293,14 +270,33 @@ pub struct GridSpec {
     pub gravity: Vec3A,
 }
 
+impl GridSpec {
+    /// Position of node (0, 0, 0) and the number of cells per axis of a grid over `[lo, hi]`
+    /// padded by the kernel support plus two cells. Nodes sit on the seed lattice's particle
+    /// positions (`lattice_origin + (k + ½) dx`), so particles at rest sample Ψ and ∇Ψ exactly
+    /// where the ghost sums were taken.
+    pub(crate) fn node_frame(&self) -> (Vec3A, [usize; 3]) {
+        let dim = self.kernel.dim();
+        let (cell, pad) = (self.cell, self.kernel.support() + 2.0 * self.cell);
+        let anchor = self.lattice_origin + Vec3A::splat(0.5 * self.dx);
+        let mut origin = anchor + ((self.lo - Vec3A::splat(pad) - anchor) / cell).floor() * cell;
+        let mut cells = [0usize; 3];
+        for (a, c) in cells.iter_mut().enumerate().take(dim) {
+            *c = ((self.hi[a] + pad - origin[a]) / cell).ceil().max(1.0) as usize;
+        }
+        if dim == 2 {
+            origin.z = 0.0;
+        }
+        (origin, cells)
+    }
+}
+
 impl BoundaryGrid {
     /// Bake `solid` over the box `[lo, hi]` (enlarged by the kernel support) with node spacing
     /// `cell`, using `kernel` for Ψ, the seed lattice (`lattice_origin`, spacing `dx`) for the
     /// ghost sums and `gravity` for G.
     pub fn build(solid: &dyn SignedDistance, spec: &GridSpec) -> Self {
         let GridSpec {
-            lo,
-            hi,
             cell,
             lattice_origin,
             dx,
@@ -309,8 +305,7 @@ impl BoundaryGrid {
         } = *spec;
         let kernel = &spec.kernel;
         let dim = kernel.dim();
-        let pad = kernel.support() + 2.0 * cell;
-        let (origin, cells) = node_frame(dim, lo, hi, pad, cell, lattice_origin, dx);
+        let (origin, cells) = spec.node_frame();
         let mut bs = [1usize; 3];
         let mut nb = [1usize; 3];
         let mut dims = [1usize; 3];

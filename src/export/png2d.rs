@@ -83,6 +83,24 @@ pub fn render_png(
 }
 
 /// Axis ranges with equal scale in x and y that fit `lo..hi` into a plot of `w × h` pixels.
+/// Axes labelled in metres, no grid lines (both 2D plots).
+fn draw_xy_axes<DB: DrawingBackend>(
+    chart: &mut ChartContext<
+        '_,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf32, plotters::coord::types::RangedCoordf32>,
+    >,
+) -> std::result::Result<(), String> {
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .label_style(("sans-serif", 12))
+        .draw()
+        .map_err(|e| e.to_string())
+}
+
 fn equal_ranges(
     lo: Vec3A,
     hi: Vec3A,
@@ -149,14 +167,7 @@ pub fn write_pressure_png(
             .y_label_area_size(45)
             .build_cartesian_2d(xr.clone(), yr)
             .map_err(|e| e.to_string())?;
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_desc("x (m)")
-            .y_desc("y (m)")
-            .label_style(("sans-serif", 12))
-            .draw()
-            .map_err(|e| e.to_string())?;
+        draw_xy_axes(&mut chart)?;
         let px_per_m = chart.plotting_area().dim_in_pixel().0 as f32 / (xr.end - xr.start);
         let r = ((0.5 * spacing * px_per_m).round() as i32).clamp(1, 8);
         let span = hi_p - lo_p;
@@ -267,14 +278,7 @@ pub fn plot_velocity_segments(
             .y_label_area_size(50)
             .build_cartesian_2d(xr, yr)
             .map_err(|e| e.to_string())?;
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_desc("x (m)")
-            .y_desc("y (m)")
-            .label_style(("sans-serif", 12))
-            .draw()
-            .map_err(|e| e.to_string())?;
+        draw_xy_axes(&mut chart)?;
         let ok = |i: &usize| finite(&positions[*i]) && finite(&velocities[*i]);
         chart
             .draw_series((0..positions.len()).filter(ok).map(|i| {
