@@ -1,6 +1,7 @@
 //! `cargo bench`: plain timing loops for the parts of a step (neighbour build, one correction
-//! iteration, a full step) on the built-in ~100k-particle block (`PCSPH_BENCH_DX` overrides
-//! the spacing, `PCSPH_BENCH_REPS` the repetitions). Prints min and median per part.
+//! iteration, wall sampling, a full step) on the built-in ~100k-particle block
+//! (`PCSPH_BENCH_SCENE` names another scene file, `PCSPH_BENCH_DX` overrides the spacing,
+//! `PCSPH_BENCH_REPS` the repetitions). Prints min and median per part.
 
 use std::time::Instant;
 
@@ -24,6 +25,7 @@ fn report(name: &str, t: Vec<f64>) {
 fn main() {
     let env = |k: &str| std::env::var(k).ok();
     let opts = BenchOptions {
+        scene: env("PCSPH_BENCH_SCENE").map(Into::into),
         spacing: env("PCSPH_BENCH_DX").and_then(|s| s.parse().ok()),
         ..Default::default()
     };
@@ -31,7 +33,9 @@ fn main() {
         .and_then(|s| s.parse().ok())
         .unwrap_or(5);
     let setup = load_setup(&opts).expect("built-in scene");
-    let mut solver = pcsph::pipeline::build_solver(&setup).expect("solver");
+    let (mut solver, _) =
+        pcsph::pipeline::build_solver_cached(&setup, &pcsph::boundary::cache::default_dir())
+            .expect("solver");
     let dt = solver.preferred_dt();
     solver.step(dt).expect("warm-up step");
     println!(
@@ -77,6 +81,24 @@ fn main() {
         );
     });
     report("one correction iteration", t);
+    if let Some(b) = solver.boundary.clone() {
+        use rayon::prelude::*;
+        let x = &solver.particles.x;
+        let near = x.iter().filter(|&&p| b.sample(p).psi > 0.0).count();
+        println!(
+            "wall sampling: {near} of {} particles see the wall (psi > 0)",
+            x.len()
+        );
+        let mut out = vec![b.sample(x[0]); x.len()];
+        report(
+            "wall sampling (all)",
+            time(&mut || {
+                out.par_iter_mut()
+                    .zip(x.par_iter())
+                    .for_each(|(o, &p)| *o = b.sample(p))
+            }),
+        );
+    }
     report(
         "full step",
         time(&mut || {

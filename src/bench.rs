@@ -74,6 +74,8 @@ pub struct BenchOptions {
     pub spacing: Option<f32>,
     /// Skip the one-frame export timing.
     pub no_export: bool,
+    /// Override the correction iterations of a `bao2009` scene.
+    pub iterations: Option<u32>,
 }
 
 impl Default for BenchOptions {
@@ -84,6 +86,7 @@ impl Default for BenchOptions {
             warmup: 2,
             spacing: None,
             no_export: false,
+            iterations: None,
         }
     }
 }
@@ -185,10 +188,14 @@ pub fn load_setup(opts: &BenchOptions) -> Result<Setup> {
         Some(p) => crate::scene::load(p)?,
         None => crate::scene::parse(Path::new("bench_block.toml"), DEFAULT_SCENE)?,
     };
-    match opts.spacing {
-        Some(dx) => setup.with_spacing(dx),
-        None => Ok(setup),
+    let mut setup = match opts.spacing {
+        Some(dx) => setup.with_spacing(dx)?,
+        None => setup,
+    };
+    if let Some(n) = opts.iterations {
+        setup.params.correction.iterations = n;
     }
+    Ok(setup)
 }
 
 fn median(v: &mut [f64]) -> f64 {
@@ -234,7 +241,9 @@ fn time_export(setup: &Setup, solver: &Solver) -> Result<(f64, f64)> {
 /// Run the benchmark on the current rayon pool.
 pub fn run(opts: &BenchOptions) -> Result<BenchReport> {
     let setup = load_setup(opts)?;
-    let mut solver = pipeline::build_solver(&setup)?;
+    // The boundary comes from the disk cache as in `pcsph run` (built once on a first bench).
+    let (mut solver, _) =
+        pipeline::build_solver_cached(&setup, &crate::boundary::cache::default_dir())?;
     let rss_setup = peak_rss_bytes();
     let dt = solver.preferred_dt();
     for _ in 0..opts.warmup {

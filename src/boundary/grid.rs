@@ -545,7 +545,9 @@ impl BoundaryGrid {
         let mut b = [0usize; 3];
         let mut l = [0usize; 3];
         for a in 0..3 {
-            b[a] = (n[a] / self.bs[a]).min(self.nb[a] - 1);
+            // bs[a] is BLOCK, or 1 on the unused axis of a 2D grid where n[a] = 0: dividing by
+            // the constant is a shift, not a division per axis per sample.
+            b[a] = (n[a] / BLOCK).min(self.nb[a] - 1);
             l[a] = n[a] - b[a] * self.bs[a];
             if l[a] >= self.bs[a] {
                 return (b[0] + self.nb[0] * (b[1] + self.nb[1] * b[2]), usize::MAX);
@@ -642,10 +644,10 @@ impl BoundaryGrid {
         let mut base = [0usize; 3];
         let mut t = [0.0f32; 3];
         for a in 0..self.dim {
+            // fa ≥ 0, so truncation is floor (and no libm call).
             let fa = f[a].clamp(0.0, (self.dims[a] - 1) as f32 - 1e-4);
-            let b = fa.floor();
-            base[a] = b as usize;
-            t[a] = fa - b;
+            base[a] = fa as usize;
+            t[a] = fa - base[a] as f32;
         }
         let (blk, l) = self.locate(base);
         let mut same = true;
@@ -676,13 +678,22 @@ impl BoundaryGrid {
             s.grad_psi = gp * self.grad_scale;
             s.hydro = hy * self.hydro_scale;
         } else {
+            // The corners straddle blocks. Corners in far blocks carry no wall terms; their φ
+            // comes from the coarse grid at the particle (once, not once per corner).
+            let mut far = None;
             for k in 0..(1 << self.dim) {
                 let n = [
                     base[0] + (k & 1),
                     base[1] + ((k >> 1) & 1),
                     base[2] + ((k >> 2) & 1),
                 ];
-                let nd = self.node(n);
+                let nd = match self.stored(n) {
+                    Some(nd) => self.decode(nd),
+                    None => *far.get_or_insert_with(|| {
+                        let (phi, normal) = self.coarse(x);
+                        BoundarySample::far(phi, normal)
+                    }),
+                };
                 s.phi += w[k] * nd.phi;
                 s.psi += w[k] * nd.psi;
                 s.normal += w[k] * nd.normal;
@@ -770,7 +781,7 @@ fn trilinear(f: Vec3A, d: [usize; 3]) -> (usize, [(usize, f32); 8]) {
     for a in 0..3 {
         if d[a] > 1 {
             let fa = f[a].clamp(0.0, (d[a] - 1) as f32 - 1e-4);
-            base[a] = fa.floor() as usize;
+            base[a] = fa as usize; // fa ≥ 0: truncation is floor
             t[a] = fa - base[a] as f32;
             stride[a] = st[a];
         }

@@ -23,6 +23,9 @@ pub struct BenchArgs {
     /// Do not time the one-frame export.
     #[arg(long)]
     pub no_export: bool,
+    /// Correction iterations (overrides a `bao2009` scene's `[solver.correction] iterations`).
+    #[arg(long)]
+    pub iterations: Option<u32>,
 }
 
 /// Run the benchmark and print its table.
@@ -41,6 +44,7 @@ pub fn run(a: &BenchArgs) -> crate::Result<()> {
         steps: a.steps,
         spacing: a.spacing,
         no_export: a.no_export,
+        iterations: a.iterations,
         ..Default::default()
     };
     // Threads: the global `--threads` flag (also accepted after `bench`) sizes the pool.

@@ -111,12 +111,11 @@ pub fn correct(
         // (15): velocity correction, symmetric gradient of δp.
         let a: &[f32] = &scratch.a;
         v.par_iter_mut().enumerate().for_each(|(i, vi)| {
-            let (js, fs) = ctx.nl.of(i);
+            let row = ctx.nl.of(i);
             let xi = ctx.x[i];
             let ai = a[i];
             let mut s = Vec3A::ZERO;
-            for (&j, &f) in js.iter().zip(fs) {
-                let j = j as usize;
+            for (j, f) in row.iter() {
                 s += (f * (ai + a[j])) * (xi - ctx.x[j]);
             }
             let grad = ctx.params.mass * s + (rho0 * 2.0 * ai) * ctx.wall(i).grad_psi;

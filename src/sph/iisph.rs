@@ -8,7 +8,7 @@
 //!   sum, as the continuity equation's `ρ0 v_i·∇Ψ_i` term does);
 //! * advected velocity `v*_i = v_i + δt (g + ν∇²v − ρ0/ρ_i G_i)`: gravity, viscosity and the
 //!   pressure-independent hydrostatic part of the wall pressure (see
-//!   [`PairCtx::pressure_gradient`](super::terms::PairCtx::pressure_gradient));
+//!   [`PairCtx::acceleration`](super::terms::PairCtx::acceleration));
 //! * source `s_i = ρ0 − ρ_i − δt q_i(v*)` with `q_i` the compression of
 //!   [`PairCtx::compression`](super::terms::PairCtx::compression);
 //! * pressure acceleration `a^p_i = −Σ_j m (p_i/ρ_i² + p_j/ρ_j²) ∇W_ij − ρ0/ρ_i² (p_i + p_w) ∇Ψ_i`
@@ -90,9 +90,10 @@ pub fn advance(
     // Summation density.
     scratch.rho.resize(n, 0.0);
     scratch.rho.par_iter_mut().enumerate().for_each(|(i, r)| {
-        let (js, _) = ctx.nl.of(i);
+        let row = ctx.nl.of(i);
         let xi = ctx.x[i];
-        let s: f32 = js
+        let s: f32 = row
+            .j
             .iter()
             .map(|&j| kernel.w((xi - ctx.x[j as usize]).length()))
             .sum();
@@ -130,18 +131,18 @@ pub fn advance(
         .enumerate()
         .for_each(|(i, (s, d))| {
             *s = rho0 - rho[i] - dt * ctx.compression(i, v_adv);
-            let (js, fs) = ctx.nl.of(i);
+            let row = ctx.nl.of(i);
             let xi = ctx.x[i];
             let k = m / (rho[i] * rho[i]);
             let gpsi = ctx.wall(i).grad_psi;
             let mut sum_grad = Vec3A::ZERO;
-            for (&j, &f) in js.iter().zip(fs) {
-                sum_grad += f * (xi - ctx.x[j as usize]);
+            for (j, f) in row.iter() {
+                sum_grad += f * (xi - ctx.x[j]);
             }
             let di = -k * sum_grad - (2.0 * rho0 / (rho[i] * rho[i])) * gpsi;
             let mut a = 0.0;
-            for (&j, &f) in js.iter().zip(fs) {
-                let gw = f * (xi - ctx.x[j as usize]);
+            for (j, f) in row.iter() {
+                let gw = f * (xi - ctx.x[j]);
                 a += m * (di - k * gw).dot(gw);
             }
             *d = dt * dt * (a + rho0 * di.dot(gpsi));

@@ -251,6 +251,33 @@ struct Chunk {
     f: Vec<f32>,
 }
 
+/// One particle's row of the neighbour list.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Row<'a> {
+    /// Neighbour indices, ascending.
+    pub j: &'a [u32],
+    /// Gradient factors F_ij.
+    pub f: &'a [f32],
+}
+
+impl<'a> Row<'a> {
+    /// (j, F_ij) pairs.
+    #[inline(always)]
+    pub fn iter(&self) -> impl Iterator<Item = (usize, f32)> + 'a {
+        self.j.iter().zip(self.f).map(|(&j, &f)| (j as usize, f))
+    }
+
+    /// Number of neighbours.
+    pub fn len(&self) -> usize {
+        self.j.len()
+    }
+
+    /// True without neighbours.
+    pub fn is_empty(&self) -> bool {
+        self.j.is_empty()
+    }
+}
+
 /// Neighbour lists of all particles (excluding the particle itself).
 #[derive(Debug, Clone, Default)]
 pub struct NeighborList {
@@ -296,16 +323,19 @@ impl NeighborList {
         self.chunks.par_iter_mut().enumerate().for_each(|(c, ch)| {
             let range = c * CHUNK..((c + 1) * CHUNK).min(x.len());
             // Rows are written into buffers sized for all candidates (no capacity checks per
-            // pair, branch-free append), then cut to length.
+            // pair, branch-free append); the buffers keep that length between steps (no
+            // refill) and `start` marks where the rows end.
             let cc = &cand.chunks[c];
             let total = cc.j.len();
             ch.start.clear();
             ch.start.push(0);
-            // Exact capacity (no doubling): the rows never hold more than the candidates.
-            ch.j.reserve_exact(total.saturating_sub(ch.j.len()));
-            ch.f.reserve_exact(total.saturating_sub(ch.f.len()));
-            ch.j.resize(total, 0);
-            ch.f.resize(total, 0.0);
+            if ch.j.len() < total {
+                // Exact capacity (no doubling): the rows never hold more than the candidates.
+                ch.j.reserve_exact(total - ch.j.len());
+                ch.f.reserve_exact(total - ch.f.len());
+                ch.j.resize(total, 0);
+                ch.f.resize(total, 0.0);
+            }
             let mut n = 0usize;
             for (k, i) in range.enumerate() {
                 let xi = x[i];
@@ -318,9 +348,8 @@ impl NeighborList {
                 }
                 ch.start.push(n as u32);
             }
-            ch.j.truncate(n);
-            ch.f.truncate(n);
-            for f in ch.f.iter_mut() {
+            // F from r² in a second, branch-predictable pass over the kept pairs only.
+            for f in ch.f[..n].iter_mut() {
                 *f = kernel.grad_factor(f.sqrt());
             }
         });
@@ -328,16 +357,22 @@ impl NeighborList {
 
     /// Neighbours of particle i: indices and gradient factors F_ij.
     #[inline(always)]
-    pub fn of(&self, i: usize) -> (&[u32], &[f32]) {
+    pub fn of(&self, i: usize) -> Row<'_> {
         let ch = &self.chunks[i / CHUNK];
         let k = i % CHUNK;
         let (a, b) = (ch.start[k] as usize, ch.start[k + 1] as usize);
-        (&ch.j[a..b], &ch.f[a..b])
+        Row {
+            j: &ch.j[a..b],
+            f: &ch.f[a..b],
+        }
     }
 
     /// Total number of (directed) pairs.
     pub fn pairs(&self) -> usize {
-        self.chunks.iter().map(|c| c.j.len()).sum()
+        self.chunks
+            .iter()
+            .map(|c| c.start.last().copied().unwrap_or(0) as usize)
+            .sum()
     }
 
     /// Bytes held by the lists.
@@ -388,13 +423,13 @@ mod tests {
                     .filter(|&j| j != i && (x[i] - x[j]).length() < k.support())
                     .map(|j| j as u32)
                     .collect();
-                let (js, fs) = nl.of(i);
-                let mut got = js.to_vec();
+                let row = nl.of(i);
+                let mut got = row.j.to_vec();
                 got.sort();
                 brute.sort();
                 assert_eq!(got, brute, "dim {dim} particle {i}");
-                for (&j, &f) in js.iter().zip(fs) {
-                    assert_eq!(f, k.grad_factor((x[i] - x[j as usize]).length()));
+                for (j, f) in row.iter() {
+                    assert_eq!(f, k.grad_factor((x[i] - x[j]).length()));
                 }
             }
         }
@@ -436,9 +471,9 @@ mod tests {
                 nl.refresh(&x, &cand, &k);
                 for i in 0..x.len() {
                     let (bj, bf) = brute(&x, &k, i);
-                    let (js, fs) = nl.of(i);
-                    assert_eq!(js, &bj[..], "dim {dim} step {step} particle {i}");
-                    assert_eq!(fs, &bf[..], "dim {dim} step {step} particle {i}");
+                    let row = nl.of(i);
+                    assert_eq!(row.j, &bj[..], "dim {dim} step {step} particle {i}");
+                    assert_eq!(row.f, &bf[..], "dim {dim} step {step} particle {i}");
                 }
                 let d = rand_points(x.len(), dim, 100 + step);
                 for (p, q) in x.iter_mut().zip(d) {

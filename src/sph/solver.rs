@@ -129,6 +129,7 @@ pub struct Solver {
     walls: Vec<BoundarySample>,
     acc: Vec<Vec3A>,
     p_wall: Vec<f32>,
+    force_factors: terms::ForceFactors,
     drho: Vec<f32>,
     scratch: Scratch,
     iisph: super::iisph::Scratch,
@@ -194,6 +195,7 @@ impl Solver {
             walls: Vec::new(),
             acc: Vec::new(),
             p_wall: Vec::new(),
+            force_factors: Default::default(),
             drho: Vec::new(),
             scratch: Scratch::default(),
             iisph: Default::default(),
@@ -328,7 +330,15 @@ impl Solver {
                 params: &self.params,
             };
             terms::wall_pressure(&ctx, p, &self.kernel, &mut self.p_wall);
-            terms::accelerations(&ctx, v, rho, p, &self.p_wall, &mut self.acc);
+            terms::accelerations(
+                &ctx,
+                v,
+                rho,
+                p,
+                &self.p_wall,
+                &mut self.force_factors,
+                &mut self.acc,
+            );
             if self.surface_tension > 0.0 {
                 let st = (self.surface_tension, Default::default());
                 super::surface_tension::add_acceleration(

@@ -58,12 +58,11 @@ pub fn colour_field(ctx: &PairCtx, rho: &[f32], kernel: &CubicSpline, s: &mut Su
         .zip(s.normal.par_iter_mut())
         .enumerate()
         .for_each(|(i, (c, nv))| {
-            let (js, fs) = ctx.nl.of(i);
+            let row = ctx.nl.of(i);
             let xi = ctx.x[i];
             let mut cs = w0 / rho[i];
             let mut g = Vec3A::ZERO;
-            for (&j, &f) in js.iter().zip(fs) {
-                let j = j as usize;
+            for (j, f) in row.iter() {
                 let xij = xi - ctx.x[j];
                 let vj = 1.0 / rho[j];
                 cs += vj * kernel.w(xij.length());
@@ -109,13 +108,12 @@ pub fn add_acceleration(
             *f = Vec3A::ZERO;
             return;
         }
-        let (js, fs) = ctx.nl.of(i);
+        let row = ctx.nl.of(i);
         let xi = ctx.x[i];
         if div_form {
             let ni = nv / len;
             let mut div = 0.0f32;
-            for (&j, &fij) in js.iter().zip(fs) {
-                let j = j as usize;
+            for (j, fij) in row.iter() {
                 let nj = normal[j];
                 let lj = nj.length();
                 if lj > 0.5 * min_n {
@@ -128,8 +126,7 @@ pub fn add_acceleration(
         }
         let ci = colour[i];
         let mut lap = 0.0f32;
-        for (&j, &fij) in js.iter().zip(fs) {
-            let j = j as usize;
+        for (j, fij) in row.iter() {
             lap += (ci - colour[j]) * fij / rho[j];
         }
         let lap = 2.0 * m * lap;
@@ -138,10 +135,10 @@ pub fn add_acceleration(
     let force = &s.force;
     let w0 = kernel.w(0.0);
     acc.par_iter_mut().enumerate().for_each(|(i, a)| {
-        let (js, _) = ctx.nl.of(i);
+        let row = ctx.nl.of(i);
         let xi = ctx.x[i];
         let (mut num, mut den) = (w0 * force[i], w0);
-        for &j in js {
+        for &j in row.j {
             let j = j as usize;
             let w = kernel.w((xi - ctx.x[j]).length());
             num += w * force[j];

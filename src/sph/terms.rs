@@ -41,39 +41,58 @@ impl PairCtx<'_> {
     /// side, and eq 11's sum; static walls).
     #[inline(always)]
     pub fn compression(&self, i: usize, v: &[Vec3A]) -> f32 {
-        let (js, fs) = self.nl.of(i);
+        let row = self.nl.of(i);
         let (xi, vi) = (self.x[i], v[i]);
         let mut s = 0.0f32;
-        for (&j, &f) in js.iter().zip(fs) {
-            let j = j as usize;
+        for (j, f) in row.iter() {
             s += f * (vi - v[j]).dot(xi - self.x[j]);
         }
         self.params.mass * s + self.params.rest_density * vi.dot(self.wall(i).grad_psi)
     }
 
-    /// Symmetric pressure-gradient term `Σ_j m (p_i/ρ_i² + p_j/ρ_j²) ∇_i W_ij` plus the wall's
+    /// Acceleration of particle i from pressure, viscosity and gravity in one pass over its
+    /// neighbours (eq 4): `g − Σ_j m (p_i/ρ_i² + p_j/ρ_j²) ∇_i W_ij + 2(d+2) ν Σ_j (m/ρ_j)
+    /// (v_ij·x_ij)/(r² + 0.01h²) ∇_i W_ij` (Monaghan's laminar viscosity, momentum-conserving,
+    /// free slip at walls) minus the wall's
     /// `ρ0/ρ_i² ∫_solid (p_i + p_b(y)) ∇W dy = ρ0/ρ_i² ((p_i + p_w,i) ∇Ψ_i + ρ_i G_i)`, where the
     /// wall pressure is the Shepard average of the neighbourhood's pressure `p_w,i` extrapolated
     /// hydrostatically into the wall, `p_b(y) = p_w,i + ρ_i g·(y − x_i)` (Adami et al. 2012 do
     /// the same for wall particles). Mirroring the particle's own p_i instead feeds its pressure
     /// straight back into its wall force and grows a wall-layer instability (measured: kinetic
-    /// energy ×100 every 0.05 s in a closed compressed tank). `dv/dt = −` this. The wall only
-    /// pushes: negative pressures would glue free-surface particles to it.
+    /// energy ×100 every 0.05 s in a closed compressed tank). The wall only pushes: negative
+    /// pressures would glue free-surface particles to it.
+    ///
+    /// `f` holds `p_j/ρ_j²` and `1/ρ_j` per particle ([`ForceFactors`]); `VISC` selects the
+    /// viscosity term at compile time so that inviscid runs pay nothing for it.
     #[inline(always)]
-    pub fn pressure_gradient(&self, i: usize, p: &[f32], rho: &[f32], p_wall: &[f32]) -> Vec3A {
-        let (js, fs) = self.nl.of(i);
-        let xi = self.x[i];
+    pub fn acceleration<const VISC: bool>(
+        &self,
+        i: usize,
+        v: &[Vec3A],
+        rho: &[f32],
+        p: &[f32],
+        p_wall: &[f32],
+        f: &ForceFactors,
+    ) -> Vec3A {
+        let row = self.nl.of(i);
+        let (xi, vi) = (self.x[i], v[i]);
         let inv_rho2 = 1.0 / (rho[i] * rho[i]);
         let ai = p[i] * inv_rho2;
+        let eps = 0.01 * self.params.h * self.params.h;
+        let kv = 2.0 * (self.params.dim as f32 + 2.0) * self.params.effective_viscosity();
         let mut s = Vec3A::ZERO;
-        for (&j, &f) in js.iter().zip(fs) {
-            let j = j as usize;
-            s += (f * (ai + p[j] / (rho[j] * rho[j]))) * (xi - self.x[j]);
+        for (j, fij) in row.iter() {
+            let xij = xi - self.x[j];
+            let mut c = -(ai + f.p_over_rho2[j]);
+            if VISC {
+                c += kv * (vi - v[j]).dot(xij) * f.inv_rho[j] / (xij.length_squared() + eps);
+            }
+            s += (fij * c) * xij;
         }
-        let mut out = self.params.mass * s;
+        let mut out = Vec3A::from(self.params.gravity) + self.params.mass * s;
         if let Some(&pw) = p_wall.get(i) {
             let w = self.wall(i);
-            out += (self.params.rest_density * inv_rho2)
+            out -= (self.params.rest_density * inv_rho2)
                 * ((p[i] + pw).max(0.0) * w.grad_psi + rho[i] * w.hydro);
         }
         out
@@ -83,12 +102,11 @@ impl PairCtx<'_> {
     /// scalar field q (a pressure increment for the correction loop, the IISPH pressure).
     #[inline(always)]
     pub fn symmetric_gradient(&self, i: usize, q: &[f32], rho: &[f32]) -> Vec3A {
-        let (js, fs) = self.nl.of(i);
+        let row = self.nl.of(i);
         let xi = self.x[i];
         let ai = q[i] / (rho[i] * rho[i]);
         let mut s = Vec3A::ZERO;
-        for (&j, &f) in js.iter().zip(fs) {
-            let j = j as usize;
+        for (j, f) in row.iter() {
             s += (f * (ai + q[j] / (rho[j] * rho[j]))) * (xi - self.x[j]);
         }
         self.params.mass * s
@@ -102,10 +120,10 @@ impl PairCtx<'_> {
         p: &[f32],
         kernel: &super::kernel::CubicSpline,
     ) -> f32 {
-        let (js, _) = self.nl.of(i);
+        let row = self.nl.of(i);
         let w0 = kernel.w(0.0);
         let (mut num, mut den) = (w0 * p[i], w0);
-        for &j in js {
+        for &j in row.j {
             let w = kernel.w((self.x[i] - self.x[j as usize]).length());
             num += w * p[j as usize];
             den += w;
@@ -117,12 +135,11 @@ impl PairCtx<'_> {
     /// form, momentum-conserving; free slip at walls).
     #[inline(always)]
     pub fn viscosity(&self, i: usize, v: &[Vec3A], rho: &[f32], nu: f32) -> Vec3A {
-        let (js, fs) = self.nl.of(i);
+        let row = self.nl.of(i);
         let (xi, vi) = (self.x[i], v[i]);
         let eps = 0.01 * self.params.h * self.params.h;
         let mut s = Vec3A::ZERO;
-        for (&j, &f) in js.iter().zip(fs) {
-            let j = j as usize;
+        for (j, f) in row.iter() {
             let xij = xi - self.x[j];
             let vij = vi - v[j];
             s += (f * vij.dot(xij) / ((xij.length_squared() + eps) * rho[j])) * xij;
@@ -160,23 +177,46 @@ pub fn wall_pressure(
     });
 }
 
-/// Acceleration from pressure (eq 4), viscosity and gravity.
+/// Per-particle factors of the force pass, computed once per step instead of once per pair.
+#[derive(Debug, Default, Clone)]
+pub struct ForceFactors {
+    /// `p_j/ρ_j²`.
+    pub p_over_rho2: Vec<f32>,
+    /// `1/ρ_j` (viscosity only).
+    pub inv_rho: Vec<f32>,
+}
+
+/// Acceleration from pressure (eq 4), viscosity and gravity ([`PairCtx::acceleration`]).
 pub fn accelerations(
     ctx: &PairCtx,
     v: &[Vec3A],
     rho: &[f32],
     p: &[f32],
     p_wall: &[f32],
+    factors: &mut ForceFactors,
     a: &mut [Vec3A],
 ) {
-    let g = Vec3A::from(ctx.params.gravity);
-    let nu = ctx.params.effective_viscosity();
+    let visc = ctx.params.effective_viscosity() > 0.0;
+    let n = rho.len();
+    factors.p_over_rho2.resize(n, 0.0);
+    factors.inv_rho.resize(if visc { n } else { 0 }, 0.0);
+    factors
+        .p_over_rho2
+        .par_iter_mut()
+        .zip(p.par_iter().zip(rho.par_iter()))
+        .for_each(|(f, (&p, &r))| *f = p / (r * r));
+    factors
+        .inv_rho
+        .par_iter_mut()
+        .zip(rho.par_iter())
+        .for_each(|(f, &r)| *f = 1.0 / r);
+    let f: &ForceFactors = factors;
     a.par_iter_mut().enumerate().for_each(|(i, a)| {
-        let mut acc = g - ctx.pressure_gradient(i, p, rho, p_wall);
-        if nu > 0.0 {
-            acc += ctx.viscosity(i, v, rho, nu);
-        }
-        *a = acc;
+        *a = if visc {
+            ctx.acceleration::<true>(i, v, rho, p, p_wall, f)
+        } else {
+            ctx.acceleration::<false>(i, v, rho, p, p_wall, f)
+        };
     });
 }
 

@@ -39,9 +39,9 @@ pub fn pressure_noise(solver: &Solver, scale: f64) -> f64 {
     let sq: Vec<f64> = (0..ps.len())
         .into_par_iter()
         .map(|i| {
-            let (js, _) = nl.of(i);
+            let row = nl.of(i);
             let (mut num, mut den) = (w0 * ps.p[i], w0);
-            for &j in js {
+            for &j in row.j {
                 let w = k.w((ps.x[i] - ps.x[j as usize]).length());
                 num += w * ps.p[j as usize];
                 den += w;
@@ -56,7 +56,7 @@ pub fn pressure_noise(solver: &Solver, scale: f64) -> f64 {
 /// Number of neighbours of each particle.
 pub fn neighbor_counts(solver: &Solver) -> Vec<usize> {
     (0..solver.particles.len())
-        .map(|i| solver.neighbors().of(i).0.len())
+        .map(|i| solver.neighbors().of(i).len())
         .collect()
 }
 
