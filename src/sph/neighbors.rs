@@ -23,7 +23,12 @@ use super::kernel::CubicSpline;
 /// Particles per chunk of the neighbour list.
 pub const CHUNK: usize = 1024;
 
-/// A uniform grid of cells with side ≥ the kernel support, over a fixed box.
+/// Cells per search radius: a particle's neighbours lie within `REACH` cells of its own.
+/// Half-radius cells scan 5³ cells of (R/2)³ = 15.6 R³ per particle instead of the 27 R³ of
+/// radius-sized cells: 1.7× fewer distance tests in every rebuild.
+const REACH: usize = 2;
+
+/// A uniform grid of cells of side `radius / REACH` over a fixed box.
 #[derive(Debug, Clone)]
 pub struct CellGrid {
     origin: Vec3A,
@@ -34,8 +39,10 @@ pub struct CellGrid {
 }
 
 impl CellGrid {
-    /// Grid over `[lo, hi]` with cells of side `cell`, for a `dim`-dimensional run.
-    pub fn new(lo: Vec3A, hi: Vec3A, cell: f32, dim: usize) -> Self {
+    /// Grid over `[lo, hi]` for neighbour searches of radius `radius` in a `dim`-dimensional
+    /// run.
+    pub fn new(lo: Vec3A, hi: Vec3A, radius: f32, dim: usize) -> Self {
+        let cell = radius / REACH as f32;
         let mut dims = [1usize; 3];
         for (a, d) in dims.iter_mut().enumerate().take(dim) {
             *d = (((hi[a] - lo[a]) / cell).floor() as usize).max(1);
@@ -90,13 +97,13 @@ impl CellGrid {
         perm
     }
 
-    /// The (up to 3^(d−1)) ranges of sorted particles in the cells around cell `c`, in
-    /// ascending order (cells along x are contiguous: one range per (y, z)).
+    /// The (up to (2 REACH + 1)^(d−1)) ranges of sorted particles in the cells around cell
+    /// `c`, in ascending order (cells along x are contiguous: one range per (y, z)).
     #[inline]
     fn ranges_near(&self, c: [usize; 3], out: &mut Vec<(u32, u32)>) {
         out.clear();
-        let lo = |a: usize| c[a].saturating_sub(1);
-        let hi = |a: usize| (c[a] + 1).min(self.dims[a] - 1);
+        let lo = |a: usize| c[a].saturating_sub(REACH);
+        let hi = |a: usize| (c[a] + REACH).min(self.dims[a] - 1);
         for z in lo(2)..=hi(2) {
             for y in lo(1)..=hi(1) {
                 let a = self.cell_start[self.index([lo(0), y, z])];
@@ -108,10 +115,10 @@ impl CellGrid {
         }
     }
 
-    /// Call `f(j)` for every sorted particle j in the cells around `x` (3^d cells).
+    /// Call `f(j)` for every sorted particle j in the cells around `x`.
     #[inline]
     fn for_each_near(&self, x: Vec3A, mut f: impl FnMut(usize)) {
-        let mut r = Vec::with_capacity(9);
+        let mut r = Vec::with_capacity(25);
         self.ranges_near(self.coords(x), &mut r);
         for (a, b) in r {
             for j in a..b {
@@ -155,7 +162,7 @@ impl VerletLists {
         self.x_ref.clear();
     }
 
-    /// Candidate radius `2h + skin` (the cell grid's cell must be at least this).
+    /// Candidate radius `2h + skin` (the cell grid must be built for at least this radius).
     pub fn radius(&self) -> f32 {
         self.radius
     }
@@ -181,8 +188,8 @@ impl VerletLists {
         max2.is_nan() || max2 >= lim * lim
     }
 
-    /// Rebuild the candidate lists for sorted positions `x` on a sorted `grid` (cells of side
-    /// at least [`Self::radius`]).
+    /// Rebuild the candidate lists for sorted positions `x` on a sorted `grid` (built for a
+    /// search radius of at least [`Self::radius`]).
     pub fn rebuild(&mut self, x: &[Vec3A], grid: &CellGrid) {
         let r2max = self.radius * self.radius;
         self.chunks
@@ -192,7 +199,7 @@ impl VerletLists {
             ch.start.clear();
             ch.j.clear();
             ch.start.push(0);
-            let mut ranges = Vec::with_capacity(9);
+            let mut ranges = Vec::with_capacity(25);
             let mut cell = [usize::MAX; 3];
             for i in range {
                 let xi = x[i];
