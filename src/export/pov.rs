@@ -52,6 +52,79 @@ fn vec3(s: &mut String, v: [f32; 3]) {
     let _ = write!(s, "<{},{},{}>", v[0], v[1], v[2]);
 }
 
+/// Decimal places of the unit vertex normals of a surface mesh (1e-5 rad at most).
+const NORMAL_DECIMALS: u32 = 5;
+
+/// Decimal places for the vertices of a surface reconstructed on cells of `cube` metres: a
+/// thousandth of a cell or finer (6 places for a 3.6 mm cell), so rounding moves no vertex
+/// visibly, in much shorter text than the shortest round-trip form of an f32.
+fn surface_decimals(cube: f32) -> u32 {
+    let d = (-(cube as f64 / 1000.0).log10()).ceil();
+    if d.is_finite() {
+        d.clamp(0.0, 9.0) as u32
+    } else {
+        9
+    }
+}
+
+/// Append `n` in decimal.
+fn push_u64(s: &mut String, mut n: u64) {
+    let mut buf = [0u8; 20];
+    let mut i = buf.len();
+    loop {
+        i -= 1;
+        buf[i] = b'0' + (n % 10) as u8;
+        n /= 10;
+        if n == 0 {
+            break;
+        }
+    }
+    // Only ASCII digits were written.
+    s.push_str(std::str::from_utf8(&buf[i..]).unwrap_or_default());
+}
+
+/// Append `x` as a plain decimal (no exponent) rounded to `decimals` places, without trailing
+/// zeros: `0.25`, `-3`, `12.000001`. Values too large for that fall back to `{}`.
+fn push_fixed(s: &mut String, x: f32, decimals: u32) {
+    let scale = 10u64.pow(decimals);
+    let q = (x as f64 * scale as f64).round();
+    if !q.is_finite() || q.abs() >= 1e18 {
+        let _ = write!(s, "{x}");
+        return;
+    }
+    let q = q as i64;
+    if q < 0 {
+        s.push('-');
+    }
+    let q = q.unsigned_abs();
+    push_u64(s, q / scale);
+    let mut frac = q % scale;
+    if frac != 0 {
+        let mut places = decimals;
+        while frac.is_multiple_of(10) {
+            frac /= 10;
+            places -= 1;
+        }
+        s.push('.');
+        let digits = frac.checked_ilog10().unwrap_or(0) + 1;
+        for _ in digits..places {
+            s.push('0');
+        }
+        push_u64(s, frac);
+    }
+}
+
+/// `<x,y,z>` with [`push_fixed`].
+fn vec3_fixed(s: &mut String, v: [f32; 3], decimals: u32) {
+    s.push('<');
+    push_fixed(s, v[0], decimals);
+    s.push(',');
+    push_fixed(s, v[1], decimals);
+    s.push(',');
+    push_fixed(s, v[2], decimals);
+    s.push('>');
+}
+
 /// Parameters of the fluid representation, resolved to metres.
 #[derive(Debug, Clone, Copy)]
 pub struct PovFluidParams {
@@ -95,11 +168,7 @@ pub fn write_frame_inc(
     params: &PovFluidParams,
 ) -> Result<u64> {
     let n = frame.positions.len();
-    let mut head = format!(
-        "// pcsph frame {} at t = {:?} s: {n} particles as {:?}\n\
-         #declare FrameIndex = {};\n#declare FrameTime = {:?};\n#declare FluidCount = {n};\n",
-        frame.index, frame.time, params.kind, frame.index, frame.time
-    );
+    let mut head = frame_head(frame, params);
     if n == 0 {
         // Nothing to show, but `Fluid` must still be an object.
         head.push_str("#declare Fluid = sphere { <0, -1e6, 0>, 1e-6 }\n");
@@ -143,11 +212,43 @@ pub fn write_frame_inc(
                     "use \"spheres\" or \"blob\" for 2D runs",
                 ));
             }
-            let (v, nrm, t) = reconstruct_surface(path, frame.positions, params)?;
-            head.push_str("#declare Fluid = ");
-            mesh2_body(&v, Some(&nrm), &t, true)
+            let surface = reconstruct_surface(path, frame.positions, params)?;
+            return write_surface_inc(path, frame, &surface, params);
         }
     };
+    write_atomic(path, |w| {
+        w.write_all(head.as_bytes())?;
+        for b in &body {
+            w.write_all(b.as_bytes())?;
+        }
+        Ok(())
+    })
+}
+
+/// The declarations every frame include starts with.
+fn frame_head(frame: &FrameView, params: &PovFluidParams) -> String {
+    let n = frame.positions.len();
+    format!(
+        "// pcsph frame {} at t = {:?} s: {n} particles as {:?}\n\
+         #declare FrameIndex = {};\n#declare FrameTime = {:?};\n#declare FluidCount = {n};\n",
+        frame.index, frame.time, params.kind, frame.index, frame.time
+    )
+}
+
+/// Write `pov/frame_NNNNN.inc` for one frame of a 3D run whose fluid is the already
+/// reconstructed `surface` (see [`reconstruct_surface`]): `Fluid` is a `mesh2` with vertex
+/// normals, vertices rounded to a thousandth of a marching-cubes cell. Returns the file size.
+pub fn write_surface_inc(
+    path: &Path,
+    frame: &FrameView,
+    surface: &Surface,
+    params: &PovFluidParams,
+) -> Result<u64> {
+    let (v, nrm, t) = surface;
+    let mut head = frame_head(frame, params);
+    head.push_str("#declare Fluid = ");
+    let digits = Some(surface_decimals(params.mesh_cube));
+    let body = mesh2_body(v, Some(nrm), t, true, digits);
     write_atomic(path, |w| {
         w.write_all(head.as_bytes())?;
         for b in &body {
@@ -200,32 +301,43 @@ pub fn reconstruct_surface(
     Ok((v, n, t))
 }
 
-/// The text of `mesh2 { ... }` for vertices already in POV coordinates. `solid` adds an
-/// `inside_vector` so that a closed mesh has an inside (needed for the water's interior).
+/// The text of `mesh2 { ... }` for vertices in simulation coordinates (of a 3D run if
+/// `sim_coords_3d`), ending with an `inside_vector` so that a closed mesh has an inside (needed
+/// for the water's interior). Vertices are written with `vertex_decimals` places if given,
+/// else exactly (shortest round-trip form); normals with [`NORMAL_DECIMALS`].
 fn mesh2_body(
     v: &[Vec3A],
     normals: Option<&[Vec3A]>,
     t: &[[u32; 3]],
     sim_coords_3d: bool,
+    vertex_decimals: Option<u32>,
 ) -> Vec<String> {
     let dim = if sim_coords_3d { 3 } else { 2 };
-    let mut out = vec![format!("mesh2 {{\nvertex_vectors {{ {},\n", v.len())];
-    out.extend(par_format(v, |s, p| {
-        vec3(s, to_pov(*p, dim));
-        s.push_str(",\n");
-    }));
-    out.push("}\n".into());
-    if let Some(nrm) = normals {
-        out.push(format!("normal_vectors {{ {},\n", nrm.len()));
-        out.extend(par_format(nrm, |s, p| {
-            vec3(s, to_pov(*p, dim));
+    let vectors = |out: &mut Vec<String>, name: &str, items: &[Vec3A], decimals: Option<u32>| {
+        out.push(format!("{name} {{ {},\n", items.len()));
+        out.extend(par_format(items, |s, p| {
+            match decimals {
+                Some(d) => vec3_fixed(s, to_pov(*p, dim), d),
+                None => vec3(s, to_pov(*p, dim)),
+            }
             s.push_str(",\n");
         }));
         out.push("}\n".into());
+    };
+    let mut out = vec!["mesh2 {\n".to_string()];
+    vectors(&mut out, "vertex_vectors", v, vertex_decimals);
+    if let Some(nrm) = normals {
+        vectors(&mut out, "normal_vectors", nrm, Some(NORMAL_DECIMALS));
     }
     out.push(format!("face_indices {{ {},\n", t.len()));
     out.extend(par_format(t, |s, f| {
-        let _ = writeln!(s, "<{},{},{}>,", f[0], f[1], f[2]);
+        s.push('<');
+        push_u64(s, f[0].into());
+        s.push(',');
+        push_u64(s, f[1].into());
+        s.push(',');
+        push_u64(s, f[2].into());
+        s.push_str(">,\n");
     }));
     out.push("}\n".into());
     if !t.is_empty() {
@@ -275,7 +387,7 @@ pub fn write_pov_mesh(
     }
     let v: Vec<Vec3A> = vertices.iter().map(|&p| Vec3A::from(p)).collect();
     let mut body = vec![format!("// pcsph mesh {name}\n#declare {name} = ")];
-    body.extend(mesh2_body(&v, None, triangles, dim == 3));
+    body.extend(mesh2_body(&v, None, triangles, dim == 3, None));
     write_atomic(path, |w| {
         for b in &body {
             w.write_all(b.as_bytes())?;
@@ -404,5 +516,51 @@ impl FrameSink for PovSink {
 
     fn finish(&mut self) -> Result<()> {
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn fixed(x: f32, d: u32) -> String {
+        let mut s = String::new();
+        push_fixed(&mut s, x, d);
+        s
+    }
+
+    #[test]
+    fn fixed_decimals_are_plain_rounded_and_trimmed() {
+        assert_eq!(fixed(0.0, 6), "0");
+        assert_eq!(fixed(-0.0, 6), "0");
+        assert_eq!(fixed(2.0, 6), "2");
+        assert_eq!(fixed(0.25, 6), "0.25");
+        assert_eq!(fixed(-0.25, 6), "-0.25");
+        assert_eq!(fixed(1.0e-6, 6), "0.000001");
+        assert_eq!(fixed(-0.0000004, 6), "0");
+        assert_eq!(fixed(0.1234567, 6), "0.123457");
+        assert_eq!(fixed(12.05, 1), "12.1");
+        assert_eq!(fixed(-1234.5678, 3), "-1234.568");
+        assert_eq!(fixed(0.999_999_9, 6), "1");
+        assert_eq!(fixed(7.0, 0), "7");
+        // Out of the fixed range: the exact form, still parseable.
+        assert_eq!(fixed(3.0e30, 9), format!("{}", 3.0e30f32));
+        // Every value reads back within half a unit of the last place.
+        for i in -2000..2000 {
+            let x = i as f32 * 0.001_234_5;
+            let back: f64 = fixed(x, 6).parse().unwrap();
+            assert!((back - x as f64).abs() <= 0.5e-6 + 1e-12, "{x} -> {back}");
+        }
+    }
+
+    #[test]
+    fn surface_decimals_resolve_a_thousandth_of_a_cell() {
+        assert_eq!(surface_decimals(0.0036), 6);
+        assert_eq!(surface_decimals(0.02), 5);
+        assert_eq!(surface_decimals(1.0), 3);
+        assert_eq!(surface_decimals(0.0), 9);
+        for c in [0.0007f32, 0.0036, 0.012, 0.5, 3.0] {
+            assert!(0.5 * 10f32.powi(-(surface_decimals(c) as i32)) <= c / 2000.0);
+        }
     }
 }

@@ -12,7 +12,7 @@
 //! blob_threshold = 0.6                     # blob iso level (component strength is 1)
 //! mesh_radius = 0.6                        # mesh: particle radius, factor of the spacing
 //! mesh_support = 4.0                       # mesh: kernel support, factor of the particle radius
-//! mesh_cube = 0.75                         # mesh: marching-cubes cell, factor of the particle radius
+//! mesh_cube = 1.0                          # mesh: marching-cubes cell, factor of the particle radius
 //! mesh_iso = 0.6                           # mesh: iso-surface threshold
 //! shot = "wetbed"                          # render/ template for pov/scene.pov
 //! png_size = [800, 500]                    # 2D pressure plots, pixels
@@ -148,8 +148,11 @@ fn default_mesh_radius() -> f32 {
 fn default_mesh_support() -> f32 {
     4.0
 }
+/// One particle radius (0.6 spacings): a quarter of the kernel support, so the surface is as
+/// smooth as the kernel makes it, within splashsurf's documented 0.45–1.1 radii. 0.75 radii
+/// gave 1.7× the triangles and over twice the level-set work for no visible gain (issue #7).
 fn default_mesh_cube() -> f32 {
-    0.75
+    1.0
 }
 fn default_mesh_iso() -> f32 {
     0.6
