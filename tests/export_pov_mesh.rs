@@ -2,11 +2,11 @@
 //! surface is closed, encloses the fluid's volume, lies just outside the particles' outer
 //! layer with outward unit normals, and is written in plain decimals at the surface's precision.
 
+mod common;
+
 use std::collections::HashMap;
 
 use glam::Vec3A;
-use pcsph::export::frame::{FrameSink, FrameView, RunInfo};
-use pcsph::export::pov::PovSink;
 use pcsph::export::spec::{OutputSpec, PovFluid};
 
 const DX: f32 = 0.02;
@@ -54,32 +54,14 @@ fn mesh_include_is_a_closed_surface_around_the_particles() {
     let hi = Vec3A::new(nx as f32 - 0.5, ny as f32 - 0.5, nz as f32 - 0.5) * DX;
 
     let dir = tempfile::tempdir().unwrap();
-    let info = RunInfo {
-        out_dir: dir.path().to_path_buf(),
-        dim: 3,
-        spacing: DX,
-        fps: 25.0,
-        domain: (Vec3A::ZERO, Vec3A::new(1.0, 0.5, 0.5)),
-        rest_density: 1000.0,
-        scene_name: "pov_mesh_test".into(),
-    };
+    let info = common::run_info_3d(dir.path(), DX, "pov_mesh_test");
     let spec = OutputSpec {
         formats: vec!["pov".into()],
         pov_fluid: PovFluid::Mesh,
         ..OutputSpec::default()
     };
-    let mut sink = PovSink::new(&spec, &info);
-    sink.begin(&info).unwrap();
-    let files = sink
-        .frame(&FrameView {
-            index: 3,
-            time: 0.12,
-            positions: &pos,
-            fields: vec![],
-        })
-        .unwrap();
-    sink.finish().unwrap();
-    let text = std::fs::read_to_string(dir.path().join(&files[0])).unwrap();
+    let inc = common::write_pov_frame(&info, &spec, &pos);
+    let text = std::fs::read_to_string(inc).unwrap();
     assert!(text.contains("#declare Fluid = mesh2 {"));
     assert!(text.contains(&format!("#declare FluidCount = {};", pos.len())));
     assert!(text.contains("inside_vector"));

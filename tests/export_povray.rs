@@ -1,12 +1,12 @@
 //! Render a small frame with the real POV-Ray through `render/render.sh` and check that water
 //! appears where the particles are. CI installs povray (`apt-get install -y povray`).
 
+mod common;
+
 use std::path::Path;
 use std::process::Command;
 
 use glam::Vec3A;
-use pcsph::export::frame::{FrameSink, FrameView, RunInfo};
-use pcsph::export::pov::PovSink;
 use pcsph::export::shot::write_scene_pov;
 use pcsph::export::spec::{OutputSpec, PovFluid};
 
@@ -37,15 +37,7 @@ fn mean_rgb(img: &image::RgbImage, x0: f32, x1: f32) -> [f32; 3] {
 }
 
 fn render(run: &Path, fluid: PovFluid) -> image::RgbImage {
-    let info = RunInfo {
-        out_dir: run.to_path_buf(),
-        dim: 3,
-        spacing: 0.02,
-        fps: 25.0,
-        domain: (Vec3A::ZERO, Vec3A::new(1.0, 0.5, 0.5)),
-        rest_density: 1000.0,
-        scene_name: "povray_test".into(),
-    };
+    let info = common::run_info_3d(run, 0.02, "povray_test");
     let spec = OutputSpec {
         formats: vec!["pov".into()],
         pov_fluid: fluid,
@@ -65,18 +57,7 @@ fn render(run: &Path, fluid: PovFluid) -> image::RgbImage {
             }
         }
     }
-    let mut sink = PovSink::new(&spec, &info);
-    sink.begin(&info).unwrap();
-    let files = sink
-        .frame(&FrameView {
-            index: 0,
-            time: 0.0,
-            positions: &pos,
-            fields: vec![],
-        })
-        .unwrap();
-    assert_eq!(files, vec!["pov/frame_00000.inc".to_string()]);
-    sink.finish().unwrap();
+    common::write_pov_frame(&info, &spec, &pos);
     write_scene_pov(&info, "wetbed", run).unwrap();
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("render/render.sh");
     let out = Command::new("bash")

@@ -1,8 +1,12 @@
 //! Synthetic frames shared by the export tests.
 #![allow(dead_code)]
 
+use std::path::{Path, PathBuf};
+
 use glam::Vec3A;
-use pcsph::export::frame::{Field, FieldData, FrameView};
+use pcsph::export::frame::{Field, FieldData, FrameSink, FrameView, RunInfo};
+use pcsph::export::pov::PovSink;
+use pcsph::export::spec::OutputSpec;
 
 /// Owned particle data for a synthetic frame.
 pub struct Synthetic {
@@ -82,4 +86,34 @@ pub fn bits3(v: &[Vec3A]) -> Vec<[u32; 3]> {
 /// Bit patterns of floats.
 pub fn bits(v: &[f32]) -> Vec<u32> {
     v.iter().map(|x| x.to_bits()).collect()
+}
+
+/// A 3D run in `out_dir` at `spacing` (domain 1 × 0.5 × 0.5 m, 25 fps, water).
+pub fn run_info_3d(out_dir: &Path, spacing: f32, scene_name: &str) -> RunInfo {
+    RunInfo {
+        out_dir: out_dir.to_path_buf(),
+        dim: 3,
+        spacing,
+        fps: 25.0,
+        domain: (Vec3A::ZERO, Vec3A::new(1.0, 0.5, 0.5)),
+        rest_density: 1000.0,
+        scene_name: scene_name.into(),
+    }
+}
+
+/// Frame 0 of `positions` through a [`PovSink`] of `spec`: the path of `pov/frame_00000.inc`.
+pub fn write_pov_frame(info: &RunInfo, spec: &OutputSpec, positions: &[Vec3A]) -> PathBuf {
+    let mut sink = PovSink::new(spec, info);
+    sink.begin(info).unwrap();
+    let files = sink
+        .frame(&FrameView {
+            index: 0,
+            time: 0.0,
+            positions,
+            fields: vec![],
+        })
+        .unwrap();
+    assert_eq!(files, vec!["pov/frame_00000.inc".to_string()]);
+    sink.finish().unwrap();
+    info.out_dir.join(&files[0])
 }
