@@ -122,7 +122,7 @@ pub struct BenchReport {
     /// Median step (s).
     pub s_per_step_median: f64,
     /// Mean seconds per step per stage (plus `correction_per_iteration`, `export_vtu`,
-    /// `export_ply` for one frame, and `pair_passes` = forces + correction + density).
+    /// `export_ply`, `export_pov_mesh` (3D) for one frame, and `pair_passes` = forces + correction + density).
     pub stages: std::collections::BTreeMap<String, f64>,
     /// Median step / (forces + correction + density): overhead outside the pair passes.
     pub step_over_pair_passes: f64,
@@ -210,10 +210,24 @@ fn median(v: &mut [f64]) -> f64 {
     }
 }
 
-/// Time one frame's export of the solver state to `.vtu` and `.ply` (seconds each).
-fn time_export(setup: &Setup, solver: &Solver) -> Result<(f64, f64)> {
+/// Seconds one frame's export of the solver state takes per writer: `.vtu`, `.ply` and, in
+/// 3D, the POV-Ray surface mesh (`pov_fluid = "mesh"`, reconstruction included).
+struct ExportTimes {
+    vtu: f64,
+    ply: f64,
+    pov_mesh: Option<f64>,
+}
+
+/// Time one frame's export (written to a temporary directory, then removed).
+fn time_export(setup: &Setup, solver: &Solver) -> Result<ExportTimes> {
     let dir = std::env::temp_dir().join(format!("pcsph-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
+    let result = write_timed(setup, solver, &dir);
+    let _ = std::fs::remove_dir_all(&dir);
+    result
+}
+
+fn write_timed(setup: &Setup, solver: &Solver, dir: &Path) -> Result<ExportTimes> {
     let fields: Vec<String> = ["velocity", "pressure", "density"]
         .iter()
         .map(|s| s.to_string())
@@ -225,17 +239,24 @@ fn time_export(setup: &Setup, solver: &Solver) -> Result<(f64, f64)> {
         fields: pipeline::frame_fields(solver, &fields),
     };
     let t = Instant::now();
-    let r1 =
-        crate::export::vtk::write_vtu(&dir.join("frame.vtu"), &view, setup.output.vtu_format());
+    crate::export::vtk::write_vtu(&dir.join("frame.vtu"), &view, setup.output.vtu_format())?;
     let vtu = t.elapsed().as_secs_f64();
     let t = Instant::now();
-    let r2 =
-        crate::export::ply::write_ply(&dir.join("frame.ply"), &view, setup.output.ply_encoding);
+    crate::export::ply::write_ply(&dir.join("frame.ply"), &view, setup.output.ply_encoding)?;
     let ply = t.elapsed().as_secs_f64();
-    let _ = std::fs::remove_dir_all(&dir);
-    r1?;
-    r2?;
-    Ok((vtu, ply))
+    let pov_mesh = if setup.params.dim == 3 {
+        let spec = crate::export::spec::OutputSpec {
+            pov_fluid: crate::export::spec::PovFluid::Mesh,
+            ..setup.output.clone()
+        };
+        let params = crate::export::pov::PovFluidParams::new(&spec, setup.params.spacing);
+        let t = Instant::now();
+        crate::export::pov::write_frame_inc(&dir.join("frame.inc"), &view, 3, &params)?;
+        Some(t.elapsed().as_secs_f64())
+    } else {
+        None
+    };
+    Ok(ExportTimes { vtu, ply, pov_mesh })
 }
 
 /// Run the benchmark on the current rayon pool.
@@ -263,9 +284,12 @@ pub fn run(opts: &BenchOptions) -> Result<BenchReport> {
     let pair_passes = get(&stages, "forces") + get(&stages, "correction") + get(&stages, "density");
     stages.insert("pair_passes".into(), pair_passes);
     if !opts.no_export {
-        let (vtu, ply) = time_export(&setup, &solver)?;
-        stages.insert("export_vtu".into(), vtu);
-        stages.insert("export_ply".into(), ply);
+        let e = time_export(&setup, &solver)?;
+        stages.insert("export_vtu".into(), e.vtu);
+        stages.insert("export_ply".into(), e.ply);
+        if let Some(m) = e.pov_mesh {
+            stages.insert("export_pov_mesh".into(), m);
+        }
     }
     let n = solver.particles.len();
     let pairs = solver.neighbors().pairs();
@@ -330,6 +354,7 @@ pub fn table(r: &BenchReport) -> String {
         "pair_passes",
         "export_vtu",
         "export_ply",
+        "export_pov_mesh",
     ];
     for k in order {
         if let Some(v) = r.stages.get(k) {
