@@ -166,7 +166,7 @@ pub fn seed_particles(setup: &Setup, boundary: Option<&BoundaryGrid>) -> Result<
                         pos.z = 0.0;
                     }
                     if let Some(b) = boundary {
-                        if b.sample(pos).phi < 0.25 * dx {
+                        if b.sample(pos).phi < crate::boundary::grid::SEED_CLEARANCE * dx {
                             continue;
                         }
                     }

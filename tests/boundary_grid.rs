@@ -120,8 +120,31 @@ fn sloped_heightfield() {
         assert!((s.normal - n_plane).length() < 0.03, "{:?}", s.normal);
         assert_eq!(t.distance(p) < 0.0, off < 0.0);
     }
-    let s = g.sample(p0);
-    assert!((s.psi - 0.5).abs() < 0.02, "Ψ on the terrain {}", s.psi);
+    // The ghosts are the lattice points within SEED_CLEARANCE·dx of the terrain or below: a
+    // staircase whose mean level is φ = SEED_CLEARANCE·dx, where Ψ is ½ on average.
+    let lift = pcsph::boundary::grid::SEED_CLEARANCE * dx;
+    let psi: Vec<f32> = (0..400)
+        .map(|k| {
+            let (x, y) = (
+                0.6 + 0.04 * (k % 20) as f32 * 1.03,
+                0.6 + 0.04 * (k / 20) as f32 * 0.97,
+            );
+            let q = Vec3A::new(x, y, t.surface_height(x, y));
+            let s = g.sample(q);
+            g.sample(q + s.normal * lift).psi
+        })
+        .collect();
+    let mean = psi.iter().sum::<f32>() / psi.len() as f32;
+    let spread = psi.iter().map(|p| (p - mean).abs()).fold(0.0f32, f32::max);
+    println!("Ψ at φ = {lift}: mean {mean}, max deviation {spread}");
+    assert!(
+        (mean - 0.5).abs() < 0.02,
+        "mean Ψ on the ghost staircase {mean}"
+    );
+    assert!(
+        spread < 0.2,
+        "Ψ on the ghost staircase deviates by {spread}"
+    );
     let (band, all) = g.block_counts();
     assert!(band * 3 < all, "{band} of {all} blocks stored");
 }

@@ -93,13 +93,14 @@ fn run(setup: &Setup, until: f64, at_rest: Option<(f64, f64)>) -> Measured {
 }
 
 /// Mesh tank (lattice-aligned walls, as in the analytic hydrostatic test: 0.3 m of water at
-/// dx 0.03, nodes at dx/2): measured mean |error| 8.6 %, bias −0.8 % over the last 0.5 s of
-/// 1.5 s; checked over the last 0.4 s of 1.2 s against 10 % and 3 %.
+/// dx 0.03, nodes at dx/2): measured mean |error| 7.1 %, bias −1.0 %, kinetic energy 1.0e-3 J
+/// over the last 0.4 s of 1.2 s; checked against 10 % and 3 %.
 ///
-/// Heightfield bowl (curved walls off the lattice, dx 0.04, 0.2 m deep): the current wall
-/// model does not keep this water at rest — kinetic energy grows to a few J (of 47 kg of
-/// water) within 1 s and the time-averaged pressure scatters by ~30–40 % of ρ0 g H, though
-/// without bias (measured −3 %). Checked loosely: |bias| < 10 %, mean |error| < 50 %.
+/// Heightfield bowl (curved walls off the lattice, dx 0.04, 737 particles, 0.2 m deep, last
+/// 0.3 s of 0.9 s): measured mean |error| 2.9 %, bias +0.04 %, kinetic energy 1.8e-3 J of
+/// 47 kg, closest approach to the terrain 0.249 dx. Checked against 4 %, 1 % and the tank's
+/// (1 cm/s)². Before the ghost lattice matched the seeding (smoothed inside indicator, plain
+/// Shepard wall pressure) this water did not stay at rest: 28 % / −3.6 %, 1.9 J at 0.9 s.
 #[test]
 fn water_at_rest_in_mesh_tank_and_terrain_bowl() {
     let tank = run(&scene("tank_mesh", Some(0.03)), 1.2, Some((0.3, 1.0 / 3.0)));
@@ -108,12 +109,16 @@ fn water_at_rest_in_mesh_tank_and_terrain_bowl() {
     assert!(e < 0.10 && b.abs() < 0.03, "mesh tank {tank:?}");
     // At rest: kinetic energy per unit mass below (1 cm/s)² (27 kg of water).
     assert!(tank.kinetic_energy / 27.0 < 1e-4, "mesh tank {tank:?}");
-    let bowl = run(&scene("bowl_terrain", None), 0.9, Some((0.25, 1.0 / 3.0)));
+    let setup = scene("bowl_terrain", None);
+    let bowl = run(&setup, 0.9, Some((0.25, 1.0 / 3.0)));
     println!("bowl_terrain: {bowl:?}");
     let (e, b) = bowl.pressure.unwrap();
-    assert!(e < 0.5 && b.abs() < 0.10, "bowl {bowl:?}");
+    assert!(e < 0.04 && b.abs() < 0.01, "bowl {bowl:?}");
+    let mass = (bowl.particles as f32 * setup.params.mass) as f64;
+    assert!(bowl.kinetic_energy / mass < 1e-4, "bowl {bowl:?}");
+    // No particle enters either solid.
     for m in [&tank, &bowl] {
-        assert!(m.deepest_dx > -0.5, "{m:?}");
+        assert!(m.deepest_dx > 0.0, "{m:?}");
     }
 }
 

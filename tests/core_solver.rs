@@ -308,10 +308,13 @@ fn dam_break_front_and_noise_at_coarse_spacing() {
             r.volume_change
         );
     }
-    // Measured ratio (sparse boundary grid): 0.57 at this spacing (1250 particles), 0.60 at dx 0.05,
-    // 0.54 at the full dx 0.02. The paper shows the same contrast qualitatively (Figure 2).
+    // Measured ratio: 0.71 at this spacing (1250 particles; noise 0.117 vs 0.165). With the
+    // plain Shepard wall pressure it was 0.52 (0.114 vs 0.217): carrying the neighbours'
+    // pressure hydrostatically to the particle (`PairCtx::shepard_pressure`) mostly removes
+    // the uncorrected run's wall-layer noise. The paper shows the contrast qualitatively
+    // (Figure 2).
     assert!(
-        corr.pressure_noise < 0.65 * nocorr.pressure_noise,
+        corr.pressure_noise < 0.8 * nocorr.pressure_noise,
         "noise {} vs {}",
         corr.pressure_noise,
         nocorr.pressure_noise
@@ -320,7 +323,7 @@ fn dam_break_front_and_noise_at_coarse_spacing() {
 
 /// Water at rest for 2 s in 2D (dx 0.02, 0.5 m deep) and 3D (dx 0.03, 0.3 m): time-averaged
 /// pressure against ρ0 g (H − z) deeper than H/5, drift and kinetic energy, with and without
-/// the correction. Measured: 2D bias +0.3 %, mean |error| 4.5 %, drift 1.0 dx (corrected).
+/// the correction. Measured: 2D bias +0.2 %, mean |error| 4.5 %, drift 0.9 dx (corrected).
 #[test]
 fn hydrostatic_tank_keeps_pressure_and_stays_at_rest() {
     use pcsph::validate::hydrostatic::{run, HydrostaticSetup};

@@ -218,9 +218,25 @@ fn icosphere_stl_ply_obj_distance_is_accurate() {
             (s.phi - 0.03).abs() < 3e-3 && (s.normal - Vec3A::Z).length() < 0.02,
             "{s:?}"
         );
-        let on = g.sample(c + Vec3A::new(r, 0.0, 0.0));
-        // A convex wall: Ψ on the surface a little below ½.
-        assert!(on.psi > 0.4 && on.psi < 0.5, "{}", on.psi);
+        // A convex wall: Ψ a little below ½ on the ghost staircase's mean level
+        // φ = SEED_CLEARANCE·dx (averaged over the sphere; the staircase scatters it).
+        let lift = r + pcsph::boundary::grid::SEED_CLEARANCE * 0.04;
+        let n = 200;
+        let mean = (0..n)
+            .map(|k| {
+                let z = 1.0 - (2 * k + 1) as f32 / n as f32;
+                let a = k as f32 * 2.399_963;
+                let d = Vec3A::new(
+                    (1.0 - z * z).sqrt() * a.cos(),
+                    (1.0 - z * z).sqrt() * a.sin(),
+                    z,
+                );
+                g.sample(c + lift * d).psi
+            })
+            .sum::<f32>()
+            / n as f32;
+        println!("{name}: mean Ψ at φ = dx/4 {mean}");
+        assert!(mean > 0.4 && mean < 0.5, "{mean}");
     }
 }
 

@@ -3,12 +3,18 @@
 //! grid over the domain, stored sparsely.
 //!
 //! **Values.** Nodes sit on the particle seed lattice (`lattice_origin + (k + ½) dx` are
-//! nodes). Ψ, ∇Ψ and G are sums over "ghost" particles: the seed lattice continued into the
-//! solid, each weighted by a smoothed inside indicator `χ = clamp(½ − φ/dx, 0, 1)`
-//! ([`ghost_sum`]). Against a wall aligned with the seed lattice this is exactly what fixed
-//! dummy particles would give, so a lattice at rest is in equilibrium at t = 0; elsewhere it is
-//! a quadrature of the integrals at the particles' own resolution. They are computed in the
-//! narrow band φ ≤ 2h + cell; beyond it Ψ = 0 (fluid) or 1 (solid) with zero gradients.
+//! nodes). Ψ, ∇Ψ and G are sums over "ghost" particles: exactly the seed lattice points the
+//! fluid seeding leaves out for the walls, `φ < SEED_CLEARANCE · dx` ([`ghost_sum`],
+//! [`SEED_CLEARANCE`]). A seeded lattice at rest next to any wall, curved or off the lattice,
+//! then sees a complete lattice of fluid and ghosts, as in the bulk, and starts in equilibrium
+//! (with the hydrostatic wall pressure of [`crate::sph::terms`]). The wall these ghosts make
+//! is a staircase at the particles' own resolution; its mean position is the level
+//! φ = SEED_CLEARANCE · dx. A smoothed indicator `χ = clamp(½ − φ/dx, 0, 1)` (a better
+//! quadrature of the continuous ∫_solid W) was used before: it disagrees with the seeded fluid
+//! next to off-lattice walls, and water at rest in the heightfield bowl did not stay at rest
+//! (spurious wall accelerations of 5 m/s² at t = 0, kinetic energy growing to J within 1 s).
+//! The sums are computed in the narrow band φ ≤ 2h + cell; beyond it Ψ = 0 (fluid) or 1
+//! (solid) with zero gradients.
 //!
 //! **Storage.** The node grid is cut into blocks of [`BLOCK`]^dim nodes. Blocks that may hold
 //! a node within `2h + cell` of a wall ("band blocks") store every node ([`Node`], 28 B: φ and
@@ -53,6 +59,10 @@ impl BoundarySample {
     }
 }
 
+/// Fluid seeds closer than `SEED_CLEARANCE · dx` to a wall are skipped, and the ghost lattice
+/// behind Ψ, ∇Ψ and G is exactly those skipped lattice points (see the module docs).
+pub const SEED_CLEARANCE: f32 = 0.25;
+
 /// The particle seed lattice `origin + (k + ½) dx`, k ∈ ℤ^dim (k_z = 0 in 2D).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Lattice {
@@ -91,10 +101,15 @@ impl Lattice {
         (support / self.dx).ceil() as i64 + 1
     }
 
-    /// χ = clamp(½ − φ/dx, 0, 1) from a φ exact where |φ| < dx.
+    /// Ghost weight χ: 1 at lattice points the seeding leaves to the walls
+    /// (φ < [`SEED_CLEARANCE`] · dx), else 0; from a φ exact where |φ| < dx.
     #[inline]
     fn chi(&self, phi: f32) -> f32 {
-        (0.5 - phi / self.dx).clamp(0.0, 1.0)
+        if phi < SEED_CLEARANCE * self.dx {
+            1.0
+        } else {
+            0.0
+        }
     }
 }
 
@@ -151,7 +166,7 @@ impl LatticeBox {
 }
 
 /// Ψ, ∇Ψ and G at `x` as sums over ghost particles of volume dx^dim at the lattice points
-/// within `reach` of the nearest one, weighted by `chi(k)`:
+/// within `reach` of the nearest one, weighted by `chi(k)` (0 or 1):
 /// `Ψ = Σ χ W V`, `∇Ψ = Σ χ ∇W V`, `G = Σ χ ((y − x)·g) ∇W V`.
 pub(crate) fn ghost_sum(
     x: Vec3A,

@@ -53,10 +53,11 @@ impl PairCtx<'_> {
 
     /// Symmetric pressure-gradient term `Σ_j m (p_i/ρ_i² + p_j/ρ_j²) ∇_i W_ij` plus the wall's
     /// `ρ0/ρ_i² ∫_solid (p_i + p_b(y)) ∇W dy = ρ0/ρ_i² ((p_i + p_w,i) ∇Ψ_i + ρ_i G_i)`, where the
-    /// wall pressure is the Shepard average of the neighbourhood's pressure `p_w,i` extrapolated
-    /// hydrostatically into the wall, `p_b(y) = p_w,i + ρ_i g·(y − x_i)` (Adami et al. 2012 do
-    /// the same for wall particles). Mirroring the particle's own p_i instead feeds its pressure
-    /// straight back into its wall force and grows a wall-layer instability (measured: kinetic
+    /// wall pressure `p_w,i` is the Shepard average of the neighbourhood's pressure carried
+    /// hydrostatically to x_i ([`PairCtx::shepard_pressure`]) and extrapolated on into the
+    /// wall, `p_b(y) = p_w,i + ρ_i g·(y − x_i)` (Adami et al. 2012 do the same for wall
+    /// particles). Mirroring the particle's own p_i instead feeds its pressure straight back
+    /// into its wall force and grows a wall-layer instability (measured: kinetic
     /// energy ×100 every 0.05 s in a closed compressed tank). `dv/dt = −` this. The wall only
     /// pushes: negative pressures would glue free-surface particles to it.
     #[inline(always)]
@@ -94,7 +95,11 @@ impl PairCtx<'_> {
         self.params.mass * s
     }
 
-    /// Shepard-averaged pressure of i's neighbourhood (i included).
+    /// Shepard-averaged pressure of i's neighbourhood (i included), each neighbour's pressure
+    /// carried hydrostatically to x_i: `Σ_j W_ij (p_j + ρ0 g·(x_i − x_j)) / Σ_j W_ij` (Adami et
+    /// al. 2012). Without the carry the average is the pressure at the neighbourhood's
+    /// centroid, which next to a floor lies above x_i: the wall then pushes too weakly
+    /// (measured at t = 0 in the bowl: −1.4 m/s² along the normal within dx/2 of the wall).
     #[inline]
     pub fn shepard_pressure(
         &self,
@@ -103,11 +108,13 @@ impl PairCtx<'_> {
         kernel: &super::kernel::CubicSpline,
     ) -> f32 {
         let (js, _) = self.nl.of(i);
+        let rho_g = self.params.rest_density * Vec3A::from(self.params.gravity);
         let w0 = kernel.w(0.0);
         let (mut num, mut den) = (w0 * p[i], w0);
         for &j in js {
-            let w = kernel.w((self.x[i] - self.x[j as usize]).length());
-            num += w * p[j as usize];
+            let xij = self.x[i] - self.x[j as usize];
+            let w = kernel.w(xij.length());
+            num += w * (p[j as usize] + rho_g.dot(xij));
             den += w;
         }
         num / den
