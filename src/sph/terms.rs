@@ -55,12 +55,13 @@ impl PairCtx<'_> {
     /// (v_ij·x_ij)/(r² + 0.01h²) ∇_i W_ij` (Monaghan's laminar viscosity, momentum-conserving,
     /// free slip at walls) minus the wall's
     /// `ρ0/ρ_i² ∫_solid (p_i + p_b(y)) ∇W dy = ρ0/ρ_i² ((p_i + p_w,i) ∇Ψ_i + ρ_i G_i)`, where the
-    /// wall pressure is the Shepard average of the neighbourhood's pressure `p_w,i` extrapolated
-    /// hydrostatically into the wall, `p_b(y) = p_w,i + ρ_i g·(y − x_i)` (Adami et al. 2012 do
-    /// the same for wall particles). Mirroring the particle's own p_i instead feeds its pressure
-    /// straight back into its wall force and grows a wall-layer instability (measured: kinetic
-    /// energy ×100 every 0.05 s in a closed compressed tank). The wall only pushes: negative
-    /// pressures would glue free-surface particles to it.
+    /// wall pressure `p_w,i` is the Shepard average of the neighbourhood's pressure carried
+    /// hydrostatically to x_i ([`PairCtx::shepard_pressure`]) and extrapolated on into the
+    /// wall, `p_b(y) = p_w,i + ρ_i g·(y − x_i)` (Adami et al. 2012 do the same for wall
+    /// particles). Mirroring the particle's own p_i instead feeds its pressure straight back
+    /// into its wall force and grows a wall-layer instability (measured: kinetic
+    /// energy ×100 every 0.05 s in a closed compressed tank). The wall only
+    /// pushes: negative pressures would glue free-surface particles to it.
     ///
     /// `f` holds `p_j/ρ_j²` and `1/ρ_j` per particle ([`ForceFactors`]); `VISC` selects the
     /// viscosity term at compile time so that inviscid runs pay nothing for it.
@@ -112,7 +113,11 @@ impl PairCtx<'_> {
         self.params.mass * s
     }
 
-    /// Shepard-averaged pressure of i's neighbourhood (i included).
+    /// Shepard-averaged pressure of i's neighbourhood (i included), each neighbour's pressure
+    /// carried hydrostatically to x_i: `Σ_j W_ij (p_j + ρ0 g·(x_i − x_j)) / Σ_j W_ij` (Adami et
+    /// al. 2012). Without the carry the average is the pressure at the neighbourhood's
+    /// centroid, which next to a floor lies above x_i: the wall then pushes too weakly
+    /// (measured at t = 0 in the bowl: −1.4 m/s² along the normal within dx/2 of the wall).
     #[inline]
     pub fn shepard_pressure(
         &self,
@@ -121,11 +126,13 @@ impl PairCtx<'_> {
         kernel: &super::kernel::CubicSpline,
     ) -> f32 {
         let row = self.nl.of(i);
+        let rho_g = self.params.rest_density * Vec3A::from(self.params.gravity);
         let w0 = kernel.w(0.0);
         let (mut num, mut den) = (w0 * p[i], w0);
         for &j in row.j {
-            let w = kernel.w((self.x[i] - self.x[j as usize]).length());
-            num += w * p[j as usize];
+            let xij = self.x[i] - self.x[j as usize];
+            let w = kernel.w(xij.length());
+            num += w * (p[j as usize] + rho_g.dot(xij));
             den += w;
         }
         num / den
