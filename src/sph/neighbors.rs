@@ -114,18 +114,6 @@ impl CellGrid {
             }
         }
     }
-
-    /// Call `f(j)` for every sorted particle j in the cells around `x`.
-    #[inline]
-    fn for_each_near(&self, x: Vec3A, mut f: impl FnMut(usize)) {
-        let mut r = Vec::with_capacity(25);
-        self.ranges_near(self.coords(x), &mut r);
-        for (a, b) in r {
-            for j in a..b {
-                f(j as usize);
-            }
-        }
-    }
 }
 
 /// Candidate rows (indices only) of one chunk of particles.
@@ -136,15 +124,29 @@ struct CandChunk {
 }
 
 /// Verlet candidate lists: every j within `2h + skin` of i at the last rebuild (ascending j).
+///
+/// The skin pays only while particles are slow: when the fastest one would cross half the
+/// skin in less than [`MIN_REUSE`] steps, candidates would be rebuilt nearly every step at
+/// 1.5× the cost of exact rows. At each rebuild [`Self::skin_pays`] decides from the last
+/// measured displacement per step; without the skin the exact rows are built directly from
+/// the cell grid every step (and the candidate storage is freed).
 #[derive(Debug, Clone, Default)]
 pub struct VerletLists {
     skin: f32,
     radius: f32,
     x_ref: Vec<Vec3A>,
     chunks: Vec<CandChunk>,
-    /// Rebuilds so far (sort + candidate lists).
+    /// Candidate rows are in use (false: exact rows rebuilt every step).
+    active: bool,
+    /// Largest squared displacement since the last rebuild, and the steps it took.
+    moved2: f32,
+    steps_since: u32,
+    /// Rebuilds so far (sort + candidate lists, or sort + exact rows without the skin).
     pub rebuilds: u64,
 }
+
+/// Steps a set of candidate rows must last to be worth building.
+pub const MIN_REUSE: f32 = 2.0;
 
 impl VerletLists {
     /// Candidate lists for kernel support `support` with a skin of `skin` (0: rebuild every
@@ -173,19 +175,56 @@ impl VerletLists {
     }
 
     /// True when the lists must be rebuilt for positions `x`: none yet, another particle
-    /// count, or some particle moved 0.49·skin or more since the last rebuild (0.49, not ½,
-    /// leaves a margin for rounding in the distance tests).
-    pub fn needs_rebuild(&self, x: &[Vec3A]) -> bool {
-        if self.skin <= 0.0 || x.len() != self.x_ref.len() || self.chunks.is_empty() {
+    /// count, no candidate rows in use, or some particle moved 0.49·skin or more since the last
+    /// rebuild (0.49, not ½, leaves a margin for rounding in the distance tests). Records the
+    /// displacement for [`Self::skin_pays`].
+    pub fn needs_rebuild(&mut self, x: &[Vec3A]) -> bool {
+        if self.skin <= 0.0 || x.len() != self.x_ref.len() {
+            self.steps_since = 0;
             return true;
         }
-        let lim = 0.49 * self.skin;
         let max2 = x
             .par_iter()
             .zip(self.x_ref.par_iter())
             .map(|(a, b)| (*a - *b).length_squared())
             .reduce(|| 0.0, f32::max);
-        max2.is_nan() || max2 >= lim * lim
+        self.moved2 = max2;
+        self.steps_since += 1;
+        let lim = 0.49 * self.skin;
+        !self.active || max2.is_nan() || max2 >= lim * lim
+    }
+
+    /// Whether the rebuild now should build candidate rows: the last measured speed lets them
+    /// last at least [`MIN_REUSE`] steps (or nothing has been measured yet).
+    pub fn skin_pays(&self) -> bool {
+        if self.skin <= 0.0 {
+            return false;
+        }
+        if self.steps_since == 0 {
+            return true;
+        }
+        let per_step = self.moved2.sqrt() / self.steps_since as f32;
+        per_step.is_finite() && MIN_REUSE * per_step < 0.49 * self.skin
+    }
+
+    /// Record a rebuild of exact rows without candidates at sorted positions `x`.
+    pub fn rebuilt_without_skin(&mut self, x: &[Vec3A]) {
+        self.chunks = Vec::new();
+        self.active = false;
+        self.mark(x);
+    }
+
+    /// True while candidate rows are in use.
+    pub fn active(&self) -> bool {
+        self.active
+    }
+
+    fn mark(&mut self, x: &[Vec3A]) {
+        self.x_ref.clear();
+        self.x_ref.extend_from_slice(x);
+        self.steps_since = 0;
+        self.moved2 = 0.0;
+        self.rebuilds += 1;
     }
 
     /// Rebuild the candidate lists for sorted positions `x` on a sorted `grid` (built for a
@@ -222,9 +261,8 @@ impl VerletLists {
             // Rebuilds are rare: give back what the growth of the rows over-allocated.
             ch.j.shrink_to_fit();
         });
-        self.x_ref.clear();
-        self.x_ref.extend_from_slice(x);
-        self.rebuilds += 1;
+        self.active = true;
+        self.mark(x);
     }
 
     /// Candidates of particle i.
@@ -294,31 +332,48 @@ pub struct NeighborList {
 impl NeighborList {
     /// Build the lists for sorted positions `x` on a sorted `grid`.
     pub fn build(x: &[Vec3A], grid: &CellGrid, kernel: &CubicSpline) -> Self {
+        let mut nl = NeighborList::default();
+        nl.rebuild(x, grid, kernel);
+        nl
+    }
+
+    /// Rebuild the lists in place (reusing their storage) for sorted positions `x` on a sorted
+    /// `grid`: every pair with r < 2h, rows in ascending j.
+    pub fn rebuild(&mut self, x: &[Vec3A], grid: &CellGrid, kernel: &CubicSpline) {
         let r2max = kernel.support() * kernel.support();
-        let chunks = (0..x.len().div_ceil(CHUNK))
-            .into_par_iter()
-            .map(|c| {
-                let range = c * CHUNK..((c + 1) * CHUNK).min(x.len());
-                let mut ch = Chunk {
-                    start: Vec::with_capacity(range.len() + 1),
-                    ..Default::default()
-                };
-                ch.start.push(0);
-                for i in range {
-                    let xi = x[i];
-                    grid.for_each_near(xi, |j| {
-                        let r2 = (xi - x[j]).length_squared();
-                        if r2 < r2max && j != i {
-                            ch.j.push(j as u32);
-                            ch.f.push(kernel.grad_factor(r2.sqrt()));
-                        }
-                    });
-                    ch.start.push(ch.j.len() as u32);
+        self.chunks
+            .resize_with(x.len().div_ceil(CHUNK), Default::default);
+        self.chunks.par_iter_mut().enumerate().for_each(|(c, ch)| {
+            let range = c * CHUNK..((c + 1) * CHUNK).min(x.len());
+            ch.start.clear();
+            ch.j.clear();
+            ch.f.clear();
+            ch.start.push(0);
+            let mut ranges = Vec::with_capacity(25);
+            let mut cell = [usize::MAX; 3];
+            for i in range {
+                let xi = x[i];
+                let ci = grid.coords(xi);
+                if ci != cell {
+                    cell = ci;
+                    grid.ranges_near(ci, &mut ranges);
                 }
-                ch
-            })
-            .collect();
-        NeighborList { chunks }
+                for &(a, b) in &ranges {
+                    let (a, b) = (a as usize, b as usize);
+                    for (k, &xj) in x[a..b].iter().enumerate() {
+                        let r2 = (xi - xj).length_squared();
+                        if r2 < r2max && a + k != i {
+                            ch.j.push((a + k) as u32);
+                            ch.f.push(r2);
+                        }
+                    }
+                }
+                ch.start.push(ch.j.len() as u32);
+            }
+            for f in ch.f.iter_mut() {
+                *f = kernel.grad_factor(f.sqrt());
+            }
+        });
     }
 
     /// Refill the lists in place from Verlet candidates `cand` for positions `x`: the pairs
@@ -512,5 +567,32 @@ mod tests {
         for i in 0..x.len() {
             assert_eq!(full.of(i), nl.of(i));
         }
+    }
+
+    #[test]
+    fn skin_is_dropped_for_fast_particles_and_taken_up_again_for_slow_ones() {
+        let k = CubicSpline::new(0.04, 3);
+        let skin = 0.3 * k.h();
+        let mut cand = VerletLists::new(k.support(), skin);
+        let mut x = rand_points(500, 3, 3);
+        let grid = {
+            let mut g = CellGrid::new(Vec3A::ZERO, Vec3A::ONE, cand.radius(), 3);
+            g.sort(&x);
+            g
+        };
+        assert!(cand.needs_rebuild(&x) && cand.skin_pays());
+        cand.rebuild(&x, &grid);
+        // One step moving a particle by 0.3 skin: the rows would last < 2 steps.
+        x[7] += Vec3A::new(0.3 * skin, 0.0, 0.0);
+        assert!(!cand.needs_rebuild(&x));
+        x[7] += Vec3A::new(0.3 * skin, 0.0, 0.0);
+        assert!(cand.needs_rebuild(&x), "moved 0.6 skin");
+        assert!(!cand.skin_pays(), "0.3 skin per step does not pay");
+        cand.rebuilt_without_skin(&x);
+        assert!(!cand.active() && cand.pairs() == 0);
+        // Without the skin every step rebuilds; slow again (0.1 skin per step): skin back.
+        x[7] += Vec3A::new(0.1 * skin, 0.0, 0.0);
+        assert!(cand.needs_rebuild(&x));
+        assert!(cand.skin_pays());
     }
 }

@@ -239,10 +239,17 @@ impl Solver {
             if !resample && self.boundary.is_some() {
                 self.walls = perm.par_iter().map(|&k| self.walls[k as usize]).collect();
             }
-            self.verlet.rebuild(&self.particles.x, &self.grid);
+            if self.verlet.skin_pays() {
+                self.verlet.rebuild(&self.particles.x, &self.grid);
+            } else {
+                self.nl.rebuild(&self.particles.x, &self.grid, &self.kernel);
+                self.verlet.rebuilt_without_skin(&self.particles.x);
+            }
         }
-        self.nl
-            .refresh(&self.particles.x, &self.verlet, &self.kernel);
+        if self.verlet.active() {
+            self.nl
+                .refresh(&self.particles.x, &self.verlet, &self.kernel);
+        }
         self.stages.add("neighbors", t);
         if self.boundary.is_none() {
             self.walls.clear();
