@@ -97,6 +97,43 @@ impl CellGrid {
         perm
     }
 
+    /// For each sorted particle i in `range` (ascending), call `pair(j, r²)` for every other
+    /// particle j closer than √r2max (ascending j), then `row_end(n)` with the number of
+    /// pairs so far.
+    #[inline]
+    fn scan_rows(
+        &self,
+        x: &[Vec3A],
+        range: std::ops::Range<usize>,
+        r2max: f32,
+        mut pair: impl FnMut(u32, f32),
+        mut row_end: impl FnMut(u32),
+    ) {
+        let mut ranges = Vec::with_capacity(25);
+        let mut cell = [usize::MAX; 3];
+        let mut n = 0u32;
+        for i in range {
+            let xi = x[i];
+            // Sorted particles share cells: the ranges change only with the cell.
+            let ci = self.coords(xi);
+            if ci != cell {
+                cell = ci;
+                self.ranges_near(ci, &mut ranges);
+            }
+            for &(a, b) in &ranges {
+                let (a, b) = (a as usize, b as usize);
+                for (k, &xj) in x[a..b].iter().enumerate() {
+                    let r2 = (xi - xj).length_squared();
+                    if r2 < r2max && a + k != i {
+                        pair((a + k) as u32, r2);
+                        n += 1;
+                    }
+                }
+            }
+            row_end(n);
+        }
+    }
+
     /// The (up to (2 REACH + 1)^(d−1)) ranges of sorted particles in the cells around cell
     /// `c`, in ascending order (cells along x are contiguous: one range per (y, z)).
     #[inline]
@@ -238,26 +275,8 @@ impl VerletLists {
             ch.start.clear();
             ch.j.clear();
             ch.start.push(0);
-            let mut ranges = Vec::with_capacity(25);
-            let mut cell = [usize::MAX; 3];
-            for i in range {
-                let xi = x[i];
-                // Sorted particles share cells: the ranges change only with the cell.
-                let ci = grid.coords(xi);
-                if ci != cell {
-                    cell = ci;
-                    grid.ranges_near(ci, &mut ranges);
-                }
-                for &(a, b) in &ranges {
-                    let (a, b) = (a as usize, b as usize);
-                    for (k, &xj) in x[a..b].iter().enumerate() {
-                        if (xi - xj).length_squared() < r2max && a + k != i {
-                            ch.j.push((a + k) as u32);
-                        }
-                    }
-                }
-                ch.start.push(ch.j.len() as u32);
-            }
+            let CandChunk { start, j } = ch;
+            grid.scan_rows(x, range, r2max, |k, _| j.push(k), |n| start.push(n));
             // Rebuilds are rare: give back what the growth of the rows over-allocated.
             ch.j.shrink_to_fit();
         });
@@ -349,27 +368,17 @@ impl NeighborList {
             ch.j.clear();
             ch.f.clear();
             ch.start.push(0);
-            let mut ranges = Vec::with_capacity(25);
-            let mut cell = [usize::MAX; 3];
-            for i in range {
-                let xi = x[i];
-                let ci = grid.coords(xi);
-                if ci != cell {
-                    cell = ci;
-                    grid.ranges_near(ci, &mut ranges);
-                }
-                for &(a, b) in &ranges {
-                    let (a, b) = (a as usize, b as usize);
-                    for (k, &xj) in x[a..b].iter().enumerate() {
-                        let r2 = (xi - xj).length_squared();
-                        if r2 < r2max && a + k != i {
-                            ch.j.push((a + k) as u32);
-                            ch.f.push(r2);
-                        }
-                    }
-                }
-                ch.start.push(ch.j.len() as u32);
-            }
+            let Chunk { start, j, f } = ch;
+            grid.scan_rows(
+                x,
+                range,
+                r2max,
+                |k, r2| {
+                    j.push(k);
+                    f.push(r2);
+                },
+                |n| start.push(n),
+            );
             for f in ch.f.iter_mut() {
                 *f = kernel.grad_factor(f.sqrt());
             }
