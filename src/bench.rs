@@ -130,9 +130,10 @@ pub struct BenchReport {
     pub pairs_per_s: f64,
     /// Pair passes per step counted in `pairs_per_s` (forces, density, 2 per correction iteration).
     pub pair_passes_per_step: usize,
-    /// Peak resident memory (VmHWM) / particles, bytes.
+    /// Peak resident memory (VmHWM) / particles, bytes, over set-up and the timed steps (before
+    /// the export timing, whose surface reconstruction allocates on its own).
     pub rss_bytes_per_particle: f64,
-    /// Peak resident memory (VmHWM), bytes.
+    /// Peak resident memory (VmHWM) over set-up and the timed steps, bytes.
     pub peak_rss_bytes: u64,
     /// Peak resident memory (VmHWM) right after the solver was built (boundary grid, particles,
     /// first lists), bytes.
@@ -283,6 +284,8 @@ pub fn run(opts: &BenchOptions) -> Result<BenchReport> {
         |s: &std::collections::BTreeMap<String, f64>, k: &str| s.get(k).copied().unwrap_or(0.0);
     let pair_passes = get(&stages, "forces") + get(&stages, "correction") + get(&stages, "density");
     stages.insert("pair_passes".into(), pair_passes);
+    // The solver's peak, before the export (surface reconstruction allocates on its own).
+    let rss = peak_rss_bytes();
     if !opts.no_export {
         let e = time_export(&setup, &solver)?;
         stages.insert("export_vtu".into(), e.vtu);
@@ -301,7 +304,6 @@ pub fn run(opts: &BenchOptions) -> Result<BenchReport> {
     let passes = 2 + 2 * iterations;
     let min = times.iter().copied().fold(f64::INFINITY, f64::min);
     let med = median(&mut times);
-    let rss = peak_rss_bytes();
     Ok(BenchReport {
         scene: setup.name.clone(),
         dim: setup.params.dim,

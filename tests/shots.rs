@@ -50,12 +50,16 @@ fn shot(scene: &str, until: &str, vol_tol: f64) -> RunManifest {
     assert_eq!(m.status, "completed");
     assert!(m.frames.len() >= 2, "{scene}: {} frames", m.frames.len());
     assert!(out.join("pov/scene.pov").exists());
-    let v0 = m.frames[0].total_volume;
+    // Volume per particle, so that particles removed through open sides do not count as a
+    // volume change (with none removed this is the total volume's change).
+    let per_particle =
+        |f: &pcsph::export::manifest::FrameRecord| f.total_volume / f.particles as f64;
+    let v0 = per_particle(&m.frames[0]);
     for f in &m.frames {
-        let dv = (f.total_volume - v0) / v0;
+        let dv = per_particle(f) / v0 - 1.0;
         assert!(
             dv.abs() < vol_tol,
-            "{scene}: volume change {dv} at t = {}",
+            "{scene}: volume change per particle {dv} at t = {}",
             f.time
         );
     }
@@ -80,6 +84,15 @@ fn drop_preview() {
 #[test]
 fn wetbed_preview() {
     shot("scenes/wetbed.toml", "0.08", 0.5 * 9.81 * 0.45 / 49.0);
+}
+
+/// The DEM shot at preview spacing (0.1 m, ~21k particles) to 0.5 s: the water released at
+/// 3 m/s has run 1.5 m over the terrain. Ideal gas at c = 20 m/s: bound by the mean
+/// hydrostatic compression g H/(2c²) ≈ 1.3 % at H = 1.06 m (measured ≤ 0.3 % to 0.6 s).
+#[test]
+fn terrain_preview() {
+    let m = shot("scenes/terrain.toml", "0.5", 0.5 * 9.81 * 1.06 / 400.0);
+    assert_eq!(m.parameters["sound_speed"].as_f64().unwrap(), 20.0);
 }
 
 #[test]
