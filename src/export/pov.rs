@@ -292,7 +292,19 @@ pub fn reconstruct_surface(
         .iter()
         .map(|p| Vec3A::new(p.x, p.y, p.z))
         .collect();
-    let n = normals.iter().map(|p| Vec3A::new(p.x, p.y, p.z)).collect();
+    // A vertex whose triangles all have zero area gets a NaN normal from splashsurf (seen at
+    // 318k particles): POV-Ray cannot parse it, so such vertices point up (+z) instead.
+    let n = normals
+        .iter()
+        .map(|p| {
+            let n = Vec3A::new(p.x, p.y, p.z);
+            if n.is_finite() {
+                n
+            } else {
+                Vec3A::Z
+            }
+        })
+        .collect();
     let t = m
         .triangles
         .iter()
