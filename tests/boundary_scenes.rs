@@ -122,11 +122,12 @@ fn water_at_rest_in_mesh_tank_and_terrain_bowl() {
     }
 }
 
-/// Dam breaks at preview spacing (0.05 m): no particle ends a frame deeper than the guard
+/// Dam breaks at preview spacing (0.05 m) over the DEM, around Spot, and over the DEM around
+/// Spot (one scene naming a DEM and a mesh): no particle ends a frame deeper than the guard
 /// allows (the solver projects dips below φ < 0 back and fails below −1 dx).
 #[test]
 fn dam_breaks_over_terrain_and_around_spot_stay_out_of_the_solid() {
-    for name in ["dambreak_slope", "dambreak_spot"] {
+    for name in ["dambreak_slope", "dambreak_spot", "dambreak_terrain_spot"] {
         let s = scene(name, None);
         let n0 = pcsph::pipeline::build_solver(&s).unwrap().particles.len();
         let m = run(&s, 0.6, None);
