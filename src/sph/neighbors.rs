@@ -153,6 +153,20 @@ impl CellGrid {
     }
 }
 
+/// Run `f(chunk, its particle range)` in parallel over the chunks of `n` particles, resizing
+/// `chunks` to ⌈n / CHUNK⌉ (existing chunks keep their storage).
+fn for_each_chunk<C: Default + Send>(
+    chunks: &mut Vec<C>,
+    n: usize,
+    f: impl Fn(usize, &mut C, std::ops::Range<usize>) + Sync,
+) {
+    chunks.resize_with(n.div_ceil(CHUNK), Default::default);
+    chunks
+        .par_iter_mut()
+        .enumerate()
+        .for_each(|(c, ch)| f(c, ch, c * CHUNK..((c + 1) * CHUNK).min(n)));
+}
+
 /// Candidate rows (indices only) of one chunk of particles.
 #[derive(Debug, Clone, Default)]
 struct CandChunk {
@@ -268,10 +282,7 @@ impl VerletLists {
     /// search radius of at least [`Self::radius`]).
     pub fn rebuild(&mut self, x: &[Vec3A], grid: &CellGrid) {
         let r2max = self.radius * self.radius;
-        self.chunks
-            .resize_with(x.len().div_ceil(CHUNK), Default::default);
-        self.chunks.par_iter_mut().enumerate().for_each(|(c, ch)| {
-            let range = c * CHUNK..((c + 1) * CHUNK).min(x.len());
+        for_each_chunk(&mut self.chunks, x.len(), |_, ch, range| {
             ch.start.clear();
             ch.j.clear();
             ch.start.push(0);
@@ -360,10 +371,7 @@ impl NeighborList {
     /// `grid`: every pair with r < 2h, rows in ascending j.
     pub fn rebuild(&mut self, x: &[Vec3A], grid: &CellGrid, kernel: &CubicSpline) {
         let r2max = kernel.support() * kernel.support();
-        self.chunks
-            .resize_with(x.len().div_ceil(CHUNK), Default::default);
-        self.chunks.par_iter_mut().enumerate().for_each(|(c, ch)| {
-            let range = c * CHUNK..((c + 1) * CHUNK).min(x.len());
+        for_each_chunk(&mut self.chunks, x.len(), |_, ch, range| {
             ch.start.clear();
             ch.j.clear();
             ch.f.clear();
@@ -389,10 +397,7 @@ impl NeighborList {
     /// with `r < 2h`, in the candidates' (ascending) order, with F_ij at `x`.
     pub fn refresh(&mut self, x: &[Vec3A], cand: &VerletLists, kernel: &CubicSpline) {
         let r2max = kernel.support() * kernel.support();
-        self.chunks
-            .resize_with(x.len().div_ceil(CHUNK), Default::default);
-        self.chunks.par_iter_mut().enumerate().for_each(|(c, ch)| {
-            let range = c * CHUNK..((c + 1) * CHUNK).min(x.len());
+        for_each_chunk(&mut self.chunks, x.len(), |c, ch, range| {
             // Rows are written into buffers sized for all candidates (no capacity checks per
             // pair, branch-free append); the buffers keep that length between steps (no
             // refill) and `start` marks where the rows end.
