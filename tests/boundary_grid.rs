@@ -242,30 +242,17 @@ fn sparse_agrees_with_dense_near_walls() {
         let solid = Union(vec![Box::new(tank), Box::new(slope)]);
         let origin = Vec3A::new(0.003, 0.001, 0.0);
         let cell = if dim == 2 { dx / 2.0 } else { dx };
-        let s = BoundaryGrid::build(
-            &solid,
-            &GridSpec {
-                lo: Vec3A::ZERO,
-                hi,
-                cell,
-                kernel: k,
-                lattice_origin: origin,
-                dx,
-                gravity,
-            },
-        );
-        let d = DenseGrid::build(
-            &solid,
-            &GridSpec {
-                lo: Vec3A::ZERO,
-                hi,
-                cell,
-                kernel: k,
-                lattice_origin: origin,
-                dx,
-                gravity,
-            },
-        );
+        let spec = GridSpec {
+            lo: Vec3A::ZERO,
+            hi,
+            cell,
+            kernel: k,
+            lattice_origin: origin,
+            dx,
+            gravity,
+        };
+        let s = BoundaryGrid::build(&solid, &spec);
+        let d = DenseGrid::build(&solid, &spec);
         assert!(
             (s.origin - d.origin).length() < 1e-6,
             "{:?} {:?}",

@@ -187,8 +187,6 @@ pub struct VerletLists {
     radius: f32,
     x_ref: Vec<Vec3A>,
     chunks: Vec<CandChunk>,
-    /// Candidate rows are in use (false: exact rows rebuilt every step).
-    active: bool,
     /// Largest squared displacement since the last rebuild, and the steps it took.
     moved2: f32,
     steps_since: u32,
@@ -242,7 +240,7 @@ impl VerletLists {
         self.moved2 = max2;
         self.steps_since += 1;
         let lim = 0.49 * self.skin;
-        !self.active || max2.is_nan() || max2 >= lim * lim
+        !self.active() || max2.is_nan() || max2 >= lim * lim
     }
 
     /// Whether the rebuild now should build candidate rows: the last measured speed lets them
@@ -261,13 +259,12 @@ impl VerletLists {
     /// Record a rebuild of exact rows without candidates at sorted positions `x`.
     pub fn rebuilt_without_skin(&mut self, x: &[Vec3A]) {
         self.chunks = Vec::new();
-        self.active = false;
         self.mark(x);
     }
 
-    /// True while candidate rows are in use.
+    /// True while candidate rows are in use (false: exact rows rebuilt every step).
     pub fn active(&self) -> bool {
-        self.active
+        !self.chunks.is_empty()
     }
 
     fn mark(&mut self, x: &[Vec3A]) {
@@ -291,7 +288,6 @@ impl VerletLists {
             // Rebuilds are rare: give back what the growth of the rows over-allocated.
             ch.j.shrink_to_fit();
         });
-        self.active = true;
         self.mark(x);
     }
 

@@ -129,7 +129,7 @@ pub struct Solver {
     walls: Vec<BoundarySample>,
     acc: Vec<Vec3A>,
     p_wall: Vec<f32>,
-    force_factors: terms::ForceFactors,
+    p_over_rho2: Vec<f32>,
     drho: Vec<f32>,
     scratch: Scratch,
     iisph: super::iisph::Scratch,
@@ -195,7 +195,7 @@ impl Solver {
             walls: Vec::new(),
             acc: Vec::new(),
             p_wall: Vec::new(),
-            force_factors: Default::default(),
+            p_over_rho2: Vec::new(),
             drho: Vec::new(),
             scratch: Scratch::default(),
             iisph: Default::default(),
@@ -343,7 +343,7 @@ impl Solver {
                 rho,
                 p,
                 &self.p_wall,
-                &mut self.force_factors,
+                &mut self.p_over_rho2,
                 &mut self.acc,
             );
             if self.surface_tension > 0.0 {

@@ -63,7 +63,7 @@ impl PairCtx<'_> {
     /// energy ×100 every 0.05 s in a closed compressed tank). The wall only
     /// pushes: negative pressures would glue free-surface particles to it.
     ///
-    /// `f` holds `p_j/ρ_j²` and `1/ρ_j` per particle ([`ForceFactors`]); `VISC` selects the
+    /// `p_over_rho2` holds `p_j/ρ_j²` per particle; `VISC` selects the
     /// viscosity term at compile time so that inviscid runs pay nothing for it.
     #[inline(always)]
     pub fn acceleration<const VISC: bool>(
@@ -73,27 +73,28 @@ impl PairCtx<'_> {
         rho: &[f32],
         p: &[f32],
         p_wall: &[f32],
-        f: &ForceFactors,
+        p_over_rho2: &[f32],
     ) -> Vec3A {
         let row = self.nl.of(i);
         let (xi, vi) = (self.x[i], v[i]);
-        let inv_rho2 = 1.0 / (rho[i] * rho[i]);
-        let ai = p[i] * inv_rho2;
+        // p_i/ρ_i² from the same table as p_j/ρ_j²: the pair terms of i and j are then exact
+        // opposites.
+        let ai = p_over_rho2[i];
         let eps = 0.01 * self.params.h * self.params.h;
         let kv = 2.0 * (self.params.dim as f32 + 2.0) * self.params.effective_viscosity();
         let mut s = Vec3A::ZERO;
         for (j, fij) in row.iter() {
             let xij = xi - self.x[j];
-            let mut c = -(ai + f.p_over_rho2[j]);
+            let mut c = -(ai + p_over_rho2[j]);
             if VISC {
-                c += kv * (vi - v[j]).dot(xij) * f.inv_rho[j] / (xij.length_squared() + eps);
+                c += kv * monaghan(vi - v[j], xij, rho[j], eps);
             }
             s += (fij * c) * xij;
         }
         let mut out = Vec3A::from(self.params.gravity) + self.params.mass * s;
         if let Some(&pw) = p_wall.get(i) {
             let w = self.wall(i);
-            out -= (self.params.rest_density * inv_rho2)
+            out -= (self.params.rest_density / (rho[i] * rho[i]))
                 * ((p[i] + pw).max(0.0) * w.grad_psi + rho[i] * w.hydro);
         }
         out
@@ -148,11 +149,17 @@ impl PairCtx<'_> {
         let mut s = Vec3A::ZERO;
         for (j, f) in row.iter() {
             let xij = xi - self.x[j];
-            let vij = vi - v[j];
-            s += (f * vij.dot(xij) / ((xij.length_squared() + eps) * rho[j])) * xij;
+            s += (f * monaghan(vi - v[j], xij, rho[j], eps)) * xij;
         }
         (2.0 * (self.params.dim as f32 + 2.0) * nu * self.params.mass) * s
     }
+}
+
+/// The pair factor of Monaghan's laminar viscosity, `(v_ij·x_ij) / ((r² + ε) ρ_j)` (one
+/// division per pair), shared by the fused force pass and [`PairCtx::viscosity`].
+#[inline(always)]
+fn monaghan(vij: Vec3A, xij: Vec3A, rho_j: f32, eps: f32) -> f32 {
+    vij.dot(xij) / ((xij.length_squared() + eps) * rho_j)
 }
 
 /// Pressure from density for every particle (eq 6 or 7).
@@ -184,40 +191,25 @@ pub fn wall_pressure(
     });
 }
 
-/// Per-particle factors of the force pass, computed once per step instead of once per pair.
-#[derive(Debug, Default, Clone)]
-pub struct ForceFactors {
-    /// `p_j/ρ_j²`.
-    pub p_over_rho2: Vec<f32>,
-    /// `1/ρ_j` (viscosity only).
-    pub inv_rho: Vec<f32>,
-}
-
 /// Acceleration from pressure (eq 4), viscosity and gravity ([`PairCtx::acceleration`]).
+/// `p_over_rho2` is scratch for `p_j/ρ_j²`, computed once per step instead of once per pair.
 pub fn accelerations(
     ctx: &PairCtx,
     v: &[Vec3A],
     rho: &[f32],
     p: &[f32],
     p_wall: &[f32],
-    factors: &mut ForceFactors,
+    p_over_rho2: &mut Vec<f32>,
     a: &mut [Vec3A],
 ) {
     let visc = ctx.params.effective_viscosity() > 0.0;
     let n = rho.len();
-    factors.p_over_rho2.resize(n, 0.0);
-    factors.inv_rho.resize(if visc { n } else { 0 }, 0.0);
-    factors
-        .p_over_rho2
+    p_over_rho2.resize(n, 0.0);
+    p_over_rho2
         .par_iter_mut()
         .zip(p.par_iter().zip(rho.par_iter()))
         .for_each(|(f, (&p, &r))| *f = p / (r * r));
-    factors
-        .inv_rho
-        .par_iter_mut()
-        .zip(rho.par_iter())
-        .for_each(|(f, &r)| *f = 1.0 / r);
-    let f: &ForceFactors = factors;
+    let f: &[f32] = p_over_rho2;
     a.par_iter_mut().enumerate().for_each(|(i, a)| {
         *a = if visc {
             ctx.acceleration::<true>(i, v, rho, p, p_wall, f)
