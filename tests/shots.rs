@@ -27,7 +27,11 @@ fn ok(out: &std::process::Output, what: &str) {
 /// gas at the c that dt = 5e-4 allows (6–7 m/s) releases its mean hydrostatic compression
 /// g H/(2c²) ≈ 4 % as the column collapses (the correction removes short-wave divergence, not
 /// this long-wave mode), so they get that bound. See docs/shots.md.
-fn shot(scene: &str, until: &str, vol_tol: f64) -> RunManifest {
+///
+/// `pen_tol_dx`: how far (in preview spacings) a particle may sit inside the exact solid. The
+/// solver sees the solid through its trilinear SDF grid (cell = dx at preview), which rounds
+/// sharp convex edges inward by a fraction of a cell.
+fn shot(scene: &str, until: &str, vol_tol: f64, pen_tol_dx: f32) -> RunManifest {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run");
     let o = out.to_str().unwrap();
@@ -65,7 +69,7 @@ fn shot(scene: &str, until: &str, vol_tol: f64) -> RunManifest {
     }
     let setup = pcsph::scene::load(Path::new(scene)).unwrap();
     if let Some(solid) = pcsph::pipeline::build_solid(&setup).unwrap() {
-        let tol = 0.1 * setup.preview_spacing;
+        let tol = pen_tol_dx * setup.preview_spacing;
         pcsph::export::check::check_run_with_solid(&out, &|x| solid.distance(x), tol)
             .unwrap_or_else(|e| panic!("{scene}: {e}"));
     }
@@ -74,7 +78,7 @@ fn shot(scene: &str, until: &str, vol_tol: f64) -> RunManifest {
 
 #[test]
 fn drop_preview() {
-    let m = shot("scenes/drop.toml", "0.02", 0.01);
+    let m = shot("scenes/drop.toml", "0.02", 0.01, 0.1);
     assert_eq!(
         m.parameters["surface_tension"].as_f64().unwrap() as f32,
         0.0728
@@ -83,7 +87,7 @@ fn drop_preview() {
 
 #[test]
 fn wetbed_preview() {
-    shot("scenes/wetbed.toml", "0.08", 0.5 * 9.81 * 0.45 / 49.0);
+    shot("scenes/wetbed.toml", "0.08", 0.5 * 9.81 * 0.45 / 49.0, 0.1);
 }
 
 /// The DEM shot at preview spacing (0.1 m, ~21k particles) to 0.5 s: the water released at
@@ -91,13 +95,25 @@ fn wetbed_preview() {
 /// hydrostatic compression g H/(2c²) ≈ 1.3 % at H = 1.06 m (measured ≤ 0.3 % to 0.6 s).
 #[test]
 fn terrain_preview() {
-    let m = shot("scenes/terrain.toml", "0.5", 0.5 * 9.81 * 1.06 / 400.0);
+    let m = shot("scenes/terrain.toml", "0.5", 0.5 * 9.81 * 1.06 / 400.0, 0.1);
     assert_eq!(m.parameters["sound_speed"].as_f64().unwrap(), 20.0);
 }
 
 #[test]
+/// Through the surge over the letters (the density peaks at t ≈ 0.28 s) to the paper's 1.14 s
+/// frame. The letters are blocks with right-angled vertical edges and top corners, one
+/// preview cell (0.02 m) wide. Next to a convex corner the trilinear SDF grid the solver sees
+/// overestimates the distance by up to a quarter of a cell at an edge and 3/8 at a corner
+/// (nodes at ±c/2 around it: mean of −c/2 and seven +c/2), so a particle the solver keeps
+/// on the surface can sit that deep inside the exact heightmap; measured up to 0.23 dx.
 fn casa2009_preview() {
-    shot("scenes/casa2009.toml", "0.08", 0.5 * 9.81 * 0.31 / 36.0);
+    let m = shot(
+        "scenes/casa2009.toml",
+        "1.14",
+        0.5 * 9.81 * 0.31 / 36.0,
+        0.375,
+    );
+    assert!(m.frames.last().unwrap().time >= 1.14 - 1e-9);
 }
 
 #[test]

@@ -55,3 +55,42 @@ fn terrain_is_written_as_height_field_for_povray() {
         "casa2009 shot is orthographic"
     );
 }
+
+/// `pcsph check RUN --scene SCENE` reads every frame back against the scene's exact solids:
+/// it reports the deepest particle and fails (exit 1, naming the frame) for a solid the water
+/// is inside of.
+#[test]
+fn check_with_scene_reports_the_deepest_particle_inside_the_solids() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("terrain_spot");
+    run("scenes/dambreak_terrain_spot.toml", &out);
+    let check = |scene: &str| {
+        Command::new(env!("CARGO_BIN_EXE_pcsph"))
+            .args(["check", out.to_str().unwrap(), "--scene", scene])
+            .output()
+            .unwrap()
+    };
+    let o = check("scenes/dambreak_terrain_spot.toml");
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let depth: f32 = stdout
+        .split("deepest particle inside a solid: ")
+        .nth(1)
+        .and_then(|s| s.split(' ').next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("no deepest-particle line in: {stdout}"));
+    // Preview spacing 0.05 m: within the default tolerance of 0.1 spacing.
+    assert!((0.0..0.005).contains(&depth), "{depth}");
+    // The wet-bed tank is 0.4 m wide; this water fills 1 m: most of it is inside its walls.
+    let o = check("scenes/wetbed.toml");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("frame_00000") && stderr.contains("inside a solid"),
+        "{stderr}"
+    );
+}

@@ -7,12 +7,33 @@ use clap::Args;
 pub struct CheckArgs {
     /// The run directory (with run.json).
     pub input: std::path::PathBuf,
+    /// Also check every frame against this scene's solids (terrain, meshes, tank): report the
+    /// deepest particle inside them and fail if one is deeper than `--solid-tolerance`.
+    #[arg(long)]
+    pub scene: Option<std::path::PathBuf>,
+    /// Allowed depth inside a solid with `--scene`, in particle spacings of the run.
+    #[arg(long, default_value_t = 0.1)]
+    pub solid_tolerance: f32,
 }
 
 /// Run `pcsph check`: re-read the run directory, print a summary, or fail (exit 1) naming the
 /// files and their problems.
 pub fn run(args: &CheckArgs) -> crate::Result<()> {
-    let report = crate::export::check::check_run(&args.input)?;
+    let report = match &args.scene {
+        None => crate::export::check::check_run(&args.input)?,
+        Some(scene) => {
+            let setup = crate::scene::load(scene)?;
+            let spacing = crate::export::check::read_manifest(&args.input)?.spacing as f32;
+            match crate::pipeline::build_solid(&setup)? {
+                Some(solid) => crate::export::check::check_run_with_solid(
+                    &args.input,
+                    &|x| solid.distance(x),
+                    args.solid_tolerance * spacing,
+                )?,
+                None => crate::export::check::check_run(&args.input)?,
+            }
+        }
+    };
     print!("{report}");
     Ok(())
 }

@@ -44,6 +44,9 @@ pub struct CheckReport {
     pub mass_drift: f64,
     /// `run.json` status.
     pub status: String,
+    /// With a solid: the deepest particle inside it over all frames (m, ≥ 0; 0 when none is
+    /// inside), with the frame time.
+    pub deepest_in_solid: Option<(f32, f64)>,
     /// Things worth knowing that are not errors (stray files, removed particles).
     pub warnings: Vec<String>,
 }
@@ -67,6 +70,12 @@ impl std::fmt::Display for CheckReport {
             self.particles.1,
             self.mass_drift
         )?;
+        if let Some((d, t)) = self.deepest_in_solid {
+            writeln!(
+                f,
+                "  deepest particle inside a solid: {d:.3e} m (t = {t} s)"
+            )?;
+        }
         for w in &self.warnings {
             writeln!(f, "  warning: {w}")?;
         }
@@ -244,6 +253,15 @@ impl Ctx<'_> {
             );
         }
         if let Some((sdf, tol)) = solid {
+            let deepest = f
+                .positions
+                .par_iter()
+                .map(|p| (-sdf(*p)).max(0.0))
+                .reduce(|| 0.0, f32::max);
+            let best = self.report.deepest_in_solid.get_or_insert((0.0, rec.time));
+            if deepest > best.0 {
+                *best = (deepest, rec.time);
+            }
             let inside = particles_in_solid(&f.positions, sdf, tol);
             if let Some(&i) = inside.first() {
                 self.problem(

@@ -360,21 +360,25 @@ impl Validator<'_> {
             relax_pressure: cr.relax_pressure.unwrap_or(0.5) as f32,
             relax_velocity: cr.relax_velocity.unwrap_or(0.5) as f32,
         };
-        for (key, v) in [
+        // ω only scales the pressure it accumulates (the paper asks ω < 1); Ω sets the
+        // loop's step, whose real bound (κ_max < 2) `check_correction_stability` tests.
+        for (key, v, max) in [
             (
                 "solver.correction.relax_pressure",
                 correction.relax_pressure,
+                1.5,
             ),
             (
                 "solver.correction.relax_velocity",
                 correction.relax_velocity,
+                10.0,
             ),
         ] {
-            if !(v > 0.0 && v <= 1.5) {
+            if !(v > 0.0 && v <= max) {
                 return Err(self.bad(
                     key,
-                    format!("must be in (0, 1.5] (got {v})"),
-                    "use a relaxation factor below 1, e.g. 0.5",
+                    format!("must be in (0, {max}] (got {v})"),
+                    "use a relaxation factor in that range, e.g. 0.5",
                 ));
             }
         }

@@ -3,7 +3,8 @@
 //! With positions fixed, each iteration n computes
 //! * (11) `δp_i = c² δt [Σ_j m (v_i − v_j)·∇_i W_ij + ρ0 v_i·∇Ψ_i]` (the wall's velocity enters the divergence),
 //! * (12) `p_i += ω δp_i`,
-//! * (15) `v_i −= Ω δt [Σ_j m (δp_i/ρ_i² + δp_j/ρ_j²) ∇_i W_ij + ρ0 (2 δp_i/ρ_i²) ∇Ψ_i]`.
+//! * (15) `v_i −= Ω δt [Σ_j m (δp_i/ρ_i² + δp_j/ρ_j²) ∇_i W_ij + ρ0 (2 δp_i/ρ_i²) ∇Ψ_i]`,
+//!   with ρ_i taken as at least 0.9 ρ0 (see [`DENSITY_FLOOR`]).
 //!
 //! Eq 15 is printed in the paper as a difference form without the volume factor; the
 //! symmetric form used here is dimensionally consistent and, unlike the difference form,
@@ -15,6 +16,14 @@ use rayon::prelude::*;
 
 use super::params::Correction;
 use super::terms::PairCtx;
+
+/// Lower bound on ρ_i/ρ0 in the velocity update's δp_i/ρ_i². A light surface or splash
+/// particle beside a wall couples to itself with κ_i ≈ Ω c²δt² |G_i|² / ρ_i² (G_i = Σ m∇W +
+/// ρ0∇Ψ, one-sided there), which passes 2 for ρ_i ≲ 0.7 ρ0: without a floor the CASA 2009
+/// preview's loop diverged locally at t = 4.26 s. A floor of 1 weakens the correction of every
+/// surface particle and made the terrain preview fail its density guard at 0.83 s; 0.9 runs
+/// both (and bounds κ_i at 1.23× its value at ρ0).
+pub const DENSITY_FLOOR: f32 = 0.9;
 
 /// Per-iteration record of the divergence field before the iteration's velocity update.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -81,6 +90,7 @@ pub fn correct(
     let c2dt = ctx.params.sound_speed * ctx.params.sound_speed * dt;
     let (omega, big_omega) = (cfg.relax_pressure, cfg.relax_velocity);
     let rho0 = ctx.params.rest_density;
+    let floor = DENSITY_FLOOR * rho0;
     scratch.dp.resize(v.len(), 0.0);
     scratch.a.resize(v.len(), 0.0);
     let mut report = LoopReport {
@@ -100,7 +110,8 @@ pub fn correct(
             .for_each(|(i, ((dpi, pi), ai))| {
                 *dpi = c2dt * ctx.compression(i, vv);
                 *pi += omega * *dpi;
-                *ai = *dpi / (rho[i] * rho[i]);
+                let r = rho[i].max(floor);
+                *ai = *dpi / (r * r);
             });
         let max_dp = dp.par_iter().map(|d| d.abs()).reduce(|| 0.0, f32::max);
         if n == 0 {
