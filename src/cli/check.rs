@@ -19,19 +19,20 @@ pub struct CheckArgs {
 /// Run `pcsph check`: re-read the run directory, print a summary, or fail (exit 1) naming the
 /// files and their problems.
 pub fn run(args: &CheckArgs) -> crate::Result<()> {
-    let report = match &args.scene {
-        None => crate::export::check::check_run(&args.input)?,
-        Some(scene) => {
-            let setup = crate::scene::load(scene)?;
-            let spacing = crate::export::check::read_manifest(&args.input)?.spacing as f32;
-            match crate::pipeline::build_solid(&setup)? {
-                Some(solid) => crate::export::check::check_run_with_solid(
-                    &args.input,
-                    &|x| solid.distance(x),
-                    args.solid_tolerance * spacing,
-                )?,
-                None => crate::export::check::check_run(&args.input)?,
-            }
+    use crate::export::check::{check_run, check_run_with_solid, read_manifest};
+    let solid = match &args.scene {
+        Some(scene) => crate::pipeline::build_solid(&crate::scene::load(scene)?)?,
+        None => None,
+    };
+    let report = match solid {
+        None => check_run(&args.input)?,
+        Some(solid) => {
+            let spacing = read_manifest(&args.input)?.spacing as f32;
+            check_run_with_solid(
+                &args.input,
+                &|x| solid.distance(x),
+                args.solid_tolerance * spacing,
+            )?
         }
     };
     print!("{report}");

@@ -103,12 +103,17 @@ pub fn particles_in_solid(
     sdf: &(dyn Fn(Vec3A) -> f32 + Sync),
     tol: f32,
 ) -> Vec<usize> {
-    positions
-        .par_iter()
-        .enumerate()
-        .filter(|(_, p)| sdf(**p) < -tol)
-        .map(|(i, _)| i)
-        .collect()
+    deeper_than(&signed_distances(positions, sdf), tol)
+}
+
+/// `sdf` at every position (exact SDFs of terrains and meshes are costly: evaluate once).
+fn signed_distances(positions: &[Vec3A], sdf: &(dyn Fn(Vec3A) -> f32 + Sync)) -> Vec<f32> {
+    positions.par_iter().map(|&p| sdf(p)).collect()
+}
+
+/// Indices whose signed distance is below `-tol`.
+fn deeper_than(dist: &[f32], tol: f32) -> Vec<usize> {
+    (0..dist.len()).filter(|&i| dist[i] < -tol).collect()
 }
 
 /// Check a run directory (see the module docs). On any problem: an input error listing every
@@ -253,16 +258,13 @@ impl Ctx<'_> {
             );
         }
         if let Some((sdf, tol)) = solid {
-            let deepest = f
-                .positions
-                .par_iter()
-                .map(|p| (-sdf(*p)).max(0.0))
-                .reduce(|| 0.0, f32::max);
+            let dist = signed_distances(&f.positions, sdf);
+            let deepest = dist.iter().fold(0.0f32, |m, &d| m.max(-d));
             let best = self.report.deepest_in_solid.get_or_insert((0.0, rec.time));
             if deepest > best.0 {
                 *best = (deepest, rec.time);
             }
-            let inside = particles_in_solid(&f.positions, sdf, tol);
+            let inside = deeper_than(&dist, tol);
             if let Some(&i) = inside.first() {
                 self.problem(
                     path,
@@ -271,7 +273,7 @@ impl Ctx<'_> {
                         "{} particles inside a solid (first at {:?}, distance {})",
                         inside.len(),
                         f.positions[i],
-                        sdf(f.positions[i])
+                        dist[i]
                     ),
                     "particles entered a wall: check the boundary and the time step",
                 );
