@@ -11,7 +11,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::error::{Error, Result};
-use crate::export::frame::FrameView;
+use crate::export::frame::{FieldValues, FrameView};
 use crate::pipeline;
 use crate::scene::Setup;
 use crate::sph::params::Method;
@@ -76,6 +76,9 @@ pub struct BenchOptions {
     pub no_export: bool,
     /// Override the correction iterations of a `bao2009` scene.
     pub iterations: Option<u32>,
+    /// Start from this frame (`.vtu` or `.ply` of a run of the same scene and spacing)
+    /// instead of the scene's initial state: a fast phase's neighbour and wall costs.
+    pub from_frame: Option<PathBuf>,
 }
 
 impl Default for BenchOptions {
@@ -87,6 +90,7 @@ impl Default for BenchOptions {
             spacing: None,
             no_export: false,
             iterations: None,
+            from_frame: None,
         }
     }
 }
@@ -260,12 +264,61 @@ fn write_timed(setup: &Setup, solver: &Solver, dir: &Path) -> Result<ExportTimes
     Ok(ExportTimes { vtu, ply, pov_mesh })
 }
 
+/// Replace the solver's particles by a frame's positions and velocities. Density comes from the
+/// frame's `density` field, else from its `pressure` through the scene's EOS, else ρ0 (frames
+/// carry only the fields a scene asked for); the lists are rebuilt for the new state.
+fn load_frame_state(solver: &mut Solver, file: &Path) -> Result<()> {
+    let frame = crate::export::check::read_frame(file)?;
+    let n = frame.positions.len();
+    let missing =
+        |what: &str, fix: &str| Error::input(file, what, "the frame has no such field", fix);
+    let v =
+        match frame.field("velocity") {
+            Some(FieldValues::Vector(v)) => v.clone(),
+            _ => return Err(missing(
+                "velocity",
+                "bench from a frame of a run whose scene writes \"velocity\" in [output] fields",
+            )),
+        };
+    if n > solver.particles.len() {
+        return Err(Error::input(
+            file,
+            "",
+            format!(
+                "the frame has {n} particles, more than the {} the scene seeds at spacing {}",
+                solver.particles.len(),
+                solver.params.spacing
+            ),
+            "bench with the scene and --spacing of the run that wrote the frame",
+        ));
+    }
+    let params = &solver.params;
+    let rho: Vec<f32> = match (frame.field("density"), frame.field("pressure")) {
+        (Some(FieldValues::Scalar(r)), _) => r.clone(),
+        (_, Some(FieldValues::Scalar(p))) => {
+            p.iter().map(|&p| params.density_for_pressure(p)).collect()
+        }
+        _ => vec![params.rest_density; n],
+    };
+    let ps = &mut solver.particles;
+    ps.x = frame.positions;
+    ps.v = v;
+    ps.rho = rho;
+    ps.p = vec![0.0; n];
+    ps.id = (0..n as u32).collect();
+    solver.rebuild_neighbors();
+    Ok(())
+}
+
 /// Run the benchmark on the current rayon pool.
 pub fn run(opts: &BenchOptions) -> Result<BenchReport> {
     let setup = load_setup(opts)?;
     // The boundary comes from the disk cache as in `pcsph run` (built once on a first bench).
     let (mut solver, _) =
         pipeline::build_solver_cached(&setup, &crate::boundary::cache::default_dir())?;
+    if let Some(f) = &opts.from_frame {
+        load_frame_state(&mut solver, f)?;
+    }
     let rss_setup = peak_rss_bytes();
     let dt = solver.preferred_dt();
     for _ in 0..opts.warmup {

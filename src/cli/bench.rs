@@ -26,6 +26,10 @@ pub struct BenchArgs {
     /// Correction iterations (overrides a `bao2009` scene's `[solver.correction] iterations`).
     #[arg(long)]
     pub iterations: Option<u32>,
+    /// Start from a frame of a run (`.vtu`/`.ply` with velocities; same scene and spacing)
+    /// instead of the initial state, to time a fast phase (splashes rebuild the lists often).
+    #[arg(long)]
+    pub from_frame: Option<PathBuf>,
 }
 
 /// Run the benchmark and print its table.
@@ -45,6 +49,7 @@ pub fn run(a: &BenchArgs) -> crate::Result<()> {
         spacing: a.spacing,
         no_export: a.no_export,
         iterations: a.iterations,
+        from_frame: a.from_frame.clone(),
         ..Default::default()
     };
     // Threads: the global `--threads` flag (also accepted after `bench`) sizes the pool.

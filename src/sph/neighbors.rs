@@ -97,59 +97,96 @@ impl CellGrid {
         perm
     }
 
-    /// For each sorted particle i in `range` (ascending), call `pair(j, r²)` for every other
-    /// particle j closer than √r2max (ascending j), then `row_end(n)` with the number of
-    /// pairs so far.
+    /// Rows of the sorted particles in `range` (ascending): every other particle j closer
+    /// than √r2max, ascending j, appended to `j` with its r² in `r2`; `start` gets each row's
+    /// end. The vectors are used as buffers: their length is a high-water mark and the rows end
+    /// at the returned count.
+    ///
+    /// Per particle only the cells that meet its search sphere are scanned (rows of cells along
+    /// x, each cut to the sphere's chord at the row's nearest (y, z)): about half the 5³ cells
+    /// around its own. Pairs are appended without a branch (the write always happens, the count
+    /// moves only for a pair), so the unpredictable `r < 2h` test costs no mispredictions.
     #[inline]
     fn scan_rows(
         &self,
         x: &[Vec3A],
         range: std::ops::Range<usize>,
         r2max: f32,
-        mut pair: impl FnMut(u32, f32),
-        mut row_end: impl FnMut(u32),
-    ) {
-        let mut ranges = Vec::with_capacity(25);
-        let mut cell = [usize::MAX; 3];
-        let mut n = 0u32;
+        rows: (&mut Vec<u32>, &mut Vec<f32>, &mut Vec<u32>),
+    ) -> usize {
+        let (j, r2, start) = rows;
+        r2.resize(j.len(), 0.0);
+        let mut spans = Vec::with_capacity(25);
+        let mut n = 0usize;
         for i in range {
             let xi = x[i];
-            // Sorted particles share cells: the ranges change only with the cell.
-            let ci = self.coords(xi);
-            if ci != cell {
-                cell = ci;
-                self.ranges_near(ci, &mut ranges);
+            let need = n + self.spans_near(xi, r2max, &mut spans);
+            if j.len() < need {
+                // Grow by half again: the high-water mark settles after a few particles.
+                let len = need.max(j.len() + j.len() / 2);
+                j.resize(len, 0);
+                r2.resize(len, 0.0);
             }
-            for &(a, b) in &ranges {
+            for &(a, b) in &spans {
                 let (a, b) = (a as usize, b as usize);
                 for (k, &xj) in x[a..b].iter().enumerate() {
-                    let r2 = (xi - xj).length_squared();
-                    if r2 < r2max && a + k != i {
-                        pair((a + k) as u32, r2);
-                        n += 1;
-                    }
+                    let d2 = (xi - xj).length_squared();
+                    j[n] = (a + k) as u32;
+                    r2[n] = d2;
+                    n += (d2 < r2max && a + k != i) as usize;
                 }
             }
-            row_end(n);
+            start.push(n as u32);
         }
+        n
     }
 
-    /// The (up to (2 REACH + 1)^(d−1)) ranges of sorted particles in the cells around cell
-    /// `c`, in ascending order (cells along x are contiguous: one range per (y, z)).
+    /// The ranges of sorted particles in the cells that meet the sphere of radius √r2
+    /// around `xi`, ascending (one range per row of cells along x), into `out`; returns the
+    /// number of particles in them.
     #[inline]
-    fn ranges_near(&self, c: [usize; 3], out: &mut Vec<(u32, u32)>) {
+    fn spans_near(&self, xi: Vec3A, r2: f32, out: &mut Vec<(u32, u32)>) -> usize {
         out.clear();
-        let lo = |a: usize| c[a].saturating_sub(REACH);
-        let hi = |a: usize| (c[a] + REACH).min(self.dims[a] - 1);
-        for z in lo(2)..=hi(2) {
-            for y in lo(1)..=hi(1) {
-                let a = self.cell_start[self.index([lo(0), y, z])];
-                let b = self.cell_start[self.index([hi(0), y, z]) + 1];
+        // A margin against rounding in the cell bounds (the pair test itself is exact).
+        let r2 = r2 * (1.0 + 1e-4);
+        let r = r2.sqrt();
+        let f = (xi - self.origin) * self.inv_cell;
+        let cell = 1.0 / self.inv_cell;
+        let clamp = |v: f32, a: usize| (v.max(0.0) as usize).min(self.dims[a] - 1);
+        let span = |a: usize| {
+            (
+                clamp(f[a] - r * self.inv_cell, a),
+                clamp(f[a] + r * self.inv_cell, a),
+            )
+        };
+        // Squared distance from xi to the slab of cell c along axis a (0 inside it).
+        let gap2 = |a: usize, c: usize| {
+            let lo = self.origin[a] + c as f32 * cell;
+            let g = (lo - xi[a]).max(xi[a] - (lo + cell)).max(0.0);
+            g * g
+        };
+        let ((z0, z1), (y0, y1)) = (span(2), span(1));
+        let mut total = 0usize;
+        for z in z0..=z1 {
+            let gz = if self.dims[2] > 1 { gap2(2, z) } else { 0.0 };
+            for y in y0..=y1 {
+                let gyz = gz + if self.dims[1] > 1 { gap2(1, y) } else { 0.0 };
+                if gyz >= r2 {
+                    continue;
+                }
+                // The chord of the sphere along x at this row's nearest point.
+                let half = (r2 - gyz).sqrt() * self.inv_cell;
+                let x0 = clamp(f[0] - half, 0);
+                let x1 = clamp(f[0] + half, 0);
+                let a = self.cell_start[self.index([x0, y, z])];
+                let b = self.cell_start[self.index([x1, y, z]) + 1];
                 if b > a {
                     out.push((a, b));
+                    total += (b - a) as usize;
                 }
             }
         }
+        total
     }
 }
 
@@ -281,11 +318,11 @@ impl VerletLists {
         let r2max = self.radius * self.radius;
         for_each_chunk(&mut self.chunks, x.len(), |_, ch, range| {
             ch.start.clear();
-            ch.j.clear();
             ch.start.push(0);
-            let CandChunk { start, j } = ch;
-            grid.scan_rows(x, range, r2max, |k, _| j.push(k), |n| start.push(n));
-            // Rebuilds are rare: give back what the growth of the rows over-allocated.
+            let mut r2 = Vec::new();
+            let n = grid.scan_rows(x, range, r2max, (&mut ch.j, &mut r2, &mut ch.start));
+            ch.j.truncate(n);
+            // Rebuilds are rare: give back what the buffer over-allocated.
             ch.j.shrink_to_fit();
         });
         self.mark(x);
@@ -369,21 +406,9 @@ impl NeighborList {
         let r2max = kernel.support() * kernel.support();
         for_each_chunk(&mut self.chunks, x.len(), |_, ch, range| {
             ch.start.clear();
-            ch.j.clear();
-            ch.f.clear();
             ch.start.push(0);
-            let Chunk { start, j, f } = ch;
-            grid.scan_rows(
-                x,
-                range,
-                r2max,
-                |k, r2| {
-                    j.push(k);
-                    f.push(r2);
-                },
-                |n| start.push(n),
-            );
-            for f in ch.f.iter_mut() {
+            let n = grid.scan_rows(x, range, r2max, (&mut ch.j, &mut ch.f, &mut ch.start));
+            for f in ch.f[..n].iter_mut() {
                 *f = kernel.grad_factor(f.sqrt());
             }
         });
