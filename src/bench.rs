@@ -265,8 +265,9 @@ fn write_timed(setup: &Setup, solver: &Solver, dir: &Path) -> Result<ExportTimes
 }
 
 /// Replace the solver's particles by a frame's positions and velocities. Density comes from the
-/// frame's `density` field, else from its `pressure` through the scene's EOS, else ρ0 (frames
-/// carry only the fields a scene asked for); the lists are rebuilt for the new state.
+/// frame's `density` field, else from its `pressure` through the scene's EOS (approximate: the
+/// written pressure includes the correction loop's δp), else ρ0 (frames carry only the fields
+/// a scene asked for); the lists are rebuilt for the new state.
 fn load_frame_state(solver: &mut Solver, file: &Path) -> Result<()> {
     let frame = crate::export::check::read_frame(file)?;
     let n = frame.positions.len();

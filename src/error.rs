@@ -3,6 +3,7 @@
 //! * [`Error::Input`]: bad input (a scene key, a DEM, a mesh, a command-line value). The message
 //!   names the file, the place in it, what is wrong and how to fix it. Exit code 1.
 //! * [`Error::Unstable`]: the simulation blew up; carries the [`Diagnostic`]. Exit code 3.
+//! * [`Error::Interrupted`]: Ctrl-C or SIGTERM stopped a run between steps. Exit code 130.
 //! * [`Error::Io`]: an operating-system error on a named path. Exit code 1.
 
 use std::path::{Path, PathBuf};
@@ -65,6 +66,16 @@ pub enum Error {
     /// The simulation became unstable.
     #[error("simulation unstable: {0}")]
     Unstable(Box<Diagnostic>),
+    /// Stopped by Ctrl-C or SIGTERM between two steps (frames so far complete).
+    #[error(
+        "interrupted at step {step} (t = {time:.6} s); the frames written so far are complete"
+    )]
+    Interrupted {
+        /// Steps taken.
+        step: u64,
+        /// Simulated time reached (s).
+        time: f64,
+    },
 }
 
 impl Error {
@@ -91,10 +102,12 @@ impl Error {
         }
     }
 
-    /// Process exit code for this error: 3 for an unstable simulation, 1 otherwise.
+    /// Process exit code for this error: 3 for an unstable simulation, 130 for an interrupted
+    /// one (the shell's code for SIGINT), 1 otherwise.
     pub fn exit_code(&self) -> i32 {
         match self {
             Error::Unstable(_) => 3,
+            Error::Interrupted { .. } => 130,
             _ => 1,
         }
     }

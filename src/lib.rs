@@ -17,6 +17,7 @@ pub mod cli;
 pub mod error;
 pub mod export;
 pub mod geometry;
+pub mod interrupt;
 pub mod pipeline;
 pub mod run_dir;
 pub mod scene;

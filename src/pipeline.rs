@@ -371,6 +371,13 @@ pub fn run(setup: &Setup, opts: &RunOptions) -> Result<RunManifest> {
     'frames: for k in 0..=nframes {
         let t_frame = k as f64 / setup.fps;
         while solver.time < t_frame - 1e-9 {
+            if crate::interrupt::requested() {
+                result = Err(Error::Interrupted {
+                    step: solver.steps,
+                    time: solver.time,
+                });
+                break 'frames;
+            }
             let dt = solver.preferred_dt().min(t_frame - solver.time);
             match solver.step(dt) {
                 Ok(rep) => {
@@ -389,7 +396,7 @@ pub fn run(setup: &Setup, opts: &RunOptions) -> Result<RunManifest> {
                     );
                 }
                 Err(d) => {
-                    result = Err(d);
+                    result = Err(Error::Unstable(d));
                     break 'frames;
                 }
             }
@@ -435,13 +442,14 @@ pub fn run(setup: &Setup, opts: &RunOptions) -> Result<RunManifest> {
     update_manifest(&mut manifest, &solver, started);
     match result {
         Ok(()) => manifest.status = "completed".into(),
-        Err(ref d) => {
+        Err(Error::Unstable(ref d)) => {
             manifest.status = "unstable".into();
             manifest.failure = Some((**d).clone());
         }
+        Err(_) => manifest.status = "interrupted".into(),
     }
     write_manifest(&out, &manifest)?;
-    result.map_err(Error::Unstable)?;
+    result?;
     Ok(manifest)
 }
 

@@ -4,6 +4,9 @@
 
 use std::process::Command;
 
+mod common;
+
+use common::run_ok;
 use pcsph::export::frame::{FieldValues, FrameView};
 use pcsph::export::spec::PlyEncoding;
 
@@ -11,74 +14,40 @@ fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_pcsph"))
 }
 
-/// A small 3D dam break that writes PLY frames with velocities.
-const SCENE: &str = r#"
-name = "bench_frame"
-dim = 3
-
-[domain]
-min = [0.0, 0.0, 0.0]
-max = [0.8, 0.2, 0.4]
-
-[[fluid]]
-min = [0.0, 0.0, 0.0]
-max = [0.2, 0.2, 0.3]
-
-[[boundary]]
-type = "tank"
-min = [0.0, 0.0, 0.0]
-max = [0.8, 0.2, 0.4]
-open_top = true
-
-[physics]
-eos = "ideal_gas"
-sound_speed = "15 m/s"
-viscosity = 1e-6
-artificial_viscosity = 0.02
-
-[solver]
-method = "bao2009"
-spacing = "0.02 m"
-dt = "5e-4 s"
-
-[solver.correction]
-iterations = 5
-
-[frames]
-fps = 10
-end = "0.2 s"
-
-[output]
-formats = ["ply"]
-fields = ["velocity", "pressure"]
-"#;
-
-fn output_ok(cmd: &mut Command) -> String {
-    let out = cmd.output().expect("pcsph runs");
-    let text = format!(
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(out.status.success(), "{cmd:?} failed:\n{text}");
-    text
+/// The bench's built-in block (a 0.5 m column in a 1.2 m tank), writing PLY frames with
+/// velocities and densities (the state to restart from); run coarse (`--spacing 0.04`, about 1.5k particles).
+fn scene_text() -> String {
+    // At 4 cm spacing the impact on the far wall compresses the water by up to ~0.1 at
+    // c = 8 m/s (the default guard): give it room, the test is about the restart.
+    pcsph::bench::DEFAULT_SCENE.replace("formats = []", "formats = [\"ply\"]")
+        + "\n[guard]\nmax_density_error = 0.3\n"
 }
 
 #[test]
 fn bench_starts_from_a_run_frame_and_refuses_one_without_velocities() {
     let dir = tempfile::tempdir().unwrap();
     let scene = dir.path().join("bench_frame.toml");
-    std::fs::write(&scene, SCENE).unwrap();
+    std::fs::write(&scene, scene_text()).unwrap();
     let run = dir.path().join("run");
-    output_ok(
+    run_ok(
         bin()
-            .args(["run", "-q", "--threads", "2", "--out"])
+            .args([
+                "run",
+                "-q",
+                "--threads",
+                "2",
+                "--spacing",
+                "0.04",
+                "--until",
+                "0.2",
+            ])
+            .arg("--out")
             .arg(&run)
             .arg(&scene),
     );
 
-    // The frame at 0.2 s: the column has collapsed and is moving.
-    let frame_file = run.join("ply/frame_00002.ply");
+    // The frame at 0.2 s (25 fps): the column has collapsed and is moving.
+    let frame_file = run.join("ply/frame_00005.ply");
     let frame = pcsph::export::ply::read_ply(&frame_file).unwrap();
     let Some(FieldValues::Vector(v)) = frame.field("velocity") else {
         panic!("frame has no velocity");
@@ -90,9 +59,18 @@ fn bench_starts_from_a_run_frame_and_refuses_one_without_velocities() {
     );
 
     let json = dir.path().join("bench.json");
-    output_ok(
+    run_ok(
         bin()
-            .args(["bench", "--steps", "2", "--no-export", "--threads", "2"])
+            .args([
+                "bench",
+                "--steps",
+                "2",
+                "--no-export",
+                "--threads",
+                "2",
+                "--spacing",
+                "0.04",
+            ])
             .arg(&scene)
             .arg("--from-frame")
             .arg(&frame_file)
@@ -110,9 +88,18 @@ fn bench_starts_from_a_run_frame_and_refuses_one_without_velocities() {
     assert!(report["stages"]["neighbors"].as_f64().unwrap() > 0.0);
     // The collapsed column has other neighbourhoods than the initial lattice.
     let initial = dir.path().join("initial.json");
-    output_ok(
+    run_ok(
         bin()
-            .args(["bench", "--steps", "2", "--no-export", "--threads", "2"])
+            .args([
+                "bench",
+                "--steps",
+                "2",
+                "--no-export",
+                "--threads",
+                "2",
+                "--spacing",
+                "0.04",
+            ])
             .arg(&scene)
             .arg("--json")
             .arg(&initial),
@@ -138,7 +125,7 @@ fn bench_starts_from_a_run_frame_and_refuses_one_without_velocities() {
     };
     pcsph::export::ply::write_ply(&bare, &view, PlyEncoding::Binary).unwrap();
     let out = bin()
-        .args(["bench", "--steps", "1", "--no-export"])
+        .args(["bench", "--steps", "1", "--no-export", "--spacing", "0.04"])
         .arg(&scene)
         .arg("--from-frame")
         .arg(&bare)

@@ -53,6 +53,7 @@ pub fn run(a: &RunArgs) -> crate::Result<()> {
         quiet: a.quiet,
         cache_dir: None,
     };
+    crate::interrupt::install();
     let res = pipeline::run(&setup, &opts);
     match &res {
         Ok(m) => eprintln!(

@@ -62,7 +62,7 @@ pub struct RunManifest {
     pub formats: Vec<String>,
     /// The frame table.
     pub frames: Vec<FrameRecord>,
-    /// `running`, `completed` or `unstable`.
+    /// `running`, `completed`, `unstable` or `interrupted` (Ctrl-C / SIGTERM).
     pub status: String,
     /// Steps taken.
     pub steps: u64,

@@ -117,3 +117,15 @@ pub fn write_pov_frame(info: &RunInfo, spec: &OutputSpec, positions: &[Vec3A]) -
     sink.finish().unwrap();
     info.out_dir.join(&files[0])
 }
+
+/// Run `cmd`, assert it succeeded, and return its stdout and stderr.
+pub fn run_ok(cmd: &mut std::process::Command) -> String {
+    let out = cmd.output().expect("pcsph runs");
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(out.status.success(), "{cmd:?} failed:\n{text}");
+    text
+}
