@@ -2,6 +2,7 @@
 //! so the neighbour lists are rebuilt as in a run's fast phase), and refuses a frame without
 //! velocities with a clear error. No timed assertions: only what was benchmarked is checked.
 
+use std::path::Path;
 use std::process::Command;
 
 mod common;
@@ -21,6 +22,21 @@ fn scene_text() -> String {
     // c = 8 m/s (the default guard): give it room, the test is about the restart.
     pcsph::bench::DEFAULT_SCENE.replace("formats = []", "formats = [\"ply\"]")
         + "\n[guard]\nmax_density_error = 0.3\n"
+}
+
+/// `pcsph bench SCENE` (2 steps at 4 cm, optionally from a frame) and its JSON report.
+fn bench_json(scene: &Path, from: Option<&Path>, json: &Path) -> serde_json::Value {
+    let mut cmd = bin();
+    cmd.args(["bench", "--steps", "2", "--no-export", "--threads", "2"])
+        .args(["--spacing", "0.04"])
+        .arg(scene)
+        .arg("--json")
+        .arg(json);
+    if let Some(f) = from {
+        cmd.arg("--from-frame").arg(f);
+    }
+    run_ok(&mut cmd);
+    serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap()
 }
 
 #[test]
@@ -58,27 +74,7 @@ fn bench_starts_from_a_run_frame_and_refuses_one_without_velocities() {
         "the water should move at 0.2 s (max |v| = {vmax})"
     );
 
-    let json = dir.path().join("bench.json");
-    run_ok(
-        bin()
-            .args([
-                "bench",
-                "--steps",
-                "2",
-                "--no-export",
-                "--threads",
-                "2",
-                "--spacing",
-                "0.04",
-            ])
-            .arg(&scene)
-            .arg("--from-frame")
-            .arg(&frame_file)
-            .arg("--json")
-            .arg(&json),
-    );
-    let report: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let report = bench_json(&scene, Some(&frame_file), &dir.path().join("bench.json"));
     assert_eq!(
         report["particles"].as_u64(),
         Some(frame.positions.len() as u64),
@@ -87,25 +83,7 @@ fn bench_starts_from_a_run_frame_and_refuses_one_without_velocities() {
     assert_eq!(report["steps"].as_u64(), Some(2));
     assert!(report["stages"]["neighbors"].as_f64().unwrap() > 0.0);
     // The collapsed column has other neighbourhoods than the initial lattice.
-    let initial = dir.path().join("initial.json");
-    run_ok(
-        bin()
-            .args([
-                "bench",
-                "--steps",
-                "2",
-                "--no-export",
-                "--threads",
-                "2",
-                "--spacing",
-                "0.04",
-            ])
-            .arg(&scene)
-            .arg("--json")
-            .arg(&initial),
-    );
-    let initial: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&initial).unwrap()).unwrap();
+    let initial = bench_json(&scene, None, &dir.path().join("initial.json"));
     let (n0, n1) = (
         initial["mean_neighbors"].as_f64().unwrap(),
         report["mean_neighbors"].as_f64().unwrap(),
