@@ -121,12 +121,7 @@ impl CellGrid {
         for i in range {
             let xi = x[i];
             let need = n + self.spans_near(xi, r2max, &mut spans);
-            if j.len() < need {
-                // Grow by half again: the high-water mark settles after a few particles.
-                let len = need.max(j.len() + j.len() / 2);
-                j.resize(len, 0);
-                r2.resize(len, 0.0);
-            }
+            grow_buffers(j, r2, need);
             for &(a, b) in &spans {
                 let (a, b) = (a as usize, b as usize);
                 for (k, &xj) in x[a..b].iter().enumerate() {
@@ -187,6 +182,20 @@ impl CellGrid {
             }
         }
         total
+    }
+}
+
+/// Make the row buffers `j` and `f` at least `need` long, growing them by an eighth at least
+/// and allocating exactly that (a buffer's length is its high-water mark: it stays a little
+/// above the pairs it holds, not up to twice, as `Vec`'s doubling would leave it).
+#[inline]
+fn grow_buffers(j: &mut Vec<u32>, f: &mut Vec<f32>, need: usize) {
+    if j.len() < need || f.len() < need {
+        let len = need.max(j.len() + j.len() / 8);
+        j.reserve_exact(len - j.len());
+        f.reserve_exact(len.saturating_sub(f.len()));
+        j.resize(len, 0);
+        f.resize(len, 0.0);
     }
 }
 
@@ -419,24 +428,18 @@ impl NeighborList {
     pub fn refresh(&mut self, x: &[Vec3A], cand: &VerletLists, kernel: &CubicSpline) {
         let r2max = kernel.support() * kernel.support();
         for_each_chunk(&mut self.chunks, x.len(), |c, ch, range| {
-            // Rows are written into buffers sized for all candidates (no capacity checks per
-            // pair, branch-free append); the buffers keep that length between steps (no
-            // refill) and `start` marks where the rows end.
+            // Rows are written into buffers with room for the row's candidates (one check per
+            // row, none per pair: branch-free append); the buffers keep their length between
+            // steps (no refill), about the exact pairs plus one row, and `start` marks where
+            // the rows end.
             let cc = &cand.chunks[c];
-            let total = cc.j.len();
             ch.start.clear();
             ch.start.push(0);
-            if ch.j.len() < total {
-                // Exact capacity (no doubling): the rows never hold more than the candidates.
-                ch.j.reserve_exact(total - ch.j.len());
-                ch.f.reserve_exact(total - ch.f.len());
-                ch.j.resize(total, 0);
-                ch.f.resize(total, 0.0);
-            }
             let mut n = 0usize;
             for (k, i) in range.enumerate() {
                 let xi = x[i];
                 let row = &cc.j[cc.start[k] as usize..cc.start[k + 1] as usize];
+                grow_buffers(&mut ch.j, &mut ch.f, n + row.len());
                 for &j in row {
                     let r2 = (xi - x[j as usize]).length_squared();
                     ch.j[n] = j;
