@@ -103,17 +103,19 @@ pub fn correct(
         // (11) and (12): pressure correction from the current velocity field.
         let dp = &mut scratch.dp;
         let vv: &[Vec3A] = v;
-        dp.par_iter_mut()
+        let max_dp = dp
+            .par_iter_mut()
             .zip(p.par_iter_mut())
             .zip(scratch.a.par_iter_mut())
             .enumerate()
-            .for_each(|(i, ((dpi, pi), ai))| {
+            .map(|(i, ((dpi, pi), ai))| {
                 *dpi = c2dt * ctx.compression(i, vv);
                 *pi += omega * *dpi;
                 let r = rho[i].max(floor);
                 *ai = *dpi / (r * r);
-            });
-        let max_dp = dp.par_iter().map(|d| d.abs()).reduce(|| 0.0, f32::max);
+                dpi.abs()
+            })
+            .reduce(|| 0.0, f32::max);
         if n == 0 {
             report.first_max_dp = max_dp;
         }

@@ -2,7 +2,7 @@
 //! Morris (2000), as Bao et al. (2009) use it (eqs 16 and 17).
 //!
 //! Per particle, in three gathers over the neighbour list (W_ij is computed from r_ij on the
-//! fly; the lists store j and F_ij with ∇_i W_ij = F_ij (x_i − x_j)):
+//! fly where needed; the lists store j and F_ij with ∇_i W_ij = F_ij (x_i − x_j)):
 //! 1. colour `c_i = Σ_j (m/ρ_j) W_ij` (i included, so an interior particle has c ≈ 1) and
 //!    normal `n_i = ∇c_i = Σ_j (m/ρ_j) ∇_i W_ij` (i excluded: ∇W(0) = 0). n points into the
 //!    fluid.
@@ -46,31 +46,41 @@ pub struct SurfaceScratch {
     pub force: Vec<Vec3A>,
 }
 
-/// Pass 1: colour and normal of every particle into `s.colour`, `s.normal`.
-pub fn colour_field(ctx: &PairCtx, rho: &[f32], kernel: &CubicSpline, s: &mut SurfaceScratch) {
+/// Pass 1: the normal of every particle into `s.normal` and, when `with_colour`, its colour
+/// into `s.colour` (only eq 16's Laplacian form needs c; the normal needs no W_ij, so the
+/// default form skips a square root and a kernel evaluation per pair).
+pub fn colour_field(
+    ctx: &PairCtx,
+    rho: &[f32],
+    kernel: &CubicSpline,
+    s: &mut SurfaceScratch,
+    with_colour: bool,
+) {
     let n = ctx.x.len();
     let m = ctx.params.mass;
     let w0 = kernel.w(0.0);
-    s.colour.resize(n, 0.0);
+    s.colour.resize(if with_colour { n } else { 0 }, 0.0);
     s.normal.resize(n, Vec3A::ZERO);
-    s.colour
-        .par_iter_mut()
-        .zip(s.normal.par_iter_mut())
-        .enumerate()
-        .for_each(|(i, (c, nv))| {
-            let row = ctx.nl.of(i);
+    s.normal.par_iter_mut().enumerate().for_each(|(i, nv)| {
+        let row = ctx.nl.of(i);
+        let xi = ctx.x[i];
+        let mut g = Vec3A::ZERO;
+        for (j, f) in row.iter() {
+            g += ((1.0 / rho[j]) * f) * (xi - ctx.x[j]);
+        }
+        *nv = m * g;
+    });
+    if with_colour {
+        s.colour.par_iter_mut().enumerate().for_each(|(i, c)| {
             let xi = ctx.x[i];
             let mut cs = w0 / rho[i];
-            let mut g = Vec3A::ZERO;
-            for (j, f) in row.iter() {
-                let xij = xi - ctx.x[j];
-                let vj = 1.0 / rho[j];
-                cs += vj * kernel.w(xij.length());
-                g += (vj * f) * xij;
+            for &j in ctx.nl.of(i).j {
+                let j = j as usize;
+                cs += (1.0 / rho[j]) * kernel.w((xi - ctx.x[j]).length());
             }
             *c = m * cs;
-            *nv = m * g;
         });
+    }
 }
 
 /// How the curvature `κ = −∇²c/|n|` of eq 16 is discretised.
@@ -94,13 +104,13 @@ pub fn add_acceleration(
     s: &mut SurfaceScratch,
     acc: &mut [Vec3A],
 ) {
-    colour_field(ctx, rho, kernel, s);
+    let div_form = form == Curvature::NormalDivergence;
+    colour_field(ctx, rho, kernel, s, !div_form);
     let n = ctx.x.len();
     let m = ctx.params.mass;
     let min_n = NORMAL_THRESHOLD / ctx.params.h;
     s.force.resize(n, Vec3A::ZERO);
     let (colour, normal) = (&s.colour, &s.normal);
-    let div_form = form == Curvature::NormalDivergence;
     s.force.par_iter_mut().enumerate().for_each(|(i, f)| {
         let nv = normal[i];
         let len = nv.length();
@@ -136,6 +146,11 @@ pub fn add_acceleration(
     let w0 = kernel.w(0.0);
     acc.par_iter_mut().enumerate().for_each(|(i, a)| {
         let row = ctx.nl.of(i);
+        // Deep inside (no surface particle in reach) the smoothed force is exactly zero.
+        let zero = |k: usize| force[k] == Vec3A::ZERO;
+        if zero(i) && row.j.iter().all(|&j| zero(j as usize)) {
+            return;
+        }
         let xi = ctx.x[i];
         let (mut num, mut den) = (w0 * force[i], w0);
         for &j in row.j {

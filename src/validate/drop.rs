@@ -186,7 +186,7 @@ pub fn run(spacing: Option<f32>, until: Option<f64>) -> Result<DropRun> {
     let v0 = solver.summary().total_volume;
     let surface = |s: &crate::sph::solver::Solver| -> f64 {
         let mut sc = SurfaceScratch::default();
-        colour_field(&s.ctx(), &s.particles.rho, &s.kernel, &mut sc);
+        colour_field(&s.ctx(), &s.particles.rho, &s.kernel, &mut sc, false);
         let lim = NORMAL_THRESHOLD / s.params.h;
         let x = &s.particles.x;
         let n = x.len() as f64;
