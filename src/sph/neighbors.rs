@@ -233,9 +233,11 @@ pub struct VerletLists {
     radius: f32,
     x_ref: Vec<Vec3A>,
     chunks: Vec<CandChunk>,
-    /// Largest squared displacement since the last rebuild, and the steps it took.
-    moved2: f32,
+    /// Steps since the last rebuild.
     steps_since: u32,
+    /// The last measured largest displacement per step (kept across a change of the particle
+    /// count, which forces a rebuild without a measurement).
+    per_step: Option<f32>,
     /// Rebuilds so far (sort + candidate lists, or sort + exact rows without the skin).
     pub rebuilds: u64,
 }
@@ -283,23 +285,24 @@ impl VerletLists {
             .zip(self.x_ref.par_iter())
             .map(|(a, b)| (*a - *b).length_squared())
             .reduce(|| 0.0, f32::max);
-        self.moved2 = max2;
         self.steps_since += 1;
+        self.per_step = Some(max2.sqrt() / self.steps_since as f32);
         let lim = 0.49 * self.skin;
         !self.active() || max2.is_nan() || max2 >= lim * lim
     }
 
     /// Whether the rebuild now should build candidate rows: the last measured speed lets them
-    /// last at least [`MIN_REUSE`] steps (or nothing has been measured yet).
+    /// last at least [`MIN_REUSE`] steps (or nothing has been measured yet). A rebuild forced
+    /// by particles leaving the domain keeps the speed measured before it: otherwise each such
+    /// step of a fast flow would build candidates that last one step.
     pub fn skin_pays(&self) -> bool {
         if self.skin <= 0.0 {
             return false;
         }
-        if self.steps_since == 0 {
-            return true;
+        match self.per_step {
+            None => true,
+            Some(d) => d.is_finite() && MIN_REUSE * d < 0.49 * self.skin,
         }
-        let per_step = self.moved2.sqrt() / self.steps_since as f32;
-        per_step.is_finite() && MIN_REUSE * per_step < 0.49 * self.skin
     }
 
     /// Record a rebuild of exact rows without candidates at sorted positions `x`.
@@ -317,7 +320,6 @@ impl VerletLists {
         self.x_ref.clear();
         self.x_ref.extend_from_slice(x);
         self.steps_since = 0;
-        self.moved2 = 0.0;
         self.rebuilds += 1;
     }
 

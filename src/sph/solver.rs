@@ -126,6 +126,9 @@ pub struct Solver {
     grid: CellGrid,
     verlet: VerletLists,
     nl: NeighborList,
+    /// The lists and wall samples are those of the current positions (set by an update, cleared
+    /// when the step moves the particles): a step after a removal does not rebuild them twice.
+    lists_current: bool,
     walls: Vec<BoundarySample>,
     acc: Vec<Vec3A>,
     p_wall: Vec<f32>,
@@ -192,6 +195,7 @@ impl Solver {
             grid,
             verlet,
             nl: NeighborList::default(),
+            lists_current: false,
             walls: Vec::new(),
             acc: Vec::new(),
             p_wall: Vec::new(),
@@ -265,6 +269,7 @@ impl Solver {
                 .for_each(|(w, &x)| *w = b.sample(x));
             self.stages.add("walls", t);
         }
+        self.lists_current = true;
     }
 
     /// The neighbour lists of the current (sorted) state.
@@ -317,7 +322,7 @@ impl Solver {
 
     /// Advance by `dt`. On failure the state is left as it was after the failing step.
     pub fn step(&mut self, dt: f64) -> Result<StepReport, Box<Diagnostic>> {
-        if self.steps > 0 {
+        if !self.lists_current {
             self.update_neighbors(false);
         }
         let n = self.particles.len();
@@ -442,12 +447,14 @@ impl Solver {
         ps.x.par_iter_mut()
             .zip(ps.v.par_iter())
             .for_each(|(x, v)| *x += dtf * *v);
+        self.lists_current = false;
         let hits_x = self.project_out_of_solids()?;
         self.wall_guard_hits += hits_v + hits_x;
-        self.remove_through_open_sides();
         self.time += dt;
         self.steps += 1;
         self.stages.add("integrate", t);
+        // Timed as `neighbors` (the lists are updated for the remaining particles).
+        self.remove_through_open_sides();
 
         let t = Instant::now();
         let res = self.guard();
@@ -485,8 +492,12 @@ impl Solver {
         retain(&mut ps.rho, &keep);
         retain(&mut ps.p, &keep);
         retain(&mut ps.id, &keep);
+        if self.walls.len() == keep.len() {
+            // Sampled at these positions by the projection just before: keep, do not resample.
+            retain(&mut self.walls, &keep);
+        }
         self.removed_particles += (keep.len() - kept) as u64;
-        self.refresh_neighbors();
+        self.update_neighbors(false);
     }
 
     /// Zero the velocity component into a wall for particles closer than dx/4 to it.
