@@ -1,12 +1,13 @@
-// pcsph shot: a drop falling into a pool. Low close-up view, level with the pool surface.
+// pcsph shot: a drop floating in zero gravity at the domain centre (Bao et al. 2009,
+// experiment 3). Close-up aimed at the centre, slightly from above, the floor far below.
 #version 3.7;
 global_settings { assumed_gamma 1.0 max_trace_level 14 }
 #include "water.inc"
 
 camera {
   perspective
-  location DomainCenter + <0.15 * DomainExtent, -0.05 * DomainSize.y, -1.05 * DomainExtent>
-  look_at DomainCenter - <0, 0.15 * DomainSize.y, 0>
+  location DomainCenter + <0.15 * DomainExtent, 0.1 * DomainSize.y, -1.05 * DomainExtent>
+  look_at DomainCenter
   right x * image_width / image_height
   angle 48
 }
