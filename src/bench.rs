@@ -271,16 +271,15 @@ fn write_timed(setup: &Setup, solver: &Solver, dir: &Path) -> Result<ExportTimes
 fn load_frame_state(solver: &mut Solver, file: &Path) -> Result<()> {
     let frame = crate::export::check::read_frame(file)?;
     let n = frame.positions.len();
-    let missing =
-        |what: &str, fix: &str| Error::input(file, what, "the frame has no such field", fix);
-    let v =
-        match frame.field("velocity") {
-            Some(FieldValues::Vector(v)) => v.clone(),
-            _ => return Err(missing(
-                "velocity",
-                "bench from a frame of a run whose scene writes \"velocity\" in [output] fields",
-            )),
-        };
+    let Some(FieldValues::Vector(v)) = frame.field("velocity") else {
+        return Err(Error::input(
+            file,
+            "velocity",
+            "the frame has no such field",
+            "bench from a frame of a run whose scene writes \"velocity\" in [output] fields",
+        ));
+    };
+    let v = v.clone();
     if n > solver.particles.len() {
         return Err(Error::input(
             file,

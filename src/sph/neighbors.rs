@@ -24,8 +24,9 @@ use super::kernel::CubicSpline;
 pub const CHUNK: usize = 1024;
 
 /// Cells per search radius: a particle's neighbours lie within `REACH` cells of its own.
-/// Half-radius cells scan 5³ cells of (R/2)³ = 15.6 R³ per particle instead of the 27 R³ of
-/// radius-sized cells: 1.7× fewer distance tests in every rebuild.
+/// Half-radius cells fit the search sphere more tightly than radius-sized ones (the scan keeps
+/// only the cells that meet it, [`CellGrid::scan_rows`]); a third of the radius was slower
+/// (more rows per particle, and a cell order that made the pair passes slower).
 const REACH: usize = 2;
 
 /// A uniform grid of cells of side `radius / REACH` over a fixed box.
@@ -103,7 +104,7 @@ impl CellGrid {
     /// at the returned count.
     ///
     /// Per particle only the cells that meet its search sphere are scanned (rows of cells along
-    /// x, each cut to the sphere's chord at the row's nearest (y, z)): about half the 5³ cells
+    /// x, each cut to the sphere's chord at the row's nearest (y, z)): about 60 % of the 5³ cells
     /// around its own. Pairs are appended without a branch (the write always happens, the count
     /// moves only for a pair), so the unpredictable `r < 2h` test costs no mispredictions.
     #[inline]
