@@ -6,7 +6,7 @@ global_settings { assumed_gamma 1.0 max_trace_level 14 }
 
 camera {
   perspective
-  location DomainCenter + <0.15 * DomainExtent, 0.1 * DomainSize.y, -1.05 * DomainExtent>
+  location DomainCenter + <0.2 * DomainExtent, 0.13 * DomainSize.y, -1.4 * DomainExtent>
   look_at DomainCenter
   right x * image_width / image_height
   angle 48

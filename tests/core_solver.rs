@@ -310,7 +310,7 @@ fn dam_break_front_and_noise_at_coarse_spacing() {
     }
     // Measured ratio: 0.71 at this spacing (1250 particles; noise 0.117 vs 0.165). With the
     // plain Shepard wall pressure it was 0.52 (0.114 vs 0.217): carrying the neighbours'
-    // pressure hydrostatically to the particle (`PairCtx::shepard_pressure`) mostly removes
+    // pressure hydrostatically to the particle (`PairCtx::acceleration`) mostly removes
     // the uncorrected run's wall-layer noise. The paper shows the contrast qualitatively
     // (Figure 2).
     assert!(

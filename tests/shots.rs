@@ -218,3 +218,59 @@ fn bad_open_side_is_an_input_error() {
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("domain.open") && e.contains("z+"), "{e}");
 }
+
+/// A free drop in zero gravity must not move as a whole: the surface-tension force (eqs 16–17
+/// are not pairwise antisymmetric) has its net force removed, and pressure, viscosity and the
+/// correction are pairwise antisymmetric. Without the removal the preview drop's mean velocity
+/// reached 1.4 mm/s by t = 0.11 s (0.3 mm of drift by 0.05 s at full size). Read back from
+/// the PLY frames: the centroid and the mean velocity stay at zero.
+#[test]
+fn drop_keeps_its_centroid() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("drop.toml");
+    let text = std::fs::read_to_string("scenes/drop.toml").unwrap();
+    std::fs::write(
+        &scene,
+        text.replace("formats = [\"pov\"]", "formats = [\"ply\"]"),
+    )
+    .unwrap();
+    let out = dir.path().join("run");
+    let o = out.to_str().unwrap();
+    let s = scene.to_str().unwrap();
+    ok(
+        &pcsph(&["run", s, "--preview", "--until", "0.115", "--out", o, "-q"]),
+        "drop run",
+    );
+    let m: RunManifest =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    let last = m.frames.last().unwrap();
+    assert!(
+        last.time > 0.11 && last.max_speed > 0.05,
+        "the drop oscillates"
+    );
+    for f in &m.frames {
+        let frame = pcsph::export::check::read_frame(&out.join(&f.files[0])).unwrap();
+        let n = frame.positions.len() as f32;
+        let centroid = frame.positions.iter().sum::<glam::Vec3A>() / n;
+        let v = frame
+            .fields
+            .iter()
+            .find_map(|(name, vals)| match (name.as_str(), vals) {
+                ("velocity", pcsph::export::frame::FieldValues::Vector(v)) => Some(v),
+                _ => None,
+            })
+            .expect("velocity field");
+        let mean_v = v.iter().sum::<glam::Vec3A>() / n;
+        // 1e-3 of the preview spacing (0.5 mm), 1e-3 of the oscillation speeds.
+        assert!(
+            centroid.length() < 5e-7,
+            "t = {}: centroid {centroid}",
+            f.time
+        );
+        assert!(
+            mean_v.length() < 1e-4,
+            "t = {}: mean velocity {mean_v}",
+            f.time
+        );
+    }
+}

@@ -131,7 +131,6 @@ pub struct Solver {
     lists_current: bool,
     walls: Vec<BoundarySample>,
     acc: Vec<Vec3A>,
-    p_wall: Vec<f32>,
     p_over_rho2: Vec<f32>,
     drho: Vec<f32>,
     scratch: Scratch,
@@ -198,7 +197,6 @@ impl Solver {
             lists_current: false,
             walls: Vec::new(),
             acc: Vec::new(),
-            p_wall: Vec::new(),
             p_over_rho2: Vec::new(),
             drho: Vec::new(),
             scratch: Scratch::default(),
@@ -341,13 +339,12 @@ impl Solver {
                 walls: &self.walls,
                 params: &self.params,
             };
-            terms::wall_pressure(&ctx, p, &self.kernel, &mut self.p_wall);
             terms::accelerations(
                 &ctx,
                 v,
                 rho,
                 p,
-                &self.p_wall,
+                &self.kernel,
                 &mut self.p_over_rho2,
                 &mut self.acc,
             );

@@ -44,6 +44,8 @@ pub struct SurfaceScratch {
     pub normal: Vec<Vec3A>,
     /// Unsmoothed eq-16 force per volume.
     pub force: Vec<Vec3A>,
+    /// Smoothed (eq 17) surface acceleration, net force removed.
+    pub accel: Vec<Vec3A>,
 }
 
 /// Pass 1: the normal of every particle into `s.normal` and, when `with_colour`, its colour
@@ -94,8 +96,8 @@ pub enum Curvature {
     Laplacian,
 }
 
-/// The smoothed surface-tension acceleration (eqs 16, 17) for coefficient `sigma` (N/m),
-/// added to `acc`.
+/// The smoothed surface-tension acceleration (eqs 16, 17) for coefficient `sigma` (N/m), with
+/// its net force removed ([`remove_net_force`]), added to `acc`.
 pub fn add_acceleration(
     ctx: &PairCtx,
     rho: &[f32],
@@ -144,11 +146,13 @@ pub fn add_acceleration(
     });
     let force = &s.force;
     let w0 = kernel.w(0.0);
-    acc.par_iter_mut().enumerate().for_each(|(i, a)| {
+    s.accel.resize(n, Vec3A::ZERO);
+    s.accel.par_iter_mut().enumerate().for_each(|(i, a)| {
         let row = ctx.nl.of(i);
         // Deep inside (no surface particle in reach) the smoothed force is exactly zero.
         let zero = |k: usize| force[k] == Vec3A::ZERO;
         if zero(i) && row.j.iter().all(|&j| zero(j as usize)) {
+            *a = Vec3A::ZERO;
             return;
         }
         let xi = ctx.x[i];
@@ -159,6 +163,36 @@ pub fn add_acceleration(
             num += w * force[j];
             den += w;
         }
-        *a += num / (den * rho[i]);
+        *a = num / (den * rho[i]);
     });
+    remove_net_force(&mut s.accel);
+    acc.par_iter_mut()
+        .zip(s.accel.par_iter())
+        .for_each(|(a, st)| *a += *st);
+}
+
+/// Remove the net force from the surface accelerations `a` (equal masses: Σ a ∝ Σ F), spread
+/// evenly over the particles that carry one.
+///
+/// For a closed surface ∮ κ n dA = 0, but eqs 16–17 are not pairwise antisymmetric: their
+/// discrete sum leaves a residual that, unchecked, accelerates a free drop as a whole
+/// (measured on the full-size cube drop: its centroid moved 0.3 mm by t = 0.05 s in zero
+/// gravity and the drop drifted out of its ±6 mm domain by t = 0.1 s). The sum runs in index
+/// order in f64, so the result does not depend on the thread count. With several separate
+/// bodies the correction is shared between them (it is a global momentum fix).
+fn remove_net_force(a: &mut [Vec3A]) {
+    let (mut sum, mut carriers) = ([0.0f64; 3], 0usize);
+    for ai in a.iter().filter(|ai| **ai != Vec3A::ZERO) {
+        for (s, c) in sum.iter_mut().zip(ai.to_array()) {
+            *s += c as f64;
+        }
+        carriers += 1;
+    }
+    if carriers == 0 {
+        return;
+    }
+    let shift = Vec3A::new(sum[0] as f32, sum[1] as f32, sum[2] as f32) / carriers as f32;
+    a.par_iter_mut()
+        .filter(|ai| **ai != Vec3A::ZERO)
+        .for_each(|ai| *ai -= shift);
 }

@@ -56,24 +56,30 @@ impl PairCtx<'_> {
     /// free slip at walls) minus the wall's
     /// `ρ0/ρ_i² ∫_solid (p_i + p_b(y)) ∇W dy = ρ0/ρ_i² ((p_i + p_w,i) ∇Ψ_i + ρ_i G_i)`, where the
     /// wall pressure `p_w,i` is the Shepard average of the neighbourhood's pressure carried
-    /// hydrostatically to x_i ([`PairCtx::shepard_pressure`]) and extrapolated on into the
-    /// wall, `p_b(y) = p_w,i + ρ_i g·(y − x_i)` (Adami et al. 2012 do the same for wall
-    /// particles). Mirroring the particle's own p_i instead feeds its pressure straight back
-    /// into its wall force and grows a wall-layer instability (measured: kinetic
+    /// hydrostatically to x_i, `Σ_j W_ij (p_j + ρ0 g·(x_i − x_j)) / Σ_j W_ij` (i included;
+    /// Adami et al. 2012), and extrapolated on into the wall, `p_b(y) = p_w,i + ρ_i g·(y − x_i)`
+    /// (Adami et al. do the same for wall particles). Without the carry the average is the
+    /// pressure at the neighbourhood's centroid, which next to a floor lies above x_i: the wall
+    /// then pushes too weakly (measured at t = 0 in the bowl: −1.4 m/s² along the normal within
+    /// dx/2 of the wall). Mirroring the particle's own p_i instead feeds its pressure straight
+    /// back into its wall force and grows a wall-layer instability (measured: kinetic
     /// energy ×100 every 0.05 s in a closed compressed tank). The wall only
     /// pushes: negative pressures would glue free-surface particles to it.
     ///
-    /// `p_over_rho2` holds `p_j/ρ_j²` per particle; `VISC` selects the
-    /// viscosity term at compile time so that inviscid runs pay nothing for it.
+    /// `p_over_rho2` holds `p_j/ρ_j²` per particle. `VISC` selects the viscosity term and
+    /// `WALL` the wall term (a particle with Ψ_i > 0) at compile time, so that inviscid runs and
+    /// particles away from walls pay nothing for them; the Shepard sums share the force pass's
+    /// loop over the row.
     #[inline(always)]
-    pub fn acceleration<const VISC: bool>(
+    #[allow(clippy::too_many_arguments)]
+    pub fn acceleration<const VISC: bool, const WALL: bool>(
         &self,
         i: usize,
         v: &[Vec3A],
         rho: &[f32],
         p: &[f32],
-        p_wall: &[f32],
         p_over_rho2: &[f32],
+        kernel: &super::kernel::CubicSpline,
     ) -> Vec3A {
         let row = self.nl.of(i);
         let (xi, vi) = (self.x[i], v[i]);
@@ -82,6 +88,9 @@ impl PairCtx<'_> {
         let ai = p_over_rho2[i];
         let eps = 0.01 * self.params.h * self.params.h;
         let kv = 2.0 * (self.params.dim as f32 + 2.0) * self.params.effective_viscosity();
+        let rho_g = self.params.rest_density * Vec3A::from(self.params.gravity);
+        let w0 = kernel.w(0.0);
+        let (mut num, mut den) = (w0 * p[i], w0);
         let mut s = Vec3A::ZERO;
         for (j, fij) in row.iter() {
             let xij = xi - self.x[j];
@@ -90,9 +99,15 @@ impl PairCtx<'_> {
                 c += kv * monaghan(vi - v[j], xij, rho[j], eps);
             }
             s += (fij * c) * xij;
+            if WALL {
+                let w = kernel.w(xij.length());
+                num += w * (p[j] + rho_g.dot(xij));
+                den += w;
+            }
         }
         let mut out = Vec3A::from(self.params.gravity) + self.params.mass * s;
-        if let Some(&pw) = p_wall.get(i) {
+        if WALL {
+            let pw = num / den;
             let w = self.wall(i);
             out -= (self.params.rest_density / (rho[i] * rho[i]))
                 * ((p[i] + pw).max(0.0) * w.grad_psi + rho[i] * w.hydro);
@@ -112,31 +127,6 @@ impl PairCtx<'_> {
             s += (f * (ai + q[j] / (rho[j] * rho[j]))) * (xi - self.x[j]);
         }
         self.params.mass * s
-    }
-
-    /// Shepard-averaged pressure of i's neighbourhood (i included), each neighbour's pressure
-    /// carried hydrostatically to x_i: `Σ_j W_ij (p_j + ρ0 g·(x_i − x_j)) / Σ_j W_ij` (Adami et
-    /// al. 2012). Without the carry the average is the pressure at the neighbourhood's
-    /// centroid, which next to a floor lies above x_i: the wall then pushes too weakly
-    /// (measured at t = 0 in the bowl: −1.4 m/s² along the normal within dx/2 of the wall).
-    #[inline]
-    pub fn shepard_pressure(
-        &self,
-        i: usize,
-        p: &[f32],
-        kernel: &super::kernel::CubicSpline,
-    ) -> f32 {
-        let row = self.nl.of(i);
-        let rho_g = self.params.rest_density * Vec3A::from(self.params.gravity);
-        let w0 = kernel.w(0.0);
-        let (mut num, mut den) = (w0 * p[i], w0);
-        for &j in row.j {
-            let xij = self.x[i] - self.x[j as usize];
-            let w = kernel.w(xij.length());
-            num += w * (p[j as usize] + rho_g.dot(xij));
-            den += w;
-        }
-        num / den
     }
 
     /// Laminar viscosity `2(d+2) ν Σ_j (m/ρ_j) (v_ij·x_ij)/(r² + 0.01h²) ∇_i W_ij` (Monaghan's
@@ -169,36 +159,14 @@ pub fn equation_of_state(params: &SimParams, rho: &[f32], p: &mut [f32]) {
         .for_each(|(p, &r)| *p = params.pressure(r));
 }
 
-/// Wall pressure p_w,i per particle: the Shepard average for particles near a wall, nothing
-/// elsewhere (an empty vector when the scene has no walls).
-pub fn wall_pressure(
-    ctx: &PairCtx,
-    p: &[f32],
-    kernel: &super::kernel::CubicSpline,
-    out: &mut Vec<f32>,
-) {
-    if ctx.walls.is_empty() {
-        out.clear();
-        return;
-    }
-    out.resize(p.len(), 0.0);
-    out.par_iter_mut().enumerate().for_each(|(i, pw)| {
-        *pw = if ctx.walls[i].psi > 0.0 {
-            ctx.shepard_pressure(i, p, kernel)
-        } else {
-            0.0
-        };
-    });
-}
-
-/// Acceleration from pressure (eq 4), viscosity and gravity ([`PairCtx::acceleration`]).
+/// Acceleration from pressure (eq 4), viscosity, gravity and walls ([`PairCtx::acceleration`]).
 /// `p_over_rho2` is scratch for `p_j/ρ_j²`, computed once per step instead of once per pair.
 pub fn accelerations(
     ctx: &PairCtx,
     v: &[Vec3A],
     rho: &[f32],
     p: &[f32],
-    p_wall: &[f32],
+    kernel: &super::kernel::CubicSpline,
     p_over_rho2: &mut Vec<f32>,
     a: &mut [Vec3A],
 ) {
@@ -211,10 +179,12 @@ pub fn accelerations(
         .for_each(|(f, (&p, &r))| *f = p / (r * r));
     let f: &[f32] = p_over_rho2;
     a.par_iter_mut().enumerate().for_each(|(i, a)| {
-        *a = if visc {
-            ctx.acceleration::<true>(i, v, rho, p, p_wall, f)
-        } else {
-            ctx.acceleration::<false>(i, v, rho, p, p_wall, f)
+        let wall = ctx.walls.get(i).is_some_and(|w| w.psi > 0.0);
+        *a = match (visc, wall) {
+            (true, true) => ctx.acceleration::<true, true>(i, v, rho, p, f, kernel),
+            (true, false) => ctx.acceleration::<true, false>(i, v, rho, p, f, kernel),
+            (false, true) => ctx.acceleration::<false, true>(i, v, rho, p, f, kernel),
+            (false, false) => ctx.acceleration::<false, false>(i, v, rho, p, f, kernel),
         };
     });
 }
