@@ -49,37 +49,31 @@ impl CubicSpline {
     }
 
     /// W(r).
-    ///
-    /// Both pieces are evaluated and then selected (no branch on q: in a pair loop, which side
-    /// of q = 1 a neighbour falls on is unpredictable).
     #[inline(always)]
     pub fn w(&self, r: f32) -> f32 {
         let q = r * self.inv_h;
-        let inner = self.sigma * (1.0 - 1.5 * q * q + 0.75 * q * q * q);
-        let t = 2.0 - q;
-        let outer = self.sigma * 0.25 * t * t * t;
-        let outer = if q < 2.0 { outer } else { 0.0 };
         if q < 1.0 {
-            inner
+            self.sigma * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
+        } else if q < 2.0 {
+            let t = 2.0 - q;
+            self.sigma * 0.25 * t * t * t
         } else {
-            outer
+            0.0
         }
     }
 
     /// (dW/dr)/r, so that ∇_i W_ij = grad_factor(r_ij) · (x_i − x_j). Finite at r = 0.
-    /// Branch-free like [`Self::w`].
     #[inline(always)]
     pub fn grad_factor(&self, r: f32) -> f32 {
         let q = r * self.inv_h;
         let s = self.sigma * self.inv_h * self.inv_h;
-        let inner = s * (-3.0 + 2.25 * q);
-        let t = 2.0 - q;
-        let outer = -s * 0.75 * t * t / q.max(1e-12);
-        let outer = if q < 2.0 { outer } else { 0.0 };
         if q < 1.0 {
-            inner
+            s * (-3.0 + 2.25 * q)
+        } else if q < 2.0 {
+            let t = 2.0 - q;
+            -s * 0.75 * t * t / q.max(1e-12)
         } else {
-            outer
+            0.0
         }
     }
 
