@@ -90,6 +90,14 @@ fn wetbed_preview() {
     shot("scenes/wetbed.toml", "0.08", 0.5 * 9.81 * 0.45 / 49.0, 0.1);
 }
 
+/// The wet bed at twice the sound speed and half the step (scenes/wetbed_c14.toml) holds the
+/// issue's 1 % volume bound, which the paper's dt cannot: at c = 7 the preview is already
+/// +1.76 % at 0.06 s; at c = 14 it stays within +0.56 % to 0.3 s (+0.61 % to 0.72 s).
+#[test]
+fn wetbed_c14_preview_keeps_volume_within_one_percent() {
+    shot("scenes/wetbed_c14.toml", "0.3", 0.01, 0.1);
+}
+
 /// The DEM shot at preview spacing (0.1 m, ~21k particles) to 0.5 s: the water released at
 /// 3 m/s has run 1.5 m over the terrain. Ideal gas at c = 20 m/s: bound by the mean
 /// hydrostatic compression g H/(2c²) ≈ 1.3 % at H = 1.06 m (measured ≤ 0.3 % to 0.6 s).
