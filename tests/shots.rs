@@ -260,14 +260,9 @@ fn drop_keeps_its_centroid() {
         let frame = pcsph::export::check::read_frame(&out.join(&f.files[0])).unwrap();
         let n = frame.positions.len() as f32;
         let centroid = frame.positions.iter().sum::<glam::Vec3A>() / n;
-        let v = frame
-            .fields
-            .iter()
-            .find_map(|(name, vals)| match (name.as_str(), vals) {
-                ("velocity", pcsph::export::frame::FieldValues::Vector(v)) => Some(v),
-                _ => None,
-            })
-            .expect("velocity field");
+        let Some(pcsph::export::frame::FieldValues::Vector(v)) = frame.field("velocity") else {
+            panic!("t = {}: no velocity field", f.time);
+        };
         let mean_v = v.iter().sum::<glam::Vec3A>() / n;
         // 1e-3 of the preview spacing (0.5 mm), 1e-3 of the oscillation speeds.
         assert!(
