@@ -144,6 +144,10 @@ pub struct BenchReport {
     pub peak_rss_setup_bytes: u64,
     /// Bytes held by the neighbour lists (exact lists with F_ij, plus the Verlet candidates).
     pub neighbor_list_bytes: usize,
+    /// Bytes held per particle by each part of the solver's state after the timed steps
+    /// (`Solver::memory_parts`); the rest of the peak RSS is the program, the allocator and
+    /// transient buffers (the re-sort's gathers).
+    pub memory_bytes_per_particle: std::collections::BTreeMap<String, f64>,
     /// Verlet rebuilds (sort + candidate lists) during the timed steps.
     pub neighbor_rebuilds: u64,
     /// Candidate pairs per particle (radius 2h + skin).
@@ -374,6 +378,11 @@ pub fn run(opts: &BenchOptions) -> Result<BenchReport> {
         peak_rss_bytes: rss,
         peak_rss_setup_bytes: rss_setup,
         neighbor_list_bytes: solver.neighbors().bytes() + solver.verlet().bytes(),
+        memory_bytes_per_particle: solver
+            .memory_parts()
+            .into_iter()
+            .map(|(k, v)| (k.to_string(), v as f64 / n.max(1) as f64))
+            .collect(),
         neighbor_rebuilds: solver.neighbor_rebuilds() - rebuilds0,
         mean_candidates: solver.verlet().pairs() as f64 / n.max(1) as f64,
         particle_steps_per_s: n as f64 / med,
@@ -434,5 +443,11 @@ pub fn table(r: &BenchReport) -> String {
         r.peak_rss_setup_bytes as f64 / 1e6,
         r.neighbor_list_bytes as f64 / r.particles.max(1) as f64
     );
+    s += "memory held, B/particle:";
+    for (k, v) in &r.memory_bytes_per_particle {
+        s += &format!(" {k} {v:.0};");
+    }
+    s.pop();
+    s.push('\n');
     s
 }

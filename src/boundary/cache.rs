@@ -13,7 +13,7 @@ use super::grid::{BoundaryGrid, Node};
 use super::SignedDistance;
 use crate::{Error, Result};
 
-const MAGIC: &[u8; 8] = b"PCSPHBG4";
+const MAGIC: &[u8; 8] = b"PCSPHBG5";
 
 /// The cache directory: `$PCSPH_CACHE_DIR`, else `out/cache` under the current directory.
 pub fn default_dir() -> PathBuf {

@@ -207,7 +207,7 @@ pub(crate) fn ghost_sum(
 }
 
 /// Block edge length in nodes (per active axis).
-pub const BLOCK: usize = 8;
+pub const BLOCK: usize = 4;
 /// Marker for a block that holds no per-node data.
 const FAR: u32 = u32::MAX;
 
@@ -368,12 +368,7 @@ impl BoundaryGrid {
                 solid.distance_bounded(centre, t).abs() < t
             })
             .collect();
-        let mut block_index = vec![FAR; nblocks];
         let per_block = bs[0] * bs[1] * bs[2];
-        let band_blocks: Vec<usize> = (0..nblocks).filter(|&b| is_band[b]).collect();
-        for (k, &b) in band_blocks.iter().enumerate() {
-            block_index[b] = (k * per_block) as u32;
-        }
         let block_nodes = move |b: usize| {
             let c = unflat(b, nb);
             (0..per_block).map(move |l| {
@@ -382,14 +377,26 @@ impl BoundaryGrid {
             })
         };
 
-        // 3. Exact φ on the nodes of band blocks.
+        // 3. Exact φ on the nodes of the candidate blocks; keep the blocks with a node in the
+        // band (the centre test is conservative by half a block diagonal on either side).
         let exact_max = band + 2.0 * cell;
-        let phi: Vec<f32> = band_blocks
-            .par_iter()
-            .flat_map_iter(|&b| {
-                block_nodes(b).map(|n| solid.distance_bounded(node_pos(n), exact_max))
+        let candidates: Vec<(usize, Vec<f32>)> = (0..nblocks)
+            .into_par_iter()
+            .filter(|&b| is_band[b])
+            .map(|b| {
+                let phi: Vec<f32> = block_nodes(b)
+                    .map(|n| solid.distance_bounded(node_pos(n), exact_max))
+                    .collect();
+                (b, phi)
             })
+            .filter(|(_, phi)| phi.iter().any(|p| p.abs() < band))
             .collect();
+        let mut block_index = vec![FAR; nblocks];
+        let band_blocks: Vec<usize> = candidates.iter().map(|c| c.0).collect();
+        for (k, &b) in band_blocks.iter().enumerate() {
+            block_index[b] = (k * per_block) as u32;
+        }
+        let phi: Vec<f32> = candidates.into_iter().flat_map(|c| c.1).collect();
         let mut g = BoundaryGrid {
             dim,
             origin,

@@ -55,6 +55,11 @@ pub struct Scratch {
 }
 
 impl Scratch {
+    /// Bytes held.
+    pub fn bytes(&self) -> usize {
+        super::vec_bytes(&self.dp) + super::vec_bytes(&self.a)
+    }
+
     /// δp of the last iteration run.
     pub fn last_dp(&self) -> &[f32] {
         &self.dp

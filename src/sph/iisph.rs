@@ -58,6 +58,20 @@ pub struct Scratch {
     pub last_error: f64,
 }
 
+impl Scratch {
+    /// Bytes held.
+    pub fn bytes(&self) -> usize {
+        use super::vec_bytes;
+        vec_bytes(&self.p_prev_by_id)
+            + vec_bytes(&self.v_adv)
+            + vec_bytes(&self.a_p)
+            + vec_bytes(&self.source)
+            + vec_bytes(&self.diag)
+            + vec_bytes(&self.p_next)
+            + vec_bytes(&self.rho)
+    }
+}
+
 /// Pressure acceleration `a^p` for pressures `p` (mirrored wall pressure).
 fn pressure_acceleration(ctx: &PairCtx, p: &[f32], rho: &[f32], out: &mut [Vec3A]) {
     let rho0 = ctx.params.rest_density;

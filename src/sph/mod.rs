@@ -14,3 +14,8 @@ pub mod stability;
 pub mod stages;
 pub mod surface_tension;
 pub mod terms;
+
+/// Bytes a vector holds (its capacity), for the memory breakdown.
+pub(crate) fn vec_bytes<T>(v: &Vec<T>) -> usize {
+    v.capacity() * std::mem::size_of::<T>()
+}

@@ -285,6 +285,35 @@ impl Solver {
         self.verlet.rebuilds
     }
 
+    /// Bytes held by each part of the state (vector capacities; the boundary grid in full,
+    /// however many solvers share it).
+    pub fn memory_parts(&self) -> Vec<(&'static str, usize)> {
+        use super::vec_bytes as b;
+        let ps = &self.particles;
+        vec![
+            (
+                "particles",
+                b(&ps.x) + b(&ps.v) + b(&ps.rho) + b(&ps.p) + b(&ps.id),
+            ),
+            ("neighbour_lists", self.nl.bytes()),
+            ("verlet_candidates", self.verlet.bytes()),
+            ("wall_samples", b(&self.walls)),
+            (
+                "scratch",
+                b(&self.acc)
+                    + b(&self.p_over_rho2)
+                    + b(&self.drho)
+                    + self.scratch.bytes()
+                    + self.st.bytes()
+                    + self.iisph.bytes(),
+            ),
+            (
+                "boundary_grid",
+                self.boundary.as_ref().map_or(0, |g| g.bytes()),
+            ),
+        ]
+    }
+
     /// The Verlet candidate lists (radius 2h + skin).
     pub fn verlet(&self) -> &VerletLists {
         &self.verlet

@@ -48,6 +48,17 @@ pub struct SurfaceScratch {
     pub accel: Vec<Vec3A>,
 }
 
+impl SurfaceScratch {
+    /// Bytes held.
+    pub fn bytes(&self) -> usize {
+        use super::vec_bytes;
+        vec_bytes(&self.colour)
+            + vec_bytes(&self.normal)
+            + vec_bytes(&self.force)
+            + vec_bytes(&self.accel)
+    }
+}
+
 /// Pass 1: the normal of every particle into `s.normal` and, when `with_colour`, its colour
 /// into `s.colour` (only eq 16's Laplacian form needs c; the normal needs no W_ij, so the
 /// default form skips a square root and a kernel evaluation per pair).
