@@ -107,29 +107,17 @@ pub fn grid_spec(setup: &Setup) -> GridSpec {
     }
 }
 
-/// A scene's boundary: the baked grid and the exact solid it was baked from (the wall guard
-/// checks particles near a wall against the latter, see [`Solver::exact_solid`]).
-pub struct Boundary {
-    /// The baked grid.
-    pub grid: BoundaryGrid,
-    /// The exact solid.
-    pub solid: Arc<dyn SignedDistance>,
-}
-
 /// Bake the boundary grid of a scene (no cache).
-pub fn build_boundary(setup: &Setup) -> Result<Option<Boundary>> {
+pub fn build_boundary(setup: &Setup) -> Result<Option<BoundaryGrid>> {
     let spec = grid_spec(setup);
-    Ok(build_solid(setup)?.map(|s| Boundary {
-        grid: BoundaryGrid::build(s.as_ref(), &spec),
-        solid: Arc::from(s),
-    }))
+    Ok(build_solid(setup)?.map(|s| BoundaryGrid::build(s.as_ref(), &spec)))
 }
 
 /// Load the boundary grid of a scene from `cache_dir` or bake and store it there.
 pub fn cached_boundary(
     setup: &Setup,
     cache_dir: &Path,
-) -> Result<Option<(Boundary, BoundaryBuild)>> {
+) -> Result<Option<(BoundaryGrid, BoundaryBuild)>> {
     let t = Instant::now();
     let Some(solid) = build_solid(setup)? else {
         return Ok(None);
@@ -138,10 +126,7 @@ pub fn cached_boundary(
         crate::boundary::cache::load_or_build(cache_dir, solid.as_ref(), &grid_spec(setup))?;
     let bytes = grid.bytes();
     Ok(Some((
-        Boundary {
-            grid,
-            solid: Arc::from(solid),
-        },
+        grid,
         BoundaryBuild {
             cached,
             seconds: t.elapsed().as_secs_f64(),
@@ -216,11 +201,14 @@ pub fn build_solver(setup: &Setup) -> Result<Solver> {
     solver_with(setup, boundary)
 }
 
-fn solver_with(setup: &Setup, boundary: Option<Boundary>) -> Result<Solver> {
-    let particles = seed_particles(setup, boundary.as_ref().map(|b| &b.grid))?;
-    let (grid, solid) = boundary.map(|b| (b.grid, b.solid)).unzip();
-    let mut solver = Solver::new(setup.params, particles, grid.map(Arc::new), setup.domain);
-    solver.exact_solid = solid;
+fn solver_with(setup: &Setup, boundary: Option<BoundaryGrid>) -> Result<Solver> {
+    let particles = seed_particles(setup, boundary.as_ref())?;
+    let mut solver = Solver::new(
+        setup.params,
+        particles,
+        boundary.map(Arc::new),
+        setup.domain,
+    );
     solver.surface_tension = setup.surface_tension;
     solver.open_sides = setup.open_sides;
     Ok(solver)

@@ -30,7 +30,6 @@ use super::stages::StageTimes;
 use super::surface_tension::SurfaceScratch;
 use super::terms::{self, PairCtx};
 use crate::boundary::grid::{BoundaryGrid, BoundarySample};
-use crate::boundary::SignedDistance;
 use crate::error::Diagnostic;
 
 /// Particle state as structure of arrays (sorted by cell after every step).
@@ -107,11 +106,6 @@ pub struct Solver {
     pub particles: Particles,
     /// Walls (None: no solid anywhere).
     pub boundary: Option<Arc<BoundaryGrid>>,
-    /// The exact solid the grid was baked from. When set, the wall guard also checks the
-    /// particles within one grid cell of a wall against it: the trilinear grid rounds sharp
-    /// convex edges inward (by up to half a cell at a corner), so a particle it keeps on the
-    /// surface can sit inside the real solid.
-    pub exact_solid: Option<Arc<dyn SignedDistance>>,
     /// Domain box: particles must stay inside.
     pub domain: (Vec3A, Vec3A),
     /// Simulated time.
@@ -156,59 +150,6 @@ const NO_WALL: BoundarySample = BoundarySample {
 /// particle moved more than skin/2 (0.49 skin) since the last rebuild.
 pub const SKIN_RATIO: f32 = 0.3;
 
-/// The wall guard for one particle at `x`: project it out of the grid's solid and, within one
-/// grid cell of a wall, out of the `exact` solid too; store the wall sample at the final
-/// position in `w`. Returns the depth found (the lower of the grid's and the exact φ; a value
-/// below `limit` leaves `x` where it is, for the caller's diagnostic).
-fn project_one(
-    b: &BoundaryGrid,
-    exact: Option<&dyn SignedDistance>,
-    limit: f32,
-    x: &mut Vec3A,
-    v: &mut Vec3A,
-    w: &mut BoundarySample,
-) -> f32 {
-    let s = b.sample(*x);
-    let mut phi = s.phi;
-    let mut moved = false;
-    if s.phi < 0.0 && s.phi >= limit {
-        *x -= s.phi * s.normal;
-        moved = true;
-    }
-    if let Some(e) = exact.filter(|_| s.phi < b.cell && s.phi >= limit) {
-        let d = e.distance_bounded(*x, b.cell);
-        if d < 0.0 {
-            phi = phi.min(d);
-            if d >= limit {
-                // Out along the exact gradient (central differences; the grid normal can point
-                // across a rounded edge), by a secant step: next to an edge or a corner φ
-                // grows slower than 1 per unit length along the (averaged) gradient.
-                for _ in 0..3 {
-                    let d0 = e.distance_bounded(*x, b.cell);
-                    if d0 >= 0.0 {
-                        break;
-                    }
-                    let g = exact_gradient(e, *x, 1e-3 * b.cell, b.dim);
-                    let rate = (e.distance_bounded(*x - d0 * g, b.cell) - d0) / -d0;
-                    *x -= d0 / rate.clamp(0.25, 1.0) * g;
-                    *v -= v.dot(g).min(0.0) * g;
-                }
-                moved = true;
-            }
-        }
-    }
-    *w = if moved { b.sample(*x) } else { s };
-    phi
-}
-
-/// Unit gradient of `e` at `x` by central differences of step `eps` (in the x–y plane in 2D;
-/// zero where flat).
-fn exact_gradient(e: &dyn SignedDistance, x: Vec3A, eps: f32, dim: usize) -> Vec3A {
-    let d = |o: Vec3A| e.distance(x + o) - e.distance(x - o);
-    let gz = if dim == 3 { d(Vec3A::Z * eps) } else { 0.0 };
-    Vec3A::new(d(Vec3A::X * eps), d(Vec3A::Y * eps), gz).normalize_or_zero()
-}
-
 /// Deterministic f64 sum of per-particle values (fixed chunking, whatever the thread count).
 pub fn det_sum(n: usize, f: impl Fn(usize) -> f64 + Sync) -> f64 {
     const C: usize = 4096;
@@ -241,7 +182,6 @@ impl Solver {
             kernel,
             particles,
             boundary,
-            exact_solid: None,
             domain,
             time: 0.0,
             steps: 0,
@@ -619,29 +559,34 @@ impl Solver {
         };
         let t = Instant::now();
         let limit = -self.params.guard.max_penetration_dx * self.params.spacing;
-        let exact = self.exact_solid.as_deref();
         self.walls.resize(self.particles.len(), NO_WALL);
-        let ps = &mut self.particles;
-        let deepest =
-            ps.x.par_iter_mut()
-                .zip(ps.v.par_iter_mut())
-                .zip(self.walls.par_iter_mut())
-                .enumerate()
-                .map(|(i, ((x, v), w))| {
-                    let phi = project_one(b, exact, limit, x, v, w);
-                    (if phi < 0.0 { 1u64 } else { 0 }, phi, i)
-                })
-                .reduce(
-                    || (0, f32::INFINITY, usize::MAX),
-                    |a, b| {
-                        let worst = if b.1 < a.1 || (b.1 == a.1 && b.2 < a.2) {
-                            (b.1, b.2)
-                        } else {
-                            (a.1, a.2)
-                        };
-                        (a.0 + b.0, worst.0, worst.1)
-                    },
-                );
+        let deepest = self
+            .particles
+            .x
+            .par_iter_mut()
+            .zip(self.walls.par_iter_mut())
+            .enumerate()
+            .map(|(i, (x, w))| {
+                let s = b.sample(*x);
+                if s.phi < 0.0 && s.phi >= limit {
+                    *x -= s.phi * s.normal;
+                    *w = b.sample(*x);
+                } else {
+                    *w = s;
+                }
+                (if s.phi < 0.0 { 1u64 } else { 0 }, s.phi, i)
+            })
+            .reduce(
+                || (0, f32::INFINITY, usize::MAX),
+                |a, b| {
+                    let worst = if b.1 < a.1 || (b.1 == a.1 && b.2 < a.2) {
+                        (b.1, b.2)
+                    } else {
+                        (a.1, a.2)
+                    };
+                    (a.0 + b.0, worst.0, worst.1)
+                },
+            );
         self.stages.add("walls", t);
         if deepest.1 < limit {
             let i = deepest.2;
@@ -770,61 +715,5 @@ impl Solver {
             max_speed: self.extremes().1,
             kinetic_energy: det_sum(n, |i| 0.5 * m * ps.v[i].length_squared() as f64),
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::boundary::grid::GridSpec;
-    use crate::boundary::shapes::SolidBox;
-
-    /// Next to a box's convex corner the trilinear grid keeps a particle outside that is inside
-    /// the real box; the guard with the exact solid puts it on the surface and removes its
-    /// velocity into the box. Without the exact solid it stays inside.
-    #[test]
-    fn exact_solid_catches_what_the_grid_rounds_off_at_a_corner() {
-        let dx = 0.02;
-        let solid = SolidBox {
-            min: Vec3A::splat(0.4),
-            max: Vec3A::splat(0.6),
-            dim: 3,
-        };
-        let grid = BoundaryGrid::build(
-            &solid,
-            &GridSpec {
-                lo: Vec3A::ZERO,
-                hi: Vec3A::ONE,
-                cell: dx,
-                kernel: CubicSpline::new(1.3 * dx, 3),
-                // Nodes at ±dx/2 around the corner (lattice points at k dx): the worst case.
-                lattice_origin: Vec3A::ZERO,
-                dx,
-                gravity: Vec3A::ZERO,
-            },
-        );
-        // Inside the corner on its diagonal, where the grid still says "outside".
-        let x0 = (1..40)
-            .map(|k| Vec3A::splat(0.6 - 1e-4 * k as f32))
-            .find(|&x| grid.sample(x).phi > 0.0 && solid.distance(x) < -1e-3)
-            .expect("the grid rounds the corner by more than 1 mm");
-        let v0 = Vec3A::splat(-1.0);
-        let mut w = NO_WALL;
-        let (mut x, mut v) = (x0, v0);
-        let phi = project_one(&grid, None, -dx, &mut x, &mut v, &mut w);
-        assert!(phi > 0.0 && x == x0 && v == v0, "the grid alone misses it");
-        let phi = project_one(&grid, Some(&solid), -dx, &mut x, &mut v, &mut w);
-        assert!(phi < -1e-3, "reports the depth found: {phi}");
-        assert!(
-            solid.distance(x) > -1e-6,
-            "on the surface: {}",
-            solid.distance(x)
-        );
-        let n = Vec3A::splat(1.0).normalize();
-        assert!(v.dot(n) > -1e-4, "velocity into the box removed: {v}");
-        let depth = -solid.distance(x0);
-        let moved = (x - x0).length();
-        assert!(moved < 2.0 * depth, "moved {moved} for a depth of {depth}");
-        assert_eq!(w, grid.sample(x), "wall sample at the final position");
     }
 }
