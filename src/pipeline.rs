@@ -107,17 +107,28 @@ pub fn grid_spec(setup: &Setup) -> GridSpec {
     }
 }
 
+/// A scene's boundary: the exact solid and the grid baked from it.
+pub struct Boundary {
+    /// The exact solid (the seeding and the checks use it).
+    pub solid: Box<dyn SignedDistance>,
+    /// The baked grid (the solver uses it).
+    pub grid: BoundaryGrid,
+}
+
 /// Bake the boundary grid of a scene (no cache).
-pub fn build_boundary(setup: &Setup) -> Result<Option<BoundaryGrid>> {
+pub fn build_boundary(setup: &Setup) -> Result<Option<Boundary>> {
     let spec = grid_spec(setup);
-    Ok(build_solid(setup)?.map(|s| BoundaryGrid::build(s.as_ref(), &spec)))
+    Ok(build_solid(setup)?.map(|solid| Boundary {
+        grid: BoundaryGrid::build(solid.as_ref(), &spec),
+        solid,
+    }))
 }
 
 /// Load the boundary grid of a scene from `cache_dir` or bake and store it there.
 pub fn cached_boundary(
     setup: &Setup,
     cache_dir: &Path,
-) -> Result<Option<(BoundaryGrid, BoundaryBuild)>> {
+) -> Result<Option<(Boundary, BoundaryBuild)>> {
     let t = Instant::now();
     let Some(solid) = build_solid(setup)? else {
         return Ok(None);
@@ -126,7 +137,7 @@ pub fn cached_boundary(
         crate::boundary::cache::load_or_build(cache_dir, solid.as_ref(), &grid_spec(setup))?;
     let bytes = grid.bytes();
     Ok(Some((
-        grid,
+        Boundary { solid, grid },
         BoundaryBuild {
             cached,
             seconds: t.elapsed().as_secs_f64(),
@@ -135,9 +146,17 @@ pub fn cached_boundary(
     )))
 }
 
+/// Whether the seed lattice point `pos` is free of the exact `solid`: not inside it nor closer
+/// than `SEED_CLEARANCE · dx` (the points left out are the ghost lattice of the walls, so the
+/// test is against the exact solid, as the ghosts are; the grid rounds convex features
+/// outward, see `BoundaryGrid::build`).
+pub fn seed_is_free(solid: Option<&dyn SignedDistance>, pos: Vec3A, dx: f32) -> bool {
+    solid.is_none_or(|s| s.distance_bounded(pos, dx) >= crate::boundary::grid::SEED_CLEARANCE * dx)
+}
+
 /// Fill the fluid blocks with particles on a lattice, skipping points inside or against a
 /// solid, with hydrostatic density where requested.
-pub fn seed_particles(setup: &Setup, boundary: Option<&BoundaryGrid>) -> Result<Particles> {
+pub fn seed_particles(setup: &Setup, solid: Option<&dyn SignedDistance>) -> Result<Particles> {
     let p = &setup.params;
     let dx = p.spacing;
     let up = p.up_axis();
@@ -165,10 +184,8 @@ pub fn seed_particles(setup: &Setup, boundary: Option<&BoundaryGrid>) -> Result<
                     if p.dim == 2 {
                         pos.z = 0.0;
                     }
-                    if let Some(b) = boundary {
-                        if b.sample(pos).phi < crate::boundary::grid::SEED_CLEARANCE * dx {
-                            continue;
-                        }
+                    if !seed_is_free(solid, pos, dx) {
+                        continue;
                     }
                     let rho = if f.hydrostatic {
                         p.density_for_pressure(p.rest_density * g * (f.max[up] - pos[up]).max(0.0))
@@ -201,12 +218,12 @@ pub fn build_solver(setup: &Setup) -> Result<Solver> {
     solver_with(setup, boundary)
 }
 
-fn solver_with(setup: &Setup, boundary: Option<BoundaryGrid>) -> Result<Solver> {
-    let particles = seed_particles(setup, boundary.as_ref())?;
+fn solver_with(setup: &Setup, boundary: Option<Boundary>) -> Result<Solver> {
+    let particles = seed_particles(setup, boundary.as_ref().map(|b| b.solid.as_ref()))?;
     let mut solver = Solver::new(
         setup.params,
         particles,
-        boundary.map(Arc::new),
+        boundary.map(|b| Arc::new(b.grid)),
         setup.domain,
     );
     solver.surface_tension = setup.surface_tension;

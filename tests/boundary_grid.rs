@@ -19,6 +19,19 @@ fn floor() -> HalfSpace {
     }
 }
 
+/// A grid over the unit box with nodes on the lattice k·dx (h = 1.3 dx).
+fn unit_box_spec(dx: f32, cell: f32, gravity: Vec3A) -> GridSpec {
+    GridSpec {
+        lo: Vec3A::ZERO,
+        hi: Vec3A::ONE,
+        cell,
+        kernel: CubicSpline::new(1.3 * dx, 3),
+        lattice_origin: Vec3A::ZERO,
+        dx,
+        gravity,
+    }
+}
+
 #[test]
 fn plane_and_box_in_3d() {
     let dx = 0.04;
@@ -33,15 +46,7 @@ fn plane_and_box_in_3d() {
     ]);
     let g = BoundaryGrid::build(
         &solid,
-        &GridSpec {
-            lo: Vec3A::ZERO,
-            hi: Vec3A::ONE,
-            cell: dx / 2.0,
-            kernel: k,
-            lattice_origin: Vec3A::ZERO,
-            dx,
-            gravity: Vec3A::new(0.0, 0.0, -9.81),
-        },
+        &unit_box_spec(dx, dx / 2.0, Vec3A::new(0.0, 0.0, -9.81)),
     );
     let wall = g.sample(Vec3A::new(0.15, 0.8, 0.2));
     assert!((wall.psi - 0.5).abs() < 0.01, "flat wall Ψ {}", wall.psi);
@@ -303,5 +308,34 @@ fn sparse_agrees_with_dense_near_walls() {
             "{dim}D ∇Ψ/G (rel. to max) {worst:?}"
         );
         assert!(s.bytes() < d.bytes(), "{} vs {}", s.bytes(), d.bytes());
+    }
+}
+
+/// Next to a box's convex corners and edges the interpolated φ must not exceed the exact
+/// φ (otherwise the wall guard leaves particles inside the box); on its flat faces the
+/// grid stays exact. Nodes sit at ±dx/2 around the corner, the worst case: there the plain
+/// trilinear φ is half a cell too large at the corner.
+#[test]
+fn convex_corners_are_not_cut_into() {
+    let dx = 0.02;
+    let solid = SolidBox {
+        min: Vec3A::splat(0.4),
+        max: Vec3A::splat(0.6),
+        dim: 3,
+    };
+    let g = BoundaryGrid::build(&solid, &unit_box_spec(dx, dx, Vec3A::ZERO));
+    let at_corner = g.sample(Vec3A::splat(0.6)).phi;
+    assert!(at_corner <= 1e-6, "grid φ {at_corner} at the corner");
+    // Points within two cells of the top corner and its three edges.
+    let mut worst = f32::NEG_INFINITY;
+    for k in 0..4000u32 {
+        let u = |s: u32| ((k.wrapping_mul(2654435761).wrapping_add(s) >> 8) % 1000) as f32 / 1000.0;
+        let x = Vec3A::new(0.56 + 0.08 * u(1), 0.56 + 0.08 * u(7), 0.56 + 0.08 * u(13));
+        worst = worst.max(g.sample(x).phi - solid.distance(x));
+    }
+    assert!(worst < 0.05 * dx, "grid φ exceeds the exact φ by {worst}");
+    for x in [Vec3A::new(0.5, 0.5, 0.61), Vec3A::new(0.5, 0.39, 0.47)] {
+        let (gp, e) = (g.sample(x).phi, solid.distance(x));
+        assert!((gp - e).abs() < 1e-4, "face at {x}: grid {gp}, exact {e}");
     }
 }

@@ -109,17 +109,17 @@ fn terrain_preview() {
 
 #[test]
 /// Through the surge over the letters (the density peaks at t ≈ 0.28 s) to the paper's 1.14 s
-/// frame. The letters are blocks with right-angled vertical edges and top corners, one
-/// preview cell (0.02 m) wide. Next to a convex corner the trilinear SDF grid the solver sees
-/// overestimates the distance by up to a quarter of a cell at an edge and 3/8 at a corner
-/// (nodes at ±c/2 around it: mean of −c/2 and seven +c/2), so a particle the solver keeps
-/// on the surface can sit that deep inside the exact heightmap; measured up to 0.23 dx.
+/// frame. The letters' strokes are 0.02 m wide: one cell of the preview grid, which cannot
+/// resolve them (in the middle of a stroke the normals of its two sides cancel, and the wall
+/// guard has no direction to push along), so a particle can sit up to 0.24 dx inside a stroke
+/// (measured; 0.25 dx before the grid's convex-feature fillet). At full size (4 cells per stroke)
+/// no particle enters the letters (deepest 6e-8 m to 1.3 s, against 1.4 mm before the fillet).
 fn casa2009_preview() {
     let m = shot(
         "scenes/casa2009.toml",
         "1.14",
         0.5 * 9.81 * 0.31 / 36.0,
-        0.375,
+        0.3,
     );
     assert!(m.frames.last().unwrap().time >= 1.14 - 1e-9);
 }

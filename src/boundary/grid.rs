@@ -16,11 +16,15 @@
 //! The sums are computed in the narrow band φ ≤ 2h + cell; beyond it Ψ = 0 (fluid) or 1
 //! (solid) with zero gradients.
 //!
-//! **Storage.** The node grid is cut into blocks of [`BLOCK`]^dim nodes. Blocks that may hold
-//! a node within `2h + cell` of a wall ("band blocks") store every node ([`Node`], 28 B: φ and
+//! **Storage.** The node grid is cut into blocks of [`BLOCK`]^dim nodes. Blocks that hold a
+//! node within `2h + cell` of a wall ("band blocks") store every node ([`Node`], 28 B: φ and
 //! Ψ as f32, ∇φ, ∇Ψ and G as snorm16). Other blocks store nothing: φ and ∇φ come from a coarse
 //! grid at the block corners. χ is only evaluated on lattice blocks that touch a band block,
 //! with bounded distance queries ([`SignedDistance::distance_bounded`]).
+//!
+//! **Convex features.** Trilinear interpolation of a signed distance overestimates it next to
+//! convex edges and corners; φ at the nodes there is lowered so that the interpolated surface
+//! rounds them outward instead of cutting into them (`fillet_convex_features`).
 //! [`super::dense::DenseGrid`] holds the same values densely (reference and export layout).
 
 use glam::Vec3A;
@@ -369,13 +373,7 @@ impl BoundaryGrid {
             })
             .collect();
         let per_block = bs[0] * bs[1] * bs[2];
-        let block_nodes = move |b: usize| {
-            let c = unflat(b, nb);
-            (0..per_block).map(move |l| {
-                let lc = unflat(l, bs);
-                [0, 1, 2].map(|a| c[a] * bs[a] + lc[a])
-            })
-        };
+        let block_nodes = move |b: usize| block_node_coords(nb, bs, b);
 
         // 3. Exact φ on the nodes of the candidate blocks; keep the blocks with a node in the
         // band (the centre test is conservative by half a block diagonal on either side).
@@ -418,13 +416,16 @@ impl BoundaryGrid {
             hydro_scale: 1.0,
         };
 
-        // 4. ∇φ by central differences (neighbours looked up across blocks).
+        // 4. Conservative φ at convex features (`fillet_convex_features`).
+        g.fillet_convex_features(solid, &band_blocks, exact_max);
+
+        // 5. ∇φ by central differences (neighbours looked up across blocks).
         let normals: Vec<Vec3A> = band_blocks
             .par_iter()
             .flat_map_iter(|&b| block_nodes(b).map(|n| g.node_gradient(n)))
             .collect();
 
-        // 5. Ψ, ∇Ψ, G by ghost-lattice sums.
+        // 6. Ψ, ∇Ψ, G by ghost-lattice sums.
         let sums = g.bake_psi(solid, kernel, &band_blocks, lattice_origin, dx, gravity);
         let max_of = |f: &dyn Fn(&(f32, Vec3A, Vec3A)) -> Vec3A| {
             sums.iter()
@@ -559,6 +560,92 @@ impl BoundaryGrid {
                 })
             })
             .collect()
+    }
+
+    /// Lower φ at the nodes around convex edges and corners so that the interpolated φ does not
+    /// exceed the exact φ there. Trilinear interpolation of a signed distance overestimates it
+    /// next to a convex feature (by up to half a cell at a right-angled corner), so a particle
+    /// the grid keeps on its surface could sit inside the real solid: 0.32 dx deep in the
+    /// letters of CASA 2009. Each node is lowered by the largest overestimate found in the
+    /// cells around it (sampled at half-cell steps against the exact solid), so the grid's
+    /// surface rounds convex features outward (a fillet) instead of cutting into them. Planes
+    /// are interpolated exactly and concave features are underestimated: neither changes.
+    /// (Projecting particles onto the exact solid instead made particles jump by up to half a
+    /// cell against the grid's wall forces; the full-size CASA 2009 run then failed the density
+    /// guard.)
+    fn fillet_convex_features(
+        &mut self,
+        solid: &dyn SignedDistance,
+        band_blocks: &[usize],
+        exact_max: f32,
+    ) {
+        let g = &*self;
+        // The overestimate in the cell whose lowest corner is each stored node.
+        let over: Vec<f32> = band_blocks
+            .par_iter()
+            .flat_map_iter(|&b| {
+                g.block_node_coords(b)
+                    .map(move |n| g.cell_overestimate(solid, n, exact_max))
+            })
+            .collect();
+        let over = &over;
+        let lower: Vec<f32> = band_blocks
+            .par_iter()
+            .flat_map_iter(|&b| {
+                g.block_node_coords(b).map(move |n| {
+                    (0..1usize << g.dim)
+                        .filter_map(|k| {
+                            let o = [k & 1, (k >> 1) & 1, (k >> 2) & 1];
+                            let base = [0, 1, 2].map(|a| n[a].checked_sub(o[a]));
+                            let base = [base[0]?, base[1]?, base[2]?];
+                            let (blk, l) = g.locate(base);
+                            let bi = g.block_index[blk];
+                            (bi != FAR && l != usize::MAX).then(|| over[bi as usize + l])
+                        })
+                        .fold(0.0f32, f32::max)
+                })
+            })
+            .collect();
+        for (node, d) in self.nodes.iter_mut().zip(lower) {
+            node.phi -= d;
+        }
+    }
+
+    /// Node coordinates of block `b`, in storage order.
+    fn block_node_coords(&self, b: usize) -> impl Iterator<Item = [usize; 3]> {
+        block_node_coords(self.nb, self.bs, b)
+    }
+
+    /// The largest amount by which the trilinear φ of the cell with lowest corner `n` exceeds
+    /// the exact φ, over the cell's half-cell points (0 for a cell the surface does not cross).
+    fn cell_overestimate(&self, solid: &dyn SignedDistance, n: [usize; 3], exact_max: f32) -> f32 {
+        if (0..self.dim).any(|a| n[a] + 1 >= self.dims[a]) {
+            return 0.0;
+        }
+        let corners = 1usize << self.dim;
+        let mut phi = [0.0f32; 8];
+        for (k, p) in phi.iter_mut().enumerate().take(corners) {
+            *p = self.node_phi([n[0] + (k & 1), n[1] + ((k >> 1) & 1), n[2] + ((k >> 2) & 1)]);
+        }
+        if phi[..corners]
+            .iter()
+            .all(|p| p.abs() > self.cell * (self.dim as f32).sqrt())
+        {
+            return 0.0;
+        }
+        let x0 = self.node_position(n);
+        let mut worst = 0.0f32;
+        for s in 0..3usize.pow(self.dim as u32) {
+            let t = [s % 3, (s / 3) % 3, s / 9].map(|i| 0.5 * i as f32);
+            if t.iter().take(self.dim).all(|&ti| ti != 0.5) {
+                continue; // a corner: exact by construction
+            }
+            let w = corner_weights(t, self.dim);
+            let interp: f32 = (0..corners).map(|k| w[k] * phi[k]).sum();
+            let x = x0 + Vec3A::new(t[0], t[1], t[2]) * self.cell;
+            worst = worst.max(interp - solid.distance_bounded(x, exact_max));
+        }
+        worst
     }
 
     /// (block, offset inside the block's node range or usize::MAX) of node `n`.
@@ -772,6 +859,15 @@ impl BoundaryGrid {
 
 /// Grid coordinates of flat index `k` (x fastest).
 #[inline]
+/// Node coordinates of block `b` of a grid with `nb` blocks of `bs` nodes, in storage order.
+fn block_node_coords(nb: [usize; 3], bs: [usize; 3], b: usize) -> impl Iterator<Item = [usize; 3]> {
+    let c = unflat(b, nb);
+    (0..bs[0] * bs[1] * bs[2]).map(move |l| {
+        let lc = unflat(l, bs);
+        [0, 1, 2].map(|a| c[a] * bs[a] + lc[a])
+    })
+}
+
 fn unflat(k: usize, d: [usize; 3]) -> [usize; 3] {
     [k % d[0], (k / d[0]) % d[1], k / (d[0] * d[1])]
 }

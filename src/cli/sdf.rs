@@ -68,7 +68,9 @@ fn run_scene(args: &SdfArgs, cache: &Path) -> Result<()> {
         (None, true) => setup.with_spacing(setup.preview_spacing)?,
         _ => setup,
     };
-    let Some((g, b)) = crate::pipeline::cached_boundary(&setup, cache)? else {
+    let Some((crate::pipeline::Boundary { grid: g, .. }, b)) =
+        crate::pipeline::cached_boundary(&setup, cache)?
+    else {
         return Err(Error::input(
             &args.input,
             "[[boundary]]",

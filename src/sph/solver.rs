@@ -568,11 +568,17 @@ impl Solver {
             .enumerate()
             .map(|(i, (x, w))| {
                 let s = b.sample(*x);
+                *w = s;
                 if s.phi < 0.0 && s.phi >= limit {
-                    *x -= s.phi * s.normal;
-                    *w = b.sample(*x);
-                } else {
-                    *w = s;
+                    // Up to three steps along the normal: one step is exact at a flat wall,
+                    // but the normal turns next to edges and thin features.
+                    for _ in 0..3 {
+                        *x -= w.phi * w.normal;
+                        *w = b.sample(*x);
+                        if w.phi >= 0.0 {
+                            break;
+                        }
+                    }
                 }
                 (if s.phi < 0.0 { 1u64 } else { 0 }, s.phi, i)
             })

@@ -160,9 +160,7 @@ pub fn count_particles(setup: &Setup) -> Result<usize> {
                 if p.dim == 2 {
                     pos.z = 0.0;
                 }
-                solid.as_ref().is_none_or(|s| {
-                    s.distance_bounded(pos, dx) >= crate::boundary::grid::SEED_CLEARANCE * dx
-                })
+                pipeline::seed_is_free(solid.as_deref(), pos, dx)
             })
             .count();
     }
