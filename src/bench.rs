@@ -76,6 +76,8 @@ pub struct BenchOptions {
     pub no_export: bool,
     /// Override the correction iterations of a `bao2009` scene.
     pub iterations: Option<u32>,
+    /// Override the scene's `[solver] verlet_skin` (in h).
+    pub verlet_skin: Option<f32>,
     /// Start from this frame (`.vtu` or `.ply` of a run of the same scene and spacing)
     /// instead of the scene's initial state: a fast phase's neighbour and wall costs.
     pub from_frame: Option<PathBuf>,
@@ -90,6 +92,7 @@ impl Default for BenchOptions {
             spacing: None,
             no_export: false,
             iterations: None,
+            verlet_skin: None,
             from_frame: None,
         }
     }
@@ -203,6 +206,9 @@ pub fn load_setup(opts: &BenchOptions) -> Result<Setup> {
     };
     if let Some(n) = opts.iterations {
         setup.params.correction.iterations = n;
+    }
+    if let Some(s) = opts.verlet_skin {
+        setup.verlet_skin = s;
     }
     Ok(setup)
 }

@@ -220,11 +220,12 @@ pub fn build_solver(setup: &Setup) -> Result<Solver> {
 
 fn solver_with(setup: &Setup, boundary: Option<Boundary>) -> Result<Solver> {
     let particles = seed_particles(setup, boundary.as_ref().map(|b| b.solid.as_ref()))?;
-    let mut solver = Solver::new(
+    let mut solver = Solver::with_verlet_skin(
         setup.params,
         particles,
         boundary.map(|b| Arc::new(b.grid)),
         setup.domain,
+        setup.verlet_skin,
     );
     solver.surface_tension = setup.surface_tension;
     solver.open_sides = setup.open_sides;
@@ -583,6 +584,7 @@ fn new_manifest(setup: &Setup, solver: &Solver, boundary: Option<BoundaryBuild>)
     parameters["boundary_cell"] = (setup.boundary_cell * p.spacing).into();
     parameters["wall_model"] = "sdf_density_map".into();
     parameters["surface_tension"] = setup.surface_tension.into();
+    parameters["verlet_skin"] = setup.verlet_skin.into();
     parameters["open_sides"] = serde_json::to_value(setup.open_sides).expect("bools serialise");
     if let Some(b) = boundary {
         parameters["boundary_cached"] = b.cached.into();

@@ -206,6 +206,10 @@ fn bad_scenes_exit_1_naming_file_key_and_fix() {
             &SCENE.replace("sound_speed = \"30 m/s\"", "sound_speed = \"fast\""),
             "physics.sound_speed",
         ),
+        (
+            &SCENE.replace("[solver]\n", "[solver]\nverlet_skin = -0.3\n"),
+            "solver.verlet_skin",
+        ),
     ];
     for (k, (text, expect)) in cases.iter().enumerate() {
         let path = write_scene(dir.path(), &format!("bad{k}.toml"), text);
@@ -264,28 +268,78 @@ fn unstable_setup_exits_3_with_diagnostic_and_valid_frames() {
     );
 }
 
+/// Frame 10 (t = 0.2 s) of the 2D dam break at preview spacing, run with `threads` threads.
+fn dambreak_frame(threads: &str, scene: &str, out: &Path) -> Vec<u8> {
+    let o = pcsph(&[
+        "--threads",
+        threads,
+        "run",
+        scene,
+        "--preview",
+        "--until",
+        "0.2",
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    std::fs::read(out.join("ply/frame_00010.ply")).unwrap()
+}
+
 #[test]
 fn results_identical_with_one_and_two_threads() {
     let dir = tempfile::tempdir().unwrap();
-    let mut bytes = Vec::new();
-    for t in ["1", "2"] {
-        let out = dir.path().join(format!("t{t}"));
-        let o = pcsph(&[
-            "--threads",
-            t,
-            "run",
-            "scenes/dambreak2d.toml",
-            "--preview",
-            "--until",
-            "0.2",
-            "--out",
-            out.to_str().unwrap(),
-            "-q",
-        ]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        bytes.push(std::fs::read(out.join("ply/frame_00010.ply")).unwrap());
-    }
-    assert_eq!(bytes[0], bytes[1]);
+    let scene = "scenes/dambreak2d.toml";
+    let one = dambreak_frame("1", scene, &dir.path().join("t1"));
+    let two = dambreak_frame("2", scene, &dir.path().join("t2"));
+    assert_eq!(one, two);
+}
+
+/// Without the skin (`verlet_skin = 0`) the exact lists are rebuilt and the particles re-sorted
+/// every step; with it the lists equal those of a full rebuild at the same order, but the
+/// re-sort waits for the next rebuild, so sums run in another order and the runs agree to
+/// rounding, amplified by the flow: positions by id within 1e-3 dx at 0.2 s (measured 1.3e-4).
+#[test]
+fn verlet_skin_changes_only_the_summation_order() {
+    let dir = tempfile::tempdir().unwrap();
+    assert!(SCENE.contains("[solver]\n"));
+    let with_id = SCENE.replace(
+        "fields = [\"velocity\", \"pressure\", \"density\"]",
+        "fields = [\"velocity\", \"pressure\", \"id\"]",
+    );
+    let skin = write_scene(dir.path(), "skin.toml", &with_id);
+    let lean = write_scene(
+        dir.path(),
+        "noskin.toml",
+        &with_id.replace("[solver]\n", "[solver]\nverlet_skin = 0\n"),
+    );
+    let by_id = |scene: &str, out: &str| {
+        let out = dir.path().join(out);
+        dambreak_frame("2", scene, &out);
+        let f = pcsph::export::check::read_frame(&out.join("ply/frame_00010.ply")).unwrap();
+        let Some(pcsph::export::frame::FieldValues::UInt(ids)) = f.field("id").cloned() else {
+            panic!("no id field");
+        };
+        let mut x = vec![Vec3A::ZERO; ids.len()];
+        for (k, &i) in ids.iter().enumerate() {
+            x[i as usize] = f.positions[k];
+        }
+        x
+    };
+    let (a, b) = (by_id(&skin, "skin"), by_id(&lean, "noskin"));
+    assert_eq!(a.len(), b.len());
+    let dev = a
+        .iter()
+        .zip(&b)
+        .map(|(p, q)| (*p - *q).length())
+        .fold(0.0f32, f32::max);
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("noskin/run.json")).unwrap())
+            .unwrap();
+    assert_eq!(m["parameters"]["verlet_skin"].as_f64(), Some(0.0));
+    let dx = m["spacing"].as_f64().unwrap() as f32;
+    eprintln!("largest position difference {dev} m = {} dx", dev / dx);
+    assert!(dev < 1e-3 * dx, "runs differ by {dev} m (dx {dx})");
 }
 
 #[test]

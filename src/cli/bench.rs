@@ -26,6 +26,10 @@ pub struct BenchArgs {
     /// Correction iterations (overrides a `bao2009` scene's `[solver.correction] iterations`).
     #[arg(long)]
     pub iterations: Option<u32>,
+    /// Verlet skin in units of h (overrides the scene's `[solver] verlet_skin`; 0: no
+    /// candidate lists, the exact lists are rebuilt every step).
+    #[arg(long)]
+    pub verlet_skin: Option<f32>,
     /// Start from a frame of a run (`.vtu`/`.ply` with velocities; same scene and spacing)
     /// instead of the initial state, to time a fast phase (splashes rebuild the lists often).
     #[arg(long)]
@@ -43,12 +47,21 @@ pub fn run(a: &BenchArgs) -> crate::Result<()> {
         ));
     }
     super::run::check_spacing(a.spacing)?;
+    if let Some(s) = a.verlet_skin.filter(|s| !(*s >= 0.0 && s.is_finite())) {
+        return Err(crate::Error::input(
+            "--verlet-skin",
+            "",
+            format!("must be 0 or positive, in units of h (got {s})"),
+            "give 0 (rebuild the lists every step) or a width such as 0.3",
+        ));
+    }
     let opts = BenchOptions {
         scene: a.scene.clone(),
         steps: a.steps,
         spacing: a.spacing,
         no_export: a.no_export,
         iterations: a.iterations,
+        verlet_skin: a.verlet_skin,
         from_frame: a.from_frame.clone(),
         ..Default::default()
     };

@@ -57,6 +57,8 @@ pub struct Setup {
     pub preview_spacing: f32,
     /// Boundary grid node spacing in dx.
     pub boundary_cell: f32,
+    /// Verlet skin in h (`Solver::set_verlet_skin`).
+    pub verlet_skin: f32,
     /// Frames per second.
     pub fps: f64,
     /// End time.
@@ -449,6 +451,17 @@ impl Validator<'_> {
                 ));
             }
         }
+        let verlet_skin = match s.verlet_skin {
+            None => crate::sph::solver::SKIN_RATIO,
+            Some(v) if v >= 0.0 && v.is_finite() => v as f32,
+            Some(v) => {
+                return Err(self.bad(
+                    "solver.verlet_skin",
+                    format!("must be 0 or positive, in units of h (got {v})"),
+                    "give 0 (rebuild the lists every step) or a width such as 0.3",
+                ))
+            }
+        };
         let params = SimParams {
             dim,
             spacing,
@@ -492,6 +505,7 @@ impl Validator<'_> {
             smoothing_ratio: smoothing_ratio as f32,
             preview_spacing,
             boundary_cell: s.boundary_cell.unwrap_or(if dim == 2 { 0.5 } else { 1.0 }) as f32,
+            verlet_skin,
             fps,
             end,
             output: r.output.clone(),

@@ -150,6 +150,25 @@ const NO_WALL: BoundarySample = BoundarySample {
 /// particle moved more than skin/2 (0.49 skin) since the last rebuild.
 pub const SKIN_RATIO: f32 = 0.3;
 
+/// Verlet lists with a skin of `ratio` × h and the cell grid they search, over the domain
+/// padded by the kernel support.
+fn neighbour_search(
+    params: &SimParams,
+    kernel: &CubicSpline,
+    domain: (Vec3A, Vec3A),
+    ratio: f32,
+) -> (VerletLists, CellGrid) {
+    let pad = Vec3A::splat(kernel.support());
+    let (mut lo, mut hi) = (domain.0 - pad, domain.1 + pad);
+    if params.dim == 2 {
+        lo.z = 0.0;
+        hi.z = 0.0;
+    }
+    let verlet = VerletLists::new(kernel.support(), ratio * params.h);
+    let grid = CellGrid::new(lo, hi, verlet.radius(), params.dim);
+    (verlet, grid)
+}
+
 /// Deterministic f64 sum of per-particle values (fixed chunking, whatever the thread count).
 pub fn det_sum(n: usize, f: impl Fn(usize) -> f64 + Sync) -> f64 {
     const C: usize = 4096;
@@ -161,22 +180,26 @@ pub fn det_sum(n: usize, f: impl Fn(usize) -> f64 + Sync) -> f64 {
 }
 
 impl Solver {
-    /// A solver for `particles` in `domain` with optional walls.
+    /// A solver for `particles` in `domain` with optional walls (Verlet skin [`SKIN_RATIO`]).
     pub fn new(
         params: SimParams,
         particles: Particles,
         boundary: Option<Arc<BoundaryGrid>>,
         domain: (Vec3A, Vec3A),
     ) -> Self {
+        Self::with_verlet_skin(params, particles, boundary, domain, SKIN_RATIO)
+    }
+
+    /// [`Solver::new`] with a Verlet skin of `skin_ratio` × h (see [`Solver::set_verlet_skin`]).
+    pub fn with_verlet_skin(
+        params: SimParams,
+        particles: Particles,
+        boundary: Option<Arc<BoundaryGrid>>,
+        domain: (Vec3A, Vec3A),
+        skin_ratio: f32,
+    ) -> Self {
         let kernel = CubicSpline::new(params.h, params.dim);
-        let pad = Vec3A::splat(kernel.support());
-        let (mut lo, mut hi) = (domain.0 - pad, domain.1 + pad);
-        if params.dim == 2 {
-            lo.z = 0.0;
-            hi.z = 0.0;
-        }
-        let verlet = VerletLists::new(kernel.support(), SKIN_RATIO * params.h);
-        let grid = CellGrid::new(lo, hi, verlet.radius(), params.dim);
+        let (verlet, grid) = neighbour_search(&params, &kernel, domain, skin_ratio);
         let mut s = Solver {
             params,
             kernel,
@@ -205,6 +228,15 @@ impl Solver {
         s.refresh_neighbors();
         terms::equation_of_state(&s.params, &s.particles.rho, &mut s.particles.p);
         s
+    }
+
+    /// Use a Verlet skin of `ratio` × h (0: no candidate lists; the exact lists are rebuilt
+    /// from the cell grid every step, which saves the candidates' memory, about 350 B per
+    /// particle at 80 candidates, and costs a full search per step). The lists are rebuilt.
+    pub fn set_verlet_skin(&mut self, ratio: f32) {
+        (self.verlet, self.grid) = neighbour_search(&self.params, &self.kernel, self.domain, ratio);
+        self.nl = NeighborList::default();
+        self.refresh_neighbors();
     }
 
     /// Neighbour lists and wall samples for the current positions (re-sorting by cell and
