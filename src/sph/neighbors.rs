@@ -319,7 +319,12 @@ impl VerletLists {
 
     fn mark(&mut self, x: &[Vec3A]) {
         self.x_ref.clear();
-        self.x_ref.extend_from_slice(x);
+        if self.skin > 0.0 {
+            self.x_ref.extend_from_slice(x);
+        } else {
+            // Without a skin every step rebuilds: no displacement to measure.
+            self.x_ref.shrink_to_fit();
+        }
         self.steps_since = 0;
         self.rebuilds += 1;
     }
