@@ -857,8 +857,6 @@ impl BoundaryGrid {
     }
 }
 
-/// Grid coordinates of flat index `k` (x fastest).
-#[inline]
 /// Node coordinates of block `b` of a grid with `nb` blocks of `bs` nodes, in storage order.
 fn block_node_coords(nb: [usize; 3], bs: [usize; 3], b: usize) -> impl Iterator<Item = [usize; 3]> {
     let c = unflat(b, nb);
@@ -868,6 +866,8 @@ fn block_node_coords(nb: [usize; 3], bs: [usize; 3], b: usize) -> impl Iterator<
     })
 }
 
+/// Grid coordinates of flat index `k` (x fastest).
+#[inline]
 fn unflat(k: usize, d: [usize; 3]) -> [usize; 3] {
     [k % d[0], (k / d[0]) % d[1], k / (d[0] * d[1])]
 }

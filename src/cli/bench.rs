@@ -47,13 +47,11 @@ pub fn run(a: &BenchArgs) -> crate::Result<()> {
         ));
     }
     super::run::check_spacing(a.spacing)?;
-    if let Some(s) = a.verlet_skin.filter(|s| !(*s >= 0.0 && s.is_finite())) {
-        return Err(crate::Error::input(
-            "--verlet-skin",
-            "",
-            format!("must be 0 or positive, in units of h (got {s})"),
-            "give 0 (rebuild the lists every step) or a width such as 0.3",
-        ));
+    if let Some((problem, fix)) = a
+        .verlet_skin
+        .and_then(|s| crate::sph::solver::verlet_skin_problem(s as f64))
+    {
+        return Err(crate::Error::input("--verlet-skin", "", problem, fix));
     }
     let opts = BenchOptions {
         scene: a.scene.clone(),

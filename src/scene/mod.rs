@@ -57,7 +57,7 @@ pub struct Setup {
     pub preview_spacing: f32,
     /// Boundary grid node spacing in dx.
     pub boundary_cell: f32,
-    /// Verlet skin in h (`Solver::set_verlet_skin`).
+    /// Verlet skin in h (`Solver::with_verlet_skin`).
     pub verlet_skin: f32,
     /// Frames per second.
     pub fps: f64,
@@ -451,17 +451,13 @@ impl Validator<'_> {
                 ));
             }
         }
-        let verlet_skin = match s.verlet_skin {
-            None => crate::sph::solver::SKIN_RATIO,
-            Some(v) if v >= 0.0 && v.is_finite() => v as f32,
-            Some(v) => {
-                return Err(self.bad(
-                    "solver.verlet_skin",
-                    format!("must be 0 or positive, in units of h (got {v})"),
-                    "give 0 (rebuild the lists every step) or a width such as 0.3",
-                ))
-            }
-        };
+        let verlet_skin = s
+            .verlet_skin
+            .unwrap_or(crate::sph::solver::SKIN_RATIO as f64);
+        if let Some((problem, fix)) = crate::sph::solver::verlet_skin_problem(verlet_skin) {
+            return Err(self.bad("solver.verlet_skin", problem, fix));
+        }
+        let verlet_skin = verlet_skin as f32;
         let params = SimParams {
             dim,
             spacing,

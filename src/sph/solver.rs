@@ -150,6 +150,16 @@ const NO_WALL: BoundarySample = BoundarySample {
 /// particle moved more than skin/2 (0.49 skin) since the last rebuild.
 pub const SKIN_RATIO: f32 = 0.3;
 
+/// Why `ratio` is not a Verlet skin width (in h), with the fix; None when it is one.
+pub fn verlet_skin_problem(ratio: f64) -> Option<(String, &'static str)> {
+    (!(ratio >= 0.0 && ratio.is_finite())).then(|| {
+        (
+            format!("must be 0 or positive, in units of h (got {ratio})"),
+            "give 0 (rebuild the lists every step) or a width such as 0.3",
+        )
+    })
+}
+
 /// Verlet lists with a skin of `ratio` × h and the cell grid they search, over the domain
 /// padded by the kernel support.
 fn neighbour_search(
@@ -190,7 +200,9 @@ impl Solver {
         Self::with_verlet_skin(params, particles, boundary, domain, SKIN_RATIO)
     }
 
-    /// [`Solver::new`] with a Verlet skin of `skin_ratio` × h (see [`Solver::set_verlet_skin`]).
+    /// [`Solver::new`] with a Verlet skin of `skin_ratio` × h. 0: no candidate lists; the exact
+    /// lists are rebuilt from the cell grid every step, which saves the candidates' memory
+    /// (about 350 B per particle at 80 candidates) and costs a full search per step.
     pub fn with_verlet_skin(
         params: SimParams,
         particles: Particles,
@@ -228,15 +240,6 @@ impl Solver {
         s.refresh_neighbors();
         terms::equation_of_state(&s.params, &s.particles.rho, &mut s.particles.p);
         s
-    }
-
-    /// Use a Verlet skin of `ratio` × h (0: no candidate lists; the exact lists are rebuilt
-    /// from the cell grid every step, which saves the candidates' memory, about 350 B per
-    /// particle at 80 candidates, and costs a full search per step). The lists are rebuilt.
-    pub fn set_verlet_skin(&mut self, ratio: f32) {
-        (self.verlet, self.grid) = neighbour_search(&self.params, &self.kernel, self.domain, ratio);
-        self.nl = NeighborList::default();
-        self.refresh_neighbors();
     }
 
     /// Neighbour lists and wall samples for the current positions (re-sorting by cell and
