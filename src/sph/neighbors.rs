@@ -37,6 +37,10 @@ pub struct CellGrid {
     dims: [usize; 3],
     /// `cell_start[c]..cell_start[c+1]` are the (sorted) particles in cell c.
     cell_start: Vec<u32>,
+    /// Buffers of the sort, kept between sorts (no allocation per re-sort): each particle's
+    /// cell, and the permutation.
+    keys: Vec<u32>,
+    perm: Vec<u32>,
 }
 
 impl CellGrid {
@@ -53,6 +57,8 @@ impl CellGrid {
             inv_cell: 1.0 / cell,
             dims,
             cell_start: Vec::new(),
+            keys: Vec::new(),
+            perm: Vec::new(),
         }
     }
 
@@ -73,29 +79,38 @@ impl CellGrid {
     }
 
     /// Sort `x` by cell; returns the permutation `perm` (new index k holds old particle
-    /// `perm[k]`) and fills the cell ranges for the sorted order.
-    pub fn sort(&mut self, x: &[Vec3A]) -> Vec<u32> {
+    /// `perm[k]`; stable: ascending old index within a cell) and fills the cell ranges for the
+    /// sorted order.
+    pub fn sort(&mut self, x: &[Vec3A]) -> &[u32] {
         let ncell = self.dims[0] * self.dims[1] * self.dims[2];
-        let keys: Vec<u32> = x
-            .par_iter()
-            .map(|&p| self.index(self.coords(p)) as u32)
-            .collect();
-        let mut start = vec![0u32; ncell + 1];
+        let mut keys = std::mem::take(&mut self.keys);
+        keys.clear();
+        keys.par_extend(x.par_iter().map(|&p| self.index(self.coords(p)) as u32));
+        // Counts, then their running sum: start[c] is the end of cell c; filling from the
+        // back moves it down to the cell's beginning.
+        let start = &mut self.cell_start;
+        start.clear();
+        start.resize(ncell + 1, 0);
         for &k in &keys {
-            start[k as usize + 1] += 1;
+            start[k as usize] += 1;
         }
-        for c in 0..ncell {
-            start[c + 1] += start[c];
+        for c in 1..ncell {
+            start[c] += start[c - 1];
         }
-        let mut next = start.clone();
-        let mut perm = vec![0u32; x.len()];
-        for (i, &k) in keys.iter().enumerate() {
-            let slot = &mut next[k as usize];
-            perm[*slot as usize] = i as u32;
-            *slot += 1;
+        start[ncell] = x.len() as u32;
+        self.perm.resize(x.len(), 0);
+        for (i, &k) in keys.iter().enumerate().rev() {
+            let slot = &mut start[k as usize];
+            *slot -= 1;
+            self.perm[*slot as usize] = i as u32;
         }
-        self.cell_start = start;
-        perm
+        self.keys = keys;
+        &self.perm
+    }
+
+    /// Bytes held (cell ranges and sort buffers).
+    pub fn bytes(&self) -> usize {
+        (self.cell_start.capacity() + self.keys.capacity() + self.perm.capacity()) * 4
     }
 
     /// Rows of the sorted particles in `range` (ascending): every other particle j closer
@@ -183,6 +198,32 @@ impl CellGrid {
             }
         }
         total
+    }
+}
+
+/// Reorder `v` in place so that new index k holds old element `perm[k]` (`perm` a
+/// permutation of `0..v.len()`), following its cycles. Sequential, but it allocates only a
+/// bitmap (n/8 bytes): a gather into a new vector would hold the array twice during the
+/// re-sort and leave freed blocks behind that raise the peak RSS.
+pub fn permute_in_place<T: Copy>(v: &mut [T], perm: &[u32]) {
+    debug_assert_eq!(v.len(), perm.len());
+    let mut done = vec![0u64; v.len().div_ceil(64)];
+    for start in 0..v.len() {
+        if done[start / 64] >> (start % 64) & 1 == 1 {
+            continue;
+        }
+        let first = v[start];
+        let mut k = start;
+        loop {
+            done[k / 64] |= 1 << (k % 64);
+            let src = perm[k] as usize;
+            if src == start {
+                v[k] = first;
+                break;
+            }
+            v[k] = v[src];
+            k = src;
+        }
     }
 }
 
@@ -523,7 +564,7 @@ mod tests {
             let k = CubicSpline::new(0.04, dim);
             let x0 = rand_points(3000, dim, 7 + dim as u64);
             let mut grid = CellGrid::new(Vec3A::ZERO, Vec3A::ONE, k.support(), dim);
-            let perm = grid.sort(&x0);
+            let perm = grid.sort(&x0).to_vec();
             let x: Vec<Vec3A> = perm.iter().map(|&p| x0[p as usize]).collect();
             let nl = NeighborList::build(&x, &grid, &k);
             for i in 0..x.len() {
@@ -562,7 +603,7 @@ mod tests {
             let mut cand = VerletLists::new(k.support(), skin);
             let x0 = rand_points(2500, dim, 11 + dim as u64);
             let mut grid = CellGrid::new(Vec3A::ZERO, Vec3A::ONE, cand.radius(), dim);
-            let perm = grid.sort(&x0);
+            let perm = grid.sort(&x0).to_vec();
             let mut x: Vec<Vec3A> = perm.iter().map(|&p| x0[p as usize]).collect();
             assert!(cand.needs_rebuild(&x));
             cand.rebuild(&x, &grid);
@@ -572,7 +613,7 @@ mod tests {
             for step in 0..8 {
                 if cand.needs_rebuild(&x) {
                     rebuilt_once = step > 0;
-                    let perm = grid.sort(&x);
+                    let perm = grid.sort(&x).to_vec();
                     x = perm.iter().map(|&p| x[p as usize]).collect();
                     cand.rebuild(&x, &grid);
                 }
@@ -599,11 +640,26 @@ mod tests {
     }
 
     #[test]
+    fn in_place_permutation_equals_a_gather() {
+        let x0 = rand_points(5000, 3, 11);
+        let mut grid = CellGrid::new(Vec3A::ZERO, Vec3A::ONE, 0.05, 3);
+        // The cell sort's permutation, and one with a single long cycle (k -> k + 1).
+        let sorted = grid.sort(&x0).to_vec();
+        let shifted: Vec<u32> = (0..x0.len() as u32).map(|k| (k + 1) % 5000).collect();
+        for perm in [sorted, shifted] {
+            let gathered: Vec<Vec3A> = perm.iter().map(|&p| x0[p as usize]).collect();
+            let mut x = x0.clone();
+            permute_in_place(&mut x, &perm);
+            assert_eq!(x, gathered);
+        }
+    }
+
+    #[test]
     fn full_grid_build_equals_verlet_refresh_without_skin() {
         let k = CubicSpline::new(0.04, 3);
         let x0 = rand_points(3000, 3, 5);
         let mut grid = CellGrid::new(Vec3A::ZERO, Vec3A::ONE, k.support(), 3);
-        let perm = grid.sort(&x0);
+        let perm = grid.sort(&x0).to_vec();
         let x: Vec<Vec3A> = perm.iter().map(|&p| x0[p as usize]).collect();
         let full = NeighborList::build(&x, &grid, &k);
         let mut cand = VerletLists::new(k.support(), 0.0);

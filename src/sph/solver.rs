@@ -58,15 +58,31 @@ impl Particles {
         self.x.is_empty()
     }
 
-    fn permute(&mut self, perm: &[u32]) {
-        fn gather<T: Copy + Send + Sync>(v: &mut Vec<T>, perm: &[u32]) {
-            *v = perm.par_iter().map(|&k| v[k as usize]).collect();
-        }
-        gather(&mut self.x, perm);
-        gather(&mut self.v, perm);
-        gather(&mut self.rho, perm);
-        gather(&mut self.p, perm);
-        gather(&mut self.id, perm);
+    /// Give back the spare capacity the seeding's pushes left (a quarter of the arrays on
+    /// average).
+    fn shrink_to_fit(&mut self) {
+        self.x.shrink_to_fit();
+        self.v.shrink_to_fit();
+        self.rho.shrink_to_fit();
+        self.p.shrink_to_fit();
+        self.id.shrink_to_fit();
+    }
+
+    /// Reorder every array by `perm` (and `walls` too, unless it is empty), in place, one
+    /// array per task.
+    fn permute(&mut self, perm: &[u32], walls: &mut [BoundarySample]) {
+        use super::neighbors::permute_in_place as reorder;
+        let Particles { x, v, rho, p, id } = self;
+        rayon::scope(|s| {
+            s.spawn(|_| reorder(x, perm));
+            s.spawn(|_| reorder(v, perm));
+            s.spawn(|_| reorder(rho, perm));
+            s.spawn(|_| reorder(p, perm));
+            s.spawn(|_| reorder(id, perm));
+            if !walls.is_empty() {
+                s.spawn(|_| reorder(walls, perm));
+            }
+        });
     }
 }
 
@@ -212,6 +228,8 @@ impl Solver {
     ) -> Self {
         let kernel = CubicSpline::new(params.h, params.dim);
         let (verlet, grid) = neighbour_search(&params, &kernel, domain, skin_ratio);
+        let mut particles = particles;
+        particles.shrink_to_fit();
         let mut s = Solver {
             params,
             kernel,
@@ -272,6 +290,7 @@ impl Solver {
             ),
             ("neighbour_lists", self.nl.bytes()),
             ("verlet_candidates", self.verlet.bytes()),
+            ("cell_grid", self.grid.bytes()),
             ("wall_samples", b(&self.walls)),
             (
                 "scratch",
@@ -301,10 +320,10 @@ impl Solver {
         let mut resample = resample_walls || self.walls.len() != self.particles.len();
         if self.verlet.needs_rebuild(&self.particles.x) {
             let perm = self.grid.sort(&self.particles.x);
-            self.particles.permute(&perm);
-            if !resample && self.boundary.is_some() {
-                self.walls = perm.par_iter().map(|&k| self.walls[k as usize]).collect();
-            }
+            // Samples that are about to be resampled need not follow.
+            let keep_walls = !resample && self.boundary.is_some();
+            let walls: &mut [BoundarySample] = if keep_walls { &mut self.walls } else { &mut [] };
+            self.particles.permute(perm, walls);
             if self.verlet.skin_pays() {
                 self.verlet.rebuild(&self.particles.x, &self.grid);
             } else {
