@@ -7,6 +7,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use glam::Vec3A;
+use rayon::prelude::*;
 
 use crate::boundary::grid::BoundaryGrid;
 use crate::boundary::shapes::{HalfSpace, SolidBox, Tank};
@@ -88,14 +89,14 @@ pub struct BoundaryBuild {
     pub bytes: usize,
 }
 
-/// What a scene's boundary grid is baked from: the domain, `boundary_cell` × dx, the kernel,
+/// What a scene's boundary grid is baked from: the domain, the node spacing, the kernel,
 /// the first fluid block's seed lattice and gravity.
 pub fn grid_spec(setup: &Setup) -> GridSpec {
     let p = &setup.params;
     GridSpec {
         lo: setup.domain.0,
         hi: setup.domain.1,
-        cell: setup.boundary_cell * p.spacing,
+        cell: setup.grid_cell(),
         kernel: CubicSpline::new(p.h, p.dim),
         lattice_origin: setup
             .fluids
@@ -154,59 +155,69 @@ pub fn seed_is_free(solid: Option<&dyn SignedDistance>, pos: Vec3A, dx: f32) -> 
     solid.is_none_or(|s| s.distance_bounded(pos, dx) >= crate::boundary::grid::SEED_CLEARANCE * dx)
 }
 
+/// The lattice points of fluid block `k` (cell centres at the spacing, x fastest) free of the
+/// exact `solid` ([`seed_is_free`]), in lattice order. The exact queries run in parallel: on a
+/// mesh obstacle they are most of the seeding's time.
+pub fn free_lattice_points(
+    setup: &Setup,
+    k: usize,
+    solid: Option<&dyn SignedDistance>,
+) -> Result<Vec<Vec3A>> {
+    let (p, f) = (&setup.params, &setup.fluids[k]);
+    let dx = p.spacing;
+    let mut n = [1usize; 3];
+    for (a, na) in n.iter_mut().enumerate().take(p.dim) {
+        *na = ((f.max[a] - f.min[a]) / dx).round() as usize;
+    }
+    if n.iter().take(p.dim).any(|&c| c == 0) {
+        return Err(Error::input(
+            &setup.path,
+            format!("fluid[{k}]"),
+            format!("the block is thinner than the particle spacing {dx} m"),
+            "enlarge the block or reduce solver.spacing",
+        ));
+    }
+    Ok((0..n[0] * n[1] * n[2])
+        .into_par_iter()
+        .filter_map(|c| {
+            let (x, y, z) = (c % n[0], (c / n[0]) % n[1], c / (n[0] * n[1]));
+            let mut pos = f.min + Vec3A::new(x as f32 + 0.5, y as f32 + 0.5, z as f32 + 0.5) * dx;
+            if p.dim == 2 {
+                pos.z = 0.0;
+            }
+            seed_is_free(solid, pos, dx).then_some(pos)
+        })
+        .collect())
+}
+
 /// Fill the fluid blocks with particles on a lattice, skipping points inside or against a
 /// solid, with hydrostatic density where requested.
 pub fn seed_particles(setup: &Setup, solid: Option<&dyn SignedDistance>) -> Result<Particles> {
     let p = &setup.params;
-    let dx = p.spacing;
     let up = p.up_axis();
     let g = Vec3A::from(p.gravity).length();
     let mut ps = Particles::default();
     for (k, f) in setup.fluids.iter().enumerate() {
-        let mut n = [1usize; 3];
-        for (a, na) in n.iter_mut().enumerate().take(p.dim) {
-            *na = ((f.max[a] - f.min[a]) / dx).round() as usize;
-        }
-        if n.iter().take(p.dim).any(|&c| c == 0) {
-            return Err(Error::input(
-                &setup.path,
-                format!("fluid[{k}]"),
-                format!("the block is thinner than the particle spacing {dx} m"),
-                "enlarge the block or reduce solver.spacing",
-            ));
-        }
-        let before = ps.len();
-        for z in 0..n[2] {
-            for y in 0..n[1] {
-                for x in 0..n[0] {
-                    let mut pos =
-                        f.min + Vec3A::new(x as f32 + 0.5, y as f32 + 0.5, z as f32 + 0.5) * dx;
-                    if p.dim == 2 {
-                        pos.z = 0.0;
-                    }
-                    if !seed_is_free(solid, pos, dx) {
-                        continue;
-                    }
-                    let rho = if f.hydrostatic {
-                        p.density_for_pressure(p.rest_density * g * (f.max[up] - pos[up]).max(0.0))
-                    } else {
-                        p.rest_density
-                    };
-                    ps.id.push(ps.x.len() as u32);
-                    ps.x.push(pos);
-                    ps.v.push(f.velocity);
-                    ps.rho.push(rho);
-                    ps.p.push(0.0);
-                }
-            }
-        }
-        if ps.len() == before {
+        let points = free_lattice_points(setup, k, solid)?;
+        if points.is_empty() {
             return Err(Error::input(
                 &setup.path,
                 format!("fluid[{k}]"),
                 "every particle of the block lies inside a solid",
                 "move the block above the terrain or out of the obstacle",
             ));
+        }
+        for pos in points {
+            let rho = if f.hydrostatic {
+                p.density_for_pressure(p.rest_density * g * (f.max[up] - pos[up]).max(0.0))
+            } else {
+                p.rest_density
+            };
+            ps.id.push(ps.x.len() as u32);
+            ps.x.push(pos);
+            ps.v.push(f.velocity);
+            ps.rho.push(rho);
+            ps.p.push(0.0);
         }
     }
     Ok(ps)
@@ -581,7 +592,7 @@ fn new_manifest(setup: &Setup, solver: &Solver, boundary: Option<BoundaryBuild>)
     let mut parameters = serde_json::to_value(p).expect("params serialise");
     parameters["kernel"] = "cubic_spline".into();
     parameters["smoothing_ratio"] = setup.smoothing_ratio.into();
-    parameters["boundary_cell"] = (setup.boundary_cell * p.spacing).into();
+    parameters["boundary_cell"] = setup.grid_cell().into();
     parameters["wall_model"] = "sdf_density_map".into();
     parameters["surface_tension"] = setup.surface_tension.into();
     parameters["verlet_skin"] = setup.verlet_skin.into();

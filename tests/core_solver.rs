@@ -210,6 +210,10 @@ fn bad_scenes_exit_1_naming_file_key_and_fix() {
             &SCENE.replace("[solver]\n", "[solver]\nverlet_skin = -0.3\n"),
             "solver.verlet_skin",
         ),
+        (
+            &SCENE.replace("[solver]\n", "[solver]\nmax_boundary_cell = \"0.01 kg\"\n"),
+            "solver.max_boundary_cell",
+        ),
     ];
     for (k, (text, expect)) in cases.iter().enumerate() {
         let path = write_scene(dir.path(), &format!("bad{k}.toml"), text);

@@ -109,19 +109,28 @@ fn terrain_preview() {
 
 #[test]
 /// Through the surge over the letters (the density peaks at t ≈ 0.28 s) to the paper's 1.14 s
-/// frame. The letters' strokes are 0.02 m wide: one cell of the preview grid, which cannot
-/// resolve them (in the middle of a stroke the normals of its two sides cancel, and the wall
-/// guard has no direction to push along), so a particle can sit up to 0.24 dx inside a stroke
-/// (measured; 0.25 dx before the grid's convex-feature fillet). At full size (4 cells per stroke)
-/// no particle enters the letters (deepest 6e-8 m to 1.3 s, against 1.4 mm before the fillet).
+/// frame. The letters' strokes are 0.02 m wide, one preview spacing: the scene's
+/// `max_boundary_cell = 0.01 m` gives them two grid cells, and no particle enters them (measured:
+/// 0.000 m at every frame to 4.64 s; with one cell per stroke a particle sat 0.24 dx deep, and the
+/// run failed the density guard at 3.6 s).
 fn casa2009_preview() {
     let m = shot(
         "scenes/casa2009.toml",
         "1.14",
         0.5 * 9.81 * 0.31 / 36.0,
-        0.3,
+        0.01,
     );
     assert!(m.frames.last().unwrap().time >= 1.14 - 1e-9);
+    assert!((m.parameters["boundary_cell"].as_f64().unwrap() - 0.01).abs() < 1e-6);
+}
+
+/// CASA 2009 at twice c and half dt: the column starts a quarter as compressed and the volume
+/// stays within 1 % (measured +0.68 % at 0.8 s, peak +0.73 % over 4.64 s), where the c = 6
+/// preview has +2.78 % at 0.8 s.
+#[test]
+fn casa2009_c12_preview_keeps_volume_within_one_percent() {
+    let m = shot("scenes/casa2009_c12.toml", "0.8", 0.01, 0.01);
+    assert_eq!(m.parameters["sound_speed"].as_f64().unwrap(), 12.0);
 }
 
 #[test]

@@ -57,6 +57,8 @@ pub struct Setup {
     pub preview_spacing: f32,
     /// Boundary grid node spacing in dx.
     pub boundary_cell: f32,
+    /// Upper bound on the node spacing (m), whatever the spacing ([`Setup::grid_cell`]).
+    pub max_boundary_cell: Option<f32>,
     /// Verlet skin in h (`Solver::with_verlet_skin`).
     pub verlet_skin: f32,
     /// Frames per second.
@@ -337,6 +339,14 @@ impl Validator<'_> {
             )? as f32,
             None => 2.5 * spacing,
         };
+        let max_boundary_cell = match &s.max_boundary_cell {
+            Some(q) => Some(self.positive(
+                "solver.max_boundary_cell",
+                self.quantity("solver.max_boundary_cell", q, Kind::Length)?,
+                "m",
+            )? as f32),
+            None => None,
+        };
         let smoothing_ratio = s.smoothing_ratio.unwrap_or(1.3);
         if !(0.9..=2.5).contains(&smoothing_ratio) {
             return Err(self.bad(
@@ -501,6 +511,7 @@ impl Validator<'_> {
             smoothing_ratio: smoothing_ratio as f32,
             preview_spacing,
             boundary_cell: s.boundary_cell.unwrap_or(if dim == 2 { 0.5 } else { 1.0 }) as f32,
+            max_boundary_cell,
             verlet_skin,
             fps,
             end,
@@ -522,6 +533,12 @@ impl Validator<'_> {
 }
 
 impl Setup {
+    /// The boundary grid's node spacing (m): `boundary_cell` × dx, at most `max_boundary_cell`.
+    pub fn grid_cell(&self) -> f32 {
+        let cell = self.boundary_cell * self.params.spacing;
+        self.max_boundary_cell.map_or(cell, |m| cell.min(m))
+    }
+
     /// The same scene at another particle spacing (h, mass and the Ω check follow).
     pub fn with_spacing(&self, dx: f32) -> Result<Setup> {
         let mut s = self.clone();

@@ -147,6 +147,9 @@ pub struct RawSolver {
     pub force_coeff: Option<f64>,
     /// Boundary grid node spacing in units of dx (default 0.5 in 2D, 1.0 in 3D).
     pub boundary_cell: Option<f64>,
+    /// Largest boundary grid node spacing (a length): the grid resolves an obstacle's thinnest
+    /// features even at a coarse `--preview` spacing.
+    pub max_boundary_cell: Option<Quantity>,
     /// Verlet skin in units of h (default 0.3); 0 rebuilds the exact neighbour lists every step
     /// (no candidate lists: less memory, slower while the flow is slow).
     pub verlet_skin: Option<f64>,

@@ -13,7 +13,6 @@
 use std::time::Instant;
 
 use glam::Vec3A;
-use rayon::prelude::*;
 
 use crate::error::Result;
 use crate::export::frame::RunInfo;
@@ -143,34 +142,15 @@ impl std::fmt::Display for CostEstimate {
 /// blocks not inside or against a solid), counted against the exact solid.
 pub fn count_particles(setup: &Setup) -> Result<usize> {
     let solid = pipeline::build_solid(setup)?;
-    let p = &setup.params;
-    let dx = p.spacing;
-    let mut total = 0;
-    for f in &setup.fluids {
-        let mut n = [1usize; 3];
-        for (a, na) in n.iter_mut().enumerate().take(p.dim) {
-            *na = ((f.max[a] - f.min[a]) / dx).round() as usize;
-        }
-        total += (0..n[0] * n[1] * n[2])
-            .into_par_iter()
-            .filter(|&k| {
-                let (x, y, z) = (k % n[0], (k / n[0]) % n[1], k / (n[0] * n[1]));
-                let mut pos =
-                    f.min + Vec3A::new(x as f32 + 0.5, y as f32 + 0.5, z as f32 + 0.5) * dx;
-                if p.dim == 2 {
-                    pos.z = 0.0;
-                }
-                pipeline::seed_is_free(solid.as_deref(), pos, dx)
-            })
-            .count();
-    }
-    Ok(total)
+    (0..setup.fluids.len()).try_fold(0, |total, k| {
+        Ok(total + pipeline::free_lattice_points(setup, k, solid.as_deref())?.len())
+    })
 }
 
 /// Boundary grid nodes over the scene's domain (padded by the kernel support).
 pub fn boundary_nodes(setup: &Setup) -> usize {
     let p = &setup.params;
-    let cell = setup.boundary_cell * p.spacing;
+    let cell = setup.grid_cell();
     let pad = 2.0 * p.h + cell;
     (0..p.dim)
         .map(|a| (((setup.domain.1[a] - setup.domain.0[a] + 2.0 * pad) / cell).ceil() as usize) + 1)
