@@ -227,13 +227,13 @@ pub fn permute_in_place<T: Copy>(v: &mut [T], perm: &[u32]) {
     }
 }
 
-/// Make the row buffers `j` and `f` at least `need` long, growing them by an eighth at least
+/// Make the row buffers `j` and `f` at least `need` long, growing them by 1/32 at least
 /// and allocating exactly that (a buffer's length is its high-water mark: it stays a little
 /// above the pairs it holds, not up to twice, as `Vec`'s doubling would leave it).
 #[inline]
 fn grow_buffers(j: &mut Vec<u32>, f: &mut Vec<f32>, need: usize) {
     if j.len() < need || f.len() < need {
-        let len = need.max(j.len() + j.len() / 8);
+        let len = need.max(j.len() + j.len() / 32);
         j.reserve_exact(len - j.len());
         f.reserve_exact(len.saturating_sub(f.len()));
         j.resize(len, 0);
