@@ -50,8 +50,18 @@ pub struct CostEstimate {
     pub particles: usize,
     /// Boundary grid nodes.
     pub boundary_nodes: usize,
-    /// Estimated peak memory (bytes).
+    /// Estimated memory the solver holds (bytes): [`Self::bytes_per_particle`] × particles +
+    /// [`Self::grid_bytes`].
     pub memory_bytes: u64,
+    /// What the probe's solver holds per particle (state, neighbour rows, Verlet candidates,
+    /// wall samples, scratch, cell grid).
+    pub bytes_per_particle: f64,
+    /// The boundary grid's bytes: the probe's own grid when the probe is the full scene;
+    /// otherwise an upper bound, every node of the domain stored ([`Self::grid_is_bound`]).
+    pub grid_bytes: u64,
+    /// Whether [`Self::grid_bytes`] is the dense upper bound (the band the baking keeps is
+    /// only known once the whole scene is baked).
+    pub grid_is_bound: bool,
     /// Steps to the end time.
     pub steps: u64,
     /// Frames written (including frame 0).
@@ -106,9 +116,11 @@ impl std::fmt::Display for CostEstimate {
         writeln!(f, "  particles:      {}", self.particles)?;
         writeln!(
             f,
-            "  memory:         ~{} ({} boundary grid nodes)",
+            "  memory:         ~{} held by the solver ({:.0} B/particle, boundary grid {}{})",
             human_bytes(self.memory_bytes),
-            self.boundary_nodes
+            self.bytes_per_particle,
+            if self.grid_is_bound { "≤ " } else { "" },
+            human_bytes(self.grid_bytes)
         )?;
         writeln!(
             f,
@@ -347,31 +359,41 @@ pub fn estimate(setup: &Setup, opts: &CostOptions) -> Result<CostEstimate> {
 
     let scale = particles as f64 / np as f64;
     let seconds_per_step = probe_sps * scale;
+    let node_ratio = nodes as f64 / boundary_nodes(&probe_setup).max(1) as f64;
     let setup_seconds = if probe_full {
         build_s
     } else {
-        build_s * (nodes as f64 / boundary_nodes(&probe_setup).max(1) as f64).max(scale)
+        build_s * node_ratio.max(scale)
     };
+    // Memory as the probe's solver holds it, after its steps (the lists at their working size).
+    let parts = solver.memory_parts();
+    let probe_grid = parts
+        .iter()
+        .find(|(name, _)| *name == "boundary_grid")
+        .map_or(0, |part| part.1) as f64;
+    let probe_total = parts.iter().map(|part| part.1).sum::<usize>() as f64;
+    let bytes_per_particle = (probe_total - probe_grid) / np as f64;
+    let grid_bytes = if probe_full || probe_grid == 0.0 {
+        probe_grid
+    } else {
+        (nodes * std::mem::size_of::<crate::boundary::grid::Node>()) as f64
+    };
+    let memory_bytes = (particles as f64 * bytes_per_particle + grid_bytes) as u64;
     let export_seconds_per_frame = export_probe * scale;
     let steps = step_count(setup, end);
     let frames = (end * setup.fps + 1e-9).floor() as usize + 1;
     let total_seconds =
         setup_seconds + steps as f64 * seconds_per_step + frames as f64 * export_seconds_per_frame;
-    // Memory: particle state and scratch (~160 B), neighbour pairs (8 B each, the lattice
-    // count within 2h), boundary grid nodes (φ, ∇φ, Ψ, ∇Ψ, G: 56 B).
     let p = &setup.params;
-    let r = 2.0 * p.h as f64 / p.spacing as f64;
-    let pairs = if p.dim == 3 {
-        4.0 / 3.0 * std::f64::consts::PI * r.powi(3)
-    } else {
-        std::f64::consts::PI * r * r
-    };
-    let memory_bytes = (particles as f64 * (160.0 + 8.0 * pairs) + nodes as f64 * 56.0) as u64;
+
     Ok(CostEstimate {
         spacing: p.spacing as f64,
         particles,
         boundary_nodes: nodes,
         memory_bytes,
+        bytes_per_particle,
+        grid_bytes: grid_bytes as u64,
+        grid_is_bound: !probe_full && probe_grid > 0.0,
         steps,
         frames,
         probe_particles: np,
