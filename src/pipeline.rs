@@ -155,14 +155,13 @@ pub fn seed_is_free(solid: Option<&dyn SignedDistance>, pos: Vec3A, dx: f32) -> 
     solid.is_none_or(|s| s.distance_bounded(pos, dx) >= crate::boundary::grid::SEED_CLEARANCE * dx)
 }
 
-/// The lattice points of fluid block `k` (cell centres at the spacing, x fastest) free of the
-/// exact `solid` ([`seed_is_free`]), in lattice order. The exact queries run in parallel: on a
-/// mesh obstacle they are most of the seeding's time.
-pub fn free_lattice_points(
+/// The seed lattice of fluid block `k`: cell centres at the spacing, x fastest (an indexed
+/// parallel iterator, so that callers filter it with [`seed_is_free`] in parallel and keep
+/// the lattice order: on a mesh obstacle the exact queries are most of the seeding's time).
+pub fn block_lattice(
     setup: &Setup,
     k: usize,
-    solid: Option<&dyn SignedDistance>,
-) -> Result<Vec<Vec3A>> {
+) -> Result<impl IndexedParallelIterator<Item = Vec3A> + '_> {
     let (p, f) = (&setup.params, &setup.fluids[k]);
     let dx = p.spacing;
     let mut n = [1usize; 3];
@@ -177,17 +176,14 @@ pub fn free_lattice_points(
             "enlarge the block or reduce solver.spacing",
         ));
     }
-    Ok((0..n[0] * n[1] * n[2])
-        .into_par_iter()
-        .filter_map(|c| {
-            let (x, y, z) = (c % n[0], (c / n[0]) % n[1], c / (n[0] * n[1]));
-            let mut pos = f.min + Vec3A::new(x as f32 + 0.5, y as f32 + 0.5, z as f32 + 0.5) * dx;
-            if p.dim == 2 {
-                pos.z = 0.0;
-            }
-            seed_is_free(solid, pos, dx).then_some(pos)
-        })
-        .collect())
+    Ok((0..n[0] * n[1] * n[2]).into_par_iter().map(move |c| {
+        let (x, y, z) = (c % n[0], (c / n[0]) % n[1], c / (n[0] * n[1]));
+        let mut pos = f.min + Vec3A::new(x as f32 + 0.5, y as f32 + 0.5, z as f32 + 0.5) * dx;
+        if p.dim == 2 {
+            pos.z = 0.0;
+        }
+        pos
+    }))
 }
 
 /// Fill the fluid blocks with particles on a lattice, skipping points inside or against a
@@ -198,7 +194,10 @@ pub fn seed_particles(setup: &Setup, solid: Option<&dyn SignedDistance>) -> Resu
     let g = Vec3A::from(p.gravity).length();
     let mut ps = Particles::default();
     for (k, f) in setup.fluids.iter().enumerate() {
-        let points = free_lattice_points(setup, k, solid)?;
+        let dx = p.spacing;
+        let points: Vec<Vec3A> = block_lattice(setup, k)?
+            .filter(|&pos| seed_is_free(solid, pos, dx))
+            .collect();
         if points.is_empty() {
             return Err(Error::input(
                 &setup.path,

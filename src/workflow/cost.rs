@@ -13,6 +13,7 @@
 use std::time::Instant;
 
 use glam::Vec3A;
+use rayon::prelude::*;
 
 use crate::error::Result;
 use crate::export::frame::RunInfo;
@@ -154,8 +155,12 @@ impl std::fmt::Display for CostEstimate {
 /// blocks not inside or against a solid), counted against the exact solid.
 pub fn count_particles(setup: &Setup) -> Result<usize> {
     let solid = pipeline::build_solid(setup)?;
+    let dx = setup.params.spacing;
     (0..setup.fluids.len()).try_fold(0, |total, k| {
-        Ok(total + pipeline::free_lattice_points(setup, k, solid.as_deref())?.len())
+        let free = pipeline::block_lattice(setup, k)?
+            .filter(|&pos| pipeline::seed_is_free(solid.as_deref(), pos, dx))
+            .count();
+        Ok(total + free)
     })
 }
 
@@ -373,10 +378,12 @@ pub fn estimate(setup: &Setup, opts: &CostOptions) -> Result<CostEstimate> {
         .map_or(0, |part| part.1) as f64;
     let probe_total = parts.iter().map(|part| part.1).sum::<usize>() as f64;
     let bytes_per_particle = (probe_total - probe_grid) / np as f64;
-    let grid_bytes = if probe_full || probe_grid == 0.0 {
-        probe_grid
-    } else {
+    // A sub-block probe bakes its own smaller domain: bound the scene's grid by every node.
+    let grid_is_bound = !probe_full && probe_grid > 0.0;
+    let grid_bytes = if grid_is_bound {
         (nodes * std::mem::size_of::<crate::boundary::grid::Node>()) as f64
+    } else {
+        probe_grid
     };
     let memory_bytes = (particles as f64 * bytes_per_particle + grid_bytes) as u64;
     let export_seconds_per_frame = export_probe * scale;
@@ -385,7 +392,6 @@ pub fn estimate(setup: &Setup, opts: &CostOptions) -> Result<CostEstimate> {
     let total_seconds =
         setup_seconds + steps as f64 * seconds_per_step + frames as f64 * export_seconds_per_frame;
     let p = &setup.params;
-
     Ok(CostEstimate {
         spacing: p.spacing as f64,
         particles,
@@ -393,7 +399,7 @@ pub fn estimate(setup: &Setup, opts: &CostOptions) -> Result<CostEstimate> {
         memory_bytes,
         bytes_per_particle,
         grid_bytes: grid_bytes as u64,
-        grid_is_bound: !probe_full && probe_grid > 0.0,
+        grid_is_bound,
         steps,
         frames,
         probe_particles: np,
