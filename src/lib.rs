@@ -13,6 +13,7 @@
 
 pub mod bench;
 pub mod boundary;
+pub mod checkpoint;
 pub mod cli;
 pub mod error;
 pub mod export;

@@ -34,6 +34,8 @@ pub struct RunOptions {
     pub quiet: bool,
     /// Boundary cache directory (default [`crate::boundary::cache::default_dir`]).
     pub cache_dir: Option<PathBuf>,
+    /// Continue the run in `out` from its `checkpoint.bin` instead of starting afresh.
+    pub resume: bool,
 }
 
 fn v3(v: &[f64], dim: usize) -> Vec3A {
@@ -360,7 +362,12 @@ pub fn run(setup: &Setup, opts: &RunOptions) -> Result<RunManifest> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&setup.name));
-    prepare_out_dir(&out)?;
+    let resumed = if opts.resume {
+        Some(crate::checkpoint::resume(&out, &setup, &mut solver)?)
+    } else {
+        prepare_out_dir(&out)?;
+        None
+    };
     let info = RunInfo {
         out_dir: out.clone(),
         dim: setup.params.dim,
@@ -380,23 +387,39 @@ pub fn run(setup: &Setup, opts: &RunOptions) -> Result<RunManifest> {
         )?;
     }
     for s in sinks.iter_mut() {
-        s.begin(&info)?;
+        match &resumed {
+            Some(r) => s.resume(&info, &r.manifest.frames)?,
+            None => s.begin(&info)?,
+        }
     }
-    let mut manifest = new_manifest(&setup, &solver, boundary_build);
     let nframes = (end * setup.fps + 1e-9).floor() as usize;
     let mut progress = Progress::new(nframes, opts.quiet);
     let stats_path = out.join("stats.csv");
-    let mut stats = std::io::BufWriter::new(
-        std::fs::File::create(&stats_path).map_err(|e| Error::io(&stats_path, e))?,
-    );
-    writeln!(
-        stats,
-        "step,time,dt,particles,max_density_error,max_speed,iterations,first_max_dp,last_max_dp"
-    )
-    .map_err(|e| Error::io(&stats_path, e))?;
+    let stats_file = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&stats_path)
+        .map_err(|e| Error::io(&stats_path, e))?;
+    let mut stats = std::io::BufWriter::new(stats_file);
+    let (mut manifest, first_frame, wall_before) = match resumed {
+        Some(r) => (r.manifest, r.next_frame, r.wall_s),
+        None => {
+            writeln!(
+                stats,
+                "step,time,dt,particles,max_density_error,max_speed,iterations,first_max_dp,last_max_dp"
+            )
+            .map_err(|e| Error::io(&stats_path, e))?;
+            (new_manifest(&setup, &solver, boundary_build), 0, 0.0)
+        }
+    };
+    // Wall time counts on from where a resumed run left off.
+    let started = started
+        .checked_sub(std::time::Duration::from_secs_f64(wall_before))
+        .unwrap_or(started);
+    let checkpoint_path = out.join("checkpoint.bin");
 
     let mut result = Ok(());
-    'frames: for k in 0..=nframes {
+    'frames: for k in first_frame..=nframes {
         let t_frame = k as f64 / setup.fps;
         while solver.time < t_frame - 1e-9 {
             if crate::interrupt::requested() {
@@ -460,6 +483,12 @@ pub fn run(setup: &Setup, opts: &RunOptions) -> Result<RunManifest> {
         });
         update_manifest(&mut manifest, &solver, started);
         write_manifest(&out, &manifest)?;
+        let t = Instant::now();
+        crate::checkpoint::write(&checkpoint_path, &solver, k, manifest.wall_s)?;
+        solver.stages.add("checkpoint", t);
+        // A run resumed from this checkpoint starts with fresh lists: rebuilding them here too
+        // keeps the two runs identical (an extra rebuild per frame; they come every few steps).
+        solver.rebuild_neighbors();
         progress.frame(k, format!("t = {t_frame:.3} s, step {}", solver.steps));
     }
     progress.finish();
@@ -580,6 +609,7 @@ fn prepare_out_dir(out: &Path) -> Result<()> {
         "stats.csv",
         "terrain.vtp",
         "obstacles.vtp",
+        "checkpoint.bin",
     ] {
         let _ = std::fs::remove_file(out.join(f));
     }

@@ -26,6 +26,10 @@ pub struct RunArgs {
     /// No progress output.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Continue the run in the run directory from its last frame (`checkpoint.bin`), after
+    /// Ctrl-C or a killed job. Give the same scene and spacing; `--until` may extend it.
+    #[arg(long)]
+    pub resume: bool,
 }
 
 /// Refuse a `--spacing` that is not a positive number.
@@ -52,6 +56,7 @@ pub fn run(a: &RunArgs) -> crate::Result<()> {
         until: a.until,
         quiet: a.quiet,
         cache_dir: None,
+        resume: a.resume,
     };
     crate::interrupt::install();
     let res = pipeline::run(&setup, &opts);

@@ -65,6 +65,15 @@ pub trait FrameSink: Send {
     fn frame(&mut self, frame: &FrameView) -> crate::Result<Vec<String>>;
     /// Called once after the last frame, also after a failure (close collections).
     fn finish(&mut self) -> crate::Result<()>;
+    /// Called instead of [`FrameSink::begin`] when a run resumes after the frames `earlier`
+    /// (collections take them up again).
+    fn resume(
+        &mut self,
+        info: &RunInfo,
+        _earlier: &[crate::export::manifest::FrameRecord],
+    ) -> crate::Result<()> {
+        self.begin(info)
+    }
 }
 
 impl FrameView<'_> {

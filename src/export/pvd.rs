@@ -42,6 +42,15 @@ impl PvdWriter {
         self.write()
     }
 
+    /// Add datasets without writing the file.
+    pub fn extend<'a>(&mut self, entries: impl IntoIterator<Item = (f64, &'a str)>) {
+        self.entries
+            .extend(entries.into_iter().map(|(time, file)| PvdEntry {
+                time,
+                file: file.to_string(),
+            }));
+    }
+
     /// The entries so far.
     pub fn entries(&self) -> &[PvdEntry] {
         &self.entries

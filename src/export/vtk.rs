@@ -412,6 +412,22 @@ impl super::frame::FrameSink for VtuSink {
         self.pvd.write()
     }
 
+    fn resume(
+        &mut self,
+        _info: &super::frame::RunInfo,
+        earlier: &[super::manifest::FrameRecord],
+    ) -> Result<()> {
+        super::io::create_dir(&self.out_dir.join("vtk"))?;
+        let files = earlier.iter().flat_map(|f| {
+            f.files
+                .iter()
+                .filter(|n| n.starts_with("vtk/"))
+                .map(move |n| (f.time, n.as_str()))
+        });
+        self.pvd.extend(files);
+        self.pvd.write()
+    }
+
     fn frame(&mut self, frame: &FrameView) -> Result<Vec<String>> {
         let rel = format!("vtk/{}", frame_file_name(frame.index, "vtu"));
         write_vtu(&self.out_dir.join(&rel), frame, self.format)?;

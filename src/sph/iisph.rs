@@ -59,6 +59,17 @@ pub struct Scratch {
 }
 
 impl Scratch {
+    /// Warm-start the next solve from pressures `p` of particles `id` (a resumed run: at the
+    /// end of a step the pressures are exactly the ones the next solve starts from).
+    pub fn warm_start_from(&mut self, p: &[f32], id: &[u32]) {
+        let max_id = id.iter().copied().max().map_or(0, |v| v as usize + 1);
+        self.p_prev_by_id.clear();
+        self.p_prev_by_id.resize(max_id, 0.0);
+        for (&pi, &k) in p.iter().zip(id) {
+            self.p_prev_by_id[k as usize] = pi;
+        }
+    }
+
     /// Bytes held.
     pub fn bytes(&self) -> usize {
         use super::vec_bytes;

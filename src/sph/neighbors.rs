@@ -303,6 +303,17 @@ impl VerletLists {
         self.x_ref.clear();
     }
 
+    /// The last measured largest displacement per step (decides whether the skin pays).
+    pub fn measured_per_step(&self) -> Option<f32> {
+        self.per_step
+    }
+
+    /// Take up a measurement saved with a checkpoint, so a resumed run decides as the
+    /// uninterrupted one would.
+    pub fn set_measured_per_step(&mut self, per_step: Option<f32>) {
+        self.per_step = per_step;
+    }
+
     /// Candidate radius `2h + skin` (the cell grid must be built for at least this radius).
     pub fn radius(&self) -> f32 {
         self.radius

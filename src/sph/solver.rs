@@ -273,6 +273,24 @@ impl Solver {
         self.update_neighbors(true);
     }
 
+    /// Replace the particle state and counters by a checkpoint's (`pcsph run --resume`); the
+    /// neighbour lists and wall samples are rebuilt for the new positions, as the run that wrote
+    /// the checkpoint rebuilt them after it (`pipeline::run`), so the two go on identically.
+    pub fn restore(&mut self, particles: Particles, c: &crate::checkpoint::CheckpointHeader) {
+        self.particles = particles;
+        self.time = c.time;
+        self.steps = c.steps;
+        self.wall_guard_hits = c.wall_guard_hits;
+        self.removed_particles = c.removed_particles;
+        self.walls.clear();
+        self.verlet.set_measured_per_step(c.verlet_per_step);
+        if self.params.method == Method::Iisph {
+            self.iisph
+                .warm_start_from(&self.particles.p, &self.particles.id);
+        }
+        self.rebuild_neighbors();
+    }
+
     /// Verlet rebuilds (sort + candidate lists) so far.
     pub fn neighbor_rebuilds(&self) -> u64 {
         self.verlet.rebuilds
