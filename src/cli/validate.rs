@@ -70,6 +70,10 @@ pub enum Case {
     },
     /// Experiment 3: the surface-tension cube drop in zero gravity, against Lamb and Laplace.
     Drop {
+        /// A drop scene (default: the shipped scenes/drop.toml; scenes/drop_settle.toml runs it
+        /// to the paper's 2 s).
+        #[arg(long)]
+        scene: Option<PathBuf>,
         /// Spacing (default: the paper's 0.0002 m, 15625 particles; 0.0005 for a quick run).
         #[arg(long)]
         spacing: Option<f32>,
@@ -218,6 +222,7 @@ pub fn run(a: &ValidateArgs) -> crate::Result<()> {
             write_json(json, &serde_json::json!({ "runs": j }))
         }
         Case::Drop {
+            scene,
             spacing,
             until,
             json,
@@ -232,11 +237,11 @@ pub fn run(a: &ValidateArgs) -> crate::Result<()> {
                     ));
                 }
             }
-            let r = drop::run(*spacing, *until)?;
+            let r = drop::run(scene.as_deref(), *spacing, *until)?;
             let rep = &r.report;
             println!(
-                "cube drop: {} particles, dx {} m, {} steps, {:.3e} s/step",
-                r.particles, r.spacing, r.steps, r.s_per_step
+                "cube drop: {} particles ({} flew off), dx {} m, {} steps, {:.3e} s/step",
+                r.particles, r.removed, r.spacing, r.steps, r.s_per_step
             );
             println!(
                 "period (l = 4 cubic measure) {:.5} s vs Lamb l = 4 {:.5} s, l = 2 {:.5} s; extrema at {:?}",

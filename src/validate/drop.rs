@@ -51,8 +51,10 @@ pub struct DropReport {
 pub struct DropRun {
     /// The report.
     pub report: DropReport,
-    /// Particles.
+    /// Particles at the end.
     pub particles: usize,
+    /// Particles removed through the open domain sides (fragments that flew off).
+    pub removed: u64,
     /// Spacing (m).
     pub spacing: f64,
     /// Steps.
@@ -160,10 +162,13 @@ fn period_from(ext: &[f64]) -> f64 {
     2.0 * (ext[ext.len() - 1] - ext[0]) / (ext.len() - 1) as f64
 }
 
-/// Run the drop at `spacing` (default: the scene's 0.0002 m) until `until` (default 0.1 s).
-pub fn run(spacing: Option<f32>, until: Option<f64>) -> Result<DropRun> {
-    let path = Path::new("scenes/drop.toml");
-    let mut setup = scene::parse(path, SCENE)?;
+/// Run the drop of `scene` (default: the shipped `scenes/drop.toml`) at `spacing` (default: the
+/// scene's) until `until` (default 0.1 s).
+pub fn run(scene: Option<&Path>, spacing: Option<f32>, until: Option<f64>) -> Result<DropRun> {
+    let mut setup = match scene {
+        Some(path) => scene::load(path)?,
+        None => scene::parse(Path::new("scenes/drop.toml"), SCENE)?,
+    };
     if let Some(dx) = spacing {
         setup = setup.with_spacing(dx)?;
     }
@@ -248,6 +253,7 @@ pub fn run(spacing: Option<f32>, until: Option<f64>) -> Result<DropRun> {
             volume_change: (v1 - v0) / v0,
         },
         particles: solver.particles.len(),
+        removed: solver.removed_particles,
         spacing: solver.params.spacing as f64,
         steps: solver.steps,
         s_per_step,
