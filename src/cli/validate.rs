@@ -241,7 +241,7 @@ pub fn run(a: &ValidateArgs) -> crate::Result<()> {
             let rep = &r.report;
             println!(
                 "cube drop: {} particles ({} flew off), dx {} m, {} steps, {:.3e} s/step",
-                r.particles, r.removed, r.spacing, r.steps, r.s_per_step
+                rep.particles, rep.particles_removed, r.spacing, r.steps, r.s_per_step
             );
             println!(
                 "period (l = 4 cubic measure) {:.5} s vs Lamb l = 4 {:.5} s, l = 2 {:.5} s; extrema at {:?}",
@@ -249,12 +249,16 @@ pub fn run(a: &ValidateArgs) -> crate::Result<()> {
                 r.extrema.iter().map(|t| (t * 1e4).round() / 1e4).collect::<Vec<_>>()
             );
             println!(
-                "inertia anisotropy: max {:.2e}, period {:.5} s; cubic measure {:.4} -> {:.4}",
-                r.aniso_max, r.period_l2_s, r.cubic.0, r.cubic.1
+                "inertia anisotropy: max {:.2e}, period {:.5} s; cubic measure {:.4} -> {:.4}, settled from {:.4} s",
+                rep.aniso_max, r.period_l2_s, rep.cubic_start, rep.cubic_end, rep.settle_time_s
+            );
+            println!(
+                "kinetic energy: max {:.3e} J, end {:.3e} J",
+                rep.kinetic_energy_max_j, rep.kinetic_energy_end_j
             );
             println!(
                 "sphericity {:.4} (cube at t = 0: {:.4}); inside pressure {:.2} Pa vs 2σ/R = {:.2} Pa (rel. error {:+.3}); volume change {:+.3e}",
-                rep.sphericity, r.sphericity_0, r.pressure.0, r.pressure.1, rep.laplace_rel_error, rep.volume_change
+                rep.sphericity, rep.sphericity_start, r.pressure.0, r.pressure.1, rep.laplace_rel_error, rep.volume_change
             );
             write_json(json, rep)
         }

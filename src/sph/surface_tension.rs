@@ -19,14 +19,19 @@
 //!      not average out across the interface: it is positive on the outer half of the
 //!      transition and pushes the outermost particles off. Measured on the cube drop at
 //!      dx = 0.5 mm: with the Laplacian form a corner particle was ejected and left the domain
-//!      at t = 0.074 s; the divergence form ran stably to 0.1 s.
+//!      at t = 0.074 s; the divergence form ran stably to 0.1 s. The sum is normalised as
+//!      Adami, Hu & Adams (2010) do, `∇·n̂_i = d Σ_j V_j (n̂_j − n̂_i)·∇_i W_ij / Σ_j V_j |x_ij|
+//!      |∇_i W_ij|` over the same neighbours: the denominator is d on a full neighbourhood and
+//!      makes up for the missing half of it at the surface, where the plain sum gave about half
+//!      the curvature (the preview drop's inside pressure −60 % off Laplace's 2σ/R, now −33 %;
+//!      its l = 4 period 2.7× Lamb's, now 1.7×).
 //! 3. Eq 17 smoothing `f_i ← Σ_j f_s,j W_ij / Σ_j W_ij` (i included), then the acceleration
 //!    `f_i / ρ_i` is added to the forces.
 //!
 //! f_s is a force per volume (N/m³): σ [N/m] · ∇²c [1/m²] / |n| [1/m] · n [1/m].
 //! Every pass is a gather, so results do not depend on the thread count.
 
-use glam::Vec3A;
+use glam::{DMat3, DVec3, Vec3A};
 use rayon::prelude::*;
 
 use super::kernel::CubicSpline;
@@ -44,7 +49,7 @@ pub struct SurfaceScratch {
     pub normal: Vec<Vec3A>,
     /// Unsmoothed eq-16 force per volume.
     pub force: Vec<Vec3A>,
-    /// Smoothed (eq 17) surface acceleration, net force removed.
+    /// Smoothed (eq 17) surface acceleration, net force and torque removed.
     pub accel: Vec<Vec3A>,
 }
 
@@ -99,8 +104,9 @@ pub fn colour_field(
 /// How the curvature `κ = −∇²c/|n|` of eq 16 is discretised.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Curvature {
-    /// `κ = −∇·n̂ = −Σ_j (m/ρ_j) (n̂_j − n̂_i)·∇_i W_ij` over neighbours with |n_j| h above half
-    /// the threshold (Morris 2000). The solver's choice.
+    /// `κ = −∇·n̂ = −d Σ_j V_j (n̂_j − n̂_i)·∇_i W_ij / Σ_j V_j |x_ij| |∇_i W_ij|` over
+    /// neighbours with |n_j| h above half the threshold (Morris 2000, normalised as Adami et
+    /// al. 2010). The solver's choice.
     #[default]
     NormalDivergence,
     /// Eq 16 as printed with Morris' Laplacian `∇²c_i = 2 Σ_j (m/ρ_j)(c_i − c_j) F_ij`.
@@ -108,7 +114,7 @@ pub enum Curvature {
 }
 
 /// The smoothed surface-tension acceleration (eqs 16, 17) for coefficient `sigma` (N/m), with
-/// its net force removed ([`remove_net_force`]), added to `acc`.
+/// its net force and torque removed ([`remove_net_force_and_torque`]), added to `acc`.
 pub fn add_acceleration(
     ctx: &PairCtx,
     rho: &[f32],
@@ -122,6 +128,7 @@ pub fn add_acceleration(
     let n = ctx.x.len();
     let m = ctx.params.mass;
     let min_n = NORMAL_THRESHOLD / ctx.params.h;
+    let dim = ctx.params.dim as f32;
     s.force.resize(n, Vec3A::ZERO);
     let (colour, normal) = (&s.colour, &s.normal);
     s.force.par_iter_mut().enumerate().for_each(|(i, f)| {
@@ -135,16 +142,24 @@ pub fn add_acceleration(
         let xi = ctx.x[i];
         if div_form {
             let ni = nv / len;
-            let mut div = 0.0f32;
+            let (mut div, mut full) = (0.0f32, 0.0f32);
             for (j, fij) in row.iter() {
                 let nj = normal[j];
                 let lj = nj.length();
                 if lj > 0.5 * min_n {
-                    div += (fij / rho[j]) * (nj / lj - ni).dot(xi - ctx.x[j]);
+                    let xij = xi - ctx.x[j];
+                    div += (fij / rho[j]) * (nj / lj - ni).dot(xij);
+                    full -= (fij / rho[j]) * xij.length_squared();
                 }
             }
-            // ∇·n̂ = Σ V (n̂_j − n̂_i)·∇W; f = σ κ n with κ = −∇·n̂.
-            *f = (-sigma * m * div) * nv;
+            // ∇·n̂ = d Σ V (n̂_j − n̂_i)·∇W / Σ V |x_ij| |∇W| (Adami et al. 2010): the
+            // denominator is d/m on a full neighbourhood and corrects the truncated one at the
+            // surface. f = σ κ n with κ = −∇·n̂.
+            *f = if full > 0.0 {
+                (-sigma * dim * div / full) * nv
+            } else {
+                Vec3A::ZERO
+            };
             return;
         }
         let ci = colour[i];
@@ -176,34 +191,53 @@ pub fn add_acceleration(
         }
         *a = num / (den * rho[i]);
     });
-    remove_net_force(&mut s.accel);
+    remove_net_force_and_torque(&mut s.accel, ctx.x);
     acc.par_iter_mut()
         .zip(s.accel.par_iter())
         .for_each(|(a, st)| *a += *st);
 }
 
-/// Remove the net force from the surface accelerations `a` (equal masses: Σ a ∝ Σ F), spread
-/// evenly over the particles that carry one.
+/// Remove the net force and the net torque from the surface accelerations `a` of particles at
+/// `x` (equal masses: Σ a ∝ Σ F), spread over the particles that carry one: a uniform shift,
+/// then a rigid angular acceleration `ω̇ × (x − c)` about their centroid c.
 ///
-/// For a closed surface ∮ κ n dA = 0, but eqs 16–17 are not pairwise antisymmetric: their
-/// discrete sum leaves a residual that, unchecked, accelerates a free drop as a whole
-/// (measured on the full-size cube drop: its centroid moved 0.3 mm by t = 0.05 s in zero
-/// gravity and the drop drifted out of its ±6 mm domain by t = 0.1 s). The sum runs in index
-/// order in f64, so the result does not depend on the thread count. With several separate
-/// bodies the correction is shared between them (it is a global momentum fix).
-fn remove_net_force(a: &mut [Vec3A]) {
-    let (mut sum, mut carriers) = ([0.0f64; 3], 0usize);
-    for ai in a.iter().filter(|ai| **ai != Vec3A::ZERO) {
-        for (s, c) in sum.iter_mut().zip(ai.to_array()) {
-            *s += c as f64;
-        }
-        carriers += 1;
-    }
-    if carriers == 0 {
+/// For a closed surface the surface tension exerts neither a net force (∮ κ n dA = 0) nor a
+/// net torque, but eqs 16–17 are neither pairwise antisymmetric nor central: their discrete
+/// sums leave residuals. Unchecked, the force accelerated the full-size free cube drop as a
+/// whole (its centroid moved 0.3 mm by t = 0.05 s in zero gravity, out of its ±6 mm domain by
+/// 0.1 s), and the torque spun it up (angular momentum per particle 1e-6 → 2e-6 m²/s from
+/// 0.05 to 0.25 s, kinetic energy ×3.5) until it stretched and shed all but 7 of its 15,625
+/// particles by 2 s. The sums run in index order in f64, so the result does not depend on the
+/// thread count. With several separate bodies the correction is shared between them (it is a
+/// global momentum fix).
+fn remove_net_force_and_torque(a: &mut [Vec3A], x: &[Vec3A]) {
+    let carriers: Vec<usize> = (0..a.len()).filter(|&i| a[i] != Vec3A::ZERO).collect();
+    if carriers.is_empty() {
         return;
     }
-    let shift = Vec3A::new(sum[0] as f32, sum[1] as f32, sum[2] as f32) / carriers as f32;
-    a.par_iter_mut()
-        .filter(|ai| **ai != Vec3A::ZERO)
-        .for_each(|ai| *ai -= shift);
+    let n = carriers.len() as f64;
+    let mean = |v: &dyn Fn(usize) -> Vec3A| {
+        let s = carriers
+            .iter()
+            .fold(DVec3::ZERO, |s, &i| s + v(i).as_dvec3());
+        (s / n).as_vec3a()
+    };
+    let shift = mean(&|i| a[i]);
+    let c = mean(&|i| x[i]);
+    let (mut torque, mut inertia) = (DVec3::ZERO, DMat3::ZERO);
+    for &i in &carriers {
+        a[i] -= shift;
+        let r = (x[i] - c).as_dvec3();
+        torque += r.cross(a[i].as_dvec3());
+        inertia += DMat3::from_diagonal(DVec3::splat(r.length_squared()))
+            - DMat3::from_cols(r * r.x, r * r.y, r * r.z);
+    }
+    // A line of carriers (or one) has a singular inertia: nothing to spin.
+    if inertia.determinant().abs() <= 1e-12 * inertia.col(0).length().powi(3) {
+        return;
+    }
+    let spin = (inertia.inverse() * torque).as_vec3a();
+    for &i in &carriers {
+        a[i] -= spin.cross(x[i] - c);
+    }
 }

@@ -44,6 +44,26 @@ pub struct DropReport {
     pub laplace_rel_error: f64,
     /// (V_end − V_0)/V_0 with V = Σ m/ρ.
     pub volume_change: f64,
+    /// Sphericity of the cube at t = 0.
+    pub sphericity_start: f64,
+    /// Cubic measure at t = 0 (−0.126 for a solid cube) and at the end (0 for a sphere).
+    pub cubic_start: f64,
+    /// Cubic measure at the end.
+    pub cubic_end: f64,
+    /// Max |(I_max − I_min)/I_mean| over the run (the l = 2 mode's amplitude).
+    pub aniso_max: f64,
+    /// Time after which the cubic measure stays within 10 % of its largest distance from its
+    /// settled value (the mean of the last fifth of the run); null if it still leaves that band
+    /// in the last fifth (the run is too short to tell).
+    pub settle_time_s: f64,
+    /// Largest and final kinetic energy Σ ½ m v² (J).
+    pub kinetic_energy_max_j: f64,
+    /// Kinetic energy at the end (J).
+    pub kinetic_energy_end_j: f64,
+    /// Particles at the end.
+    pub particles: usize,
+    /// Particles removed through the open domain sides (fragments that flew off).
+    pub particles_removed: u64,
 }
 
 /// Everything measured (the JSON report plus details for the table).
@@ -51,10 +71,6 @@ pub struct DropReport {
 pub struct DropRun {
     /// The report.
     pub report: DropReport,
-    /// Particles at the end.
-    pub particles: usize,
-    /// Particles removed through the open domain sides (fragments that flew off).
-    pub removed: u64,
     /// Spacing (m).
     pub spacing: f64,
     /// Steps.
@@ -63,12 +79,6 @@ pub struct DropRun {
     pub s_per_step: f64,
     /// Period of the inertia anisotropy (l = 2), if it oscillates.
     pub period_l2_s: f64,
-    /// Max |aniso| over the run.
-    pub aniso_max: f64,
-    /// Cubic measure at t = 0 and at the end.
-    pub cubic: (f64, f64),
-    /// Sphericity at t = 0.
-    pub sphericity_0: f64,
     /// Time-averaged inside pressure (Pa) and 2σ/R.
     pub pressure: (f64, f64),
     /// Times of the extrema of the cubic measure (s).
@@ -155,6 +165,31 @@ pub fn extrema(ts: &[f64], ys: &[f64], w: usize) -> Vec<f64> {
     out
 }
 
+/// Where a measure settles and when: the mean of its last fifth, and the time after which it
+/// stays within `band` of its largest distance from that mean (NaN if that is in the last fifth,
+/// where the mean was taken: the run is too short to tell).
+pub fn settling(ts: &[f64], ys: &[f64], band: f64) -> (f64, f64) {
+    let tail = (ys.len() * 4 / 5).min(ys.len().saturating_sub(1));
+    let tail_ys = &ys[tail..];
+    let settled = tail_ys.iter().sum::<f64>() / tail_ys.len().max(1) as f64;
+    let lim = band * ys.iter().fold(0.0f64, |m, y| m.max((y - settled).abs()));
+    let last_out = ys.iter().rposition(|y| (y - settled).abs() > lim);
+    let t = match last_out {
+        Some(k) if k + 1 < tail => ts[k + 1],
+        Some(_) => f64::NAN,
+        None => 0.0,
+    };
+    (settled, t)
+}
+
+/// The extrema of an oscillation that decays: those before it has settled (`settle_time`).
+fn before(ext: Vec<f64>, settle_time: f64) -> Vec<f64> {
+    if settle_time.is_nan() {
+        return ext;
+    }
+    ext.into_iter().filter(|&t| t < settle_time).collect()
+}
+
 fn period_from(ext: &[f64]) -> f64 {
     if ext.len() < 2 {
         return f64::NAN;
@@ -209,6 +244,7 @@ pub fn run(scene: Option<&Path>, spacing: Option<f32>, until: Option<f64>) -> Re
         let (a, b) = shape_measures(&solver.particles.x);
         (0.0, a, b)
     }];
+    let mut ke = vec![solver.summary().kinetic_energy];
     let nsteps = (until / dt).round().max(1.0) as u64;
     let avg_from = (0.7 * nsteps as f64) as u64;
     let (mut p_sum, mut p_n) = (0.0f64, 0u64);
@@ -217,6 +253,7 @@ pub fn run(scene: Option<&Path>, spacing: Option<f32>, until: Option<f64>) -> Re
         solver.step(dt).map_err(Error::Unstable)?;
         let (a, b) = shape_measures(&solver.particles.x);
         series.push((k as f64 * dt, a, b));
+        ke.push(solver.summary().kinetic_energy);
         if k >= avg_from {
             let x = &solver.particles.x;
             let c = x.iter().fold(Vec3A::ZERO, |s, &p| s + p) / x.len() as f32;
@@ -238,8 +275,10 @@ pub fn run(scene: Option<&Path>, spacing: Option<f32>, until: Option<f64>) -> Re
     let cubic: Vec<f64> = series.iter().map(|s| s.1).collect();
     let aniso: Vec<f64> = series.iter().map(|s| s.2).collect();
     let w = ((1e-3 / dt).round() as usize).max(2);
-    let ext = extrema(&ts, &cubic, w);
-    let ext2 = extrema(&ts, &aniso, w);
+    let (_, settle_time) = settling(&ts, &cubic, 0.1);
+    let (_, settle_time_l2) = settling(&ts, &aniso, 0.1);
+    let ext = before(extrema(&ts, &cubic, w), settle_time);
+    let ext2 = before(extrema(&ts, &aniso, w), settle_time_l2);
     let laplace = 2.0 * sigma / radius;
     let p_in = p_sum / p_n.max(1) as f64;
     let v1 = solver.summary().total_volume;
@@ -251,16 +290,20 @@ pub fn run(scene: Option<&Path>, spacing: Option<f32>, until: Option<f64>) -> Re
             sphericity: surface(&solver),
             laplace_rel_error: (p_in - laplace) / laplace,
             volume_change: (v1 - v0) / v0,
+            sphericity_start: sphericity_0,
+            cubic_start: cubic[0],
+            cubic_end: *cubic.last().unwrap_or(&f64::NAN),
+            aniso_max: aniso.iter().fold(0.0, |a, &b| a.max(b.abs())),
+            settle_time_s: settle_time,
+            kinetic_energy_max_j: ke.iter().fold(0.0, |a, &b| a.max(b)),
+            kinetic_energy_end_j: *ke.last().unwrap_or(&f64::NAN),
+            particles: solver.particles.len(),
+            particles_removed: solver.removed_particles,
         },
-        particles: solver.particles.len(),
-        removed: solver.removed_particles,
         spacing: solver.params.spacing as f64,
         steps: solver.steps,
         s_per_step,
         period_l2_s: period_from(&ext2),
-        aniso_max: aniso.iter().fold(0.0, |a, &b| a.max(b.abs())),
-        cubic: (cubic[0], *cubic.last().unwrap_or(&f64::NAN)),
-        sphericity_0,
         pressure: (p_in, laplace),
         extrema: ext,
         series,
@@ -295,5 +338,27 @@ mod tests {
         }
         let (c, a) = shape_measures(&x);
         assert!(c < -0.1 && a.abs() < 1e-9, "{c} {a}");
+    }
+
+    #[test]
+    fn a_damped_oscillation_settles_where_its_envelope_drops_below_the_band() {
+        // y = e^(−t/τ) cos(2πt/T) about 0.3: |y − 0.3| ≤ e^(−t/τ) < 0.1 from t = τ ln 10.
+        let (tau, period) = (0.1, 0.05);
+        let ts: Vec<f64> = (0..=4000).map(|k| k as f64 * 5e-4).collect();
+        let ys: Vec<f64> = ts
+            .iter()
+            .map(|t| 0.3 + (-t / tau).exp() * (2.0 * std::f64::consts::PI * t / period).cos())
+            .collect();
+        let (settled, t) = settling(&ts, &ys, 0.1);
+        assert!((settled - 0.3).abs() < 1e-6, "{settled}");
+        assert!(
+            t <= tau * 10f64.ln() && t > tau * 10f64.ln() - period,
+            "{t}"
+        );
+        let ext = before(extrema(&ts, &ys, 2), t);
+        assert!((period_from(&ext) - period).abs() < 1e-3, "{ext:?}");
+        // Undamped: never settles before the last fifth.
+        let ys: Vec<f64> = ts.iter().map(|t| (40.0 * t).sin()).collect();
+        assert!(settling(&ts, &ys, 0.1).1.is_nan());
     }
 }
