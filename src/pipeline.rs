@@ -181,11 +181,24 @@ pub fn block_lattice(
     Ok((0..n[0] * n[1] * n[2]).into_par_iter().map(move |c| {
         let (x, y, z) = (c % n[0], (c / n[0]) % n[1], c / (n[0] * n[1]));
         let mut pos = f.min + Vec3A::new(x as f32 + 0.5, y as f32 + 0.5, z as f32 + 0.5) * dx;
+        if f.jitter > 0.0 {
+            let u = |axis: u64| unit_hash(c as u64, axis) - 0.5;
+            pos += Vec3A::new(u(1), u(2), u(3)) * (2.0 * f.jitter * dx);
+        }
         if p.dim == 2 {
             pos.z = 0.0;
         }
         pos
     }))
+}
+
+/// A number in [0, 1] from lattice point `c` and `axis` (SplitMix64's finaliser): the same
+/// jitter on every machine and thread count, with no generator state to carry.
+fn unit_hash(c: u64, axis: u64) -> f32 {
+    let mut z = c.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(axis);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    ((z ^ (z >> 31)) as f64 / u64::MAX as f64) as f32
 }
 
 /// Fill the fluid blocks with particles on a lattice, skipping points inside or against a

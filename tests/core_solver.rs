@@ -179,6 +179,31 @@ fn write_scene(dir: &Path, name: &str, text: &str) -> String {
 
 const SCENE: &str = include_str!("../scenes/dambreak2d.toml");
 
+/// `jitter` moves every seed off its lattice point by at most jitter·dx per axis, differently
+/// for each point, and the same way on every run.
+#[test]
+fn jittered_seeds_stay_within_their_bound_and_repeat() {
+    let plain = pcsph::scene::parse(Path::new("dambreak2d.toml"), SCENE).unwrap();
+    let text = SCENE.replace("max = [1.0, 2.0]", "max = [1.0, 2.0]\njitter = 0.2");
+    let jittered = pcsph::scene::parse(Path::new("dambreak2d.toml"), &text).unwrap();
+    let seed = |s: &pcsph::scene::Setup| pcsph::pipeline::seed_particles(s, None).unwrap().x;
+    let (a, b) = (seed(&plain), seed(&jittered));
+    assert_eq!(a.len(), b.len());
+    assert_eq!(b, seed(&jittered), "deterministic");
+    let dx = plain.params.spacing;
+    let offsets: Vec<glam::Vec3A> = a.iter().zip(&b).map(|(p, q)| *q - *p).collect();
+    let largest = offsets
+        .iter()
+        .fold(0.0f32, |m, d| m.max(d.abs().max_element()));
+    assert!(
+        largest <= 0.2 * dx * 1.0001 && largest > 0.15 * dx,
+        "{largest} vs dx {dx}"
+    );
+    let mean = offsets.iter().sum::<glam::Vec3A>() / offsets.len() as f32;
+    assert!(mean.abs().max_element() < 0.02 * dx, "unbiased: {mean}");
+    assert!(offsets.iter().all(|d| d.z == 0.0), "2D stays in its plane");
+}
+
 #[test]
 fn bad_scenes_exit_1_naming_file_key_and_fix() {
     let dir = tempfile::tempdir().unwrap();
@@ -213,6 +238,10 @@ fn bad_scenes_exit_1_naming_file_key_and_fix() {
         (
             &SCENE.replace("[solver]\n", "[solver]\nmax_boundary_cell = \"0.01 kg\"\n"),
             "solver.max_boundary_cell",
+        ),
+        (
+            &SCENE.replace("max = [1.0, 2.0]", "max = [1.0, 2.0]\njitter = 0.4"),
+            "fluid[0].jitter",
         ),
     ];
     for (k, (text, expect)) in cases.iter().enumerate() {

@@ -287,13 +287,15 @@ fn drop_keeps_its_centroid() {
     }
 }
 
-/// `pcsph validate drop --json` on the settling drop (`scenes/drop_settle.toml`, α = 0.1) at the
-/// coarse test spacing (0.5 mm, 1000 particles) to 0.4 s: the JSON carries the keys,
+/// `pcsph validate drop --json` on the settling drop (`scenes/drop_settle.toml`: α = 0.1, seeds
+/// jittered) at the coarse test spacing (0.5 mm, 1000 particles) to 0.4 s: the JSON carries the
+/// issue's keys,
 /// Lamb's periods are the formula's for the cube's 3.10 mm equivalent radius, and the physics
 /// holds: the cube rounds off (sphericity up, cubic harmonic towards 0), its oscillation
 /// decays and settles, the inside pressure is above the outside by a good part of 2σ/R, and no
-/// particle leaves. Measured here: period 1.66× Lamb's l = 4, Laplace −31 %, sphericity 0.867
-/// → 0.930, kinetic energy down 240× from its peak, settled from 0.31 s, ΔV/V −0.45 %.
+/// particle leaves. Measured here (seeds jittered by ±0.1 dx): period 1.65× Lamb's l = 4,
+/// Laplace −30 %, sphericity 0.866 → 0.961, kinetic energy down 111× from its peak, settled from
+/// 0.21 s, ΔV/V −0.46 %.
 #[test]
 fn validate_drop_json_reports_a_drop_that_rounds_off_and_settles() {
     let dir = tempfile::tempdir().unwrap();

@@ -30,6 +30,8 @@ pub struct FluidBlock {
     pub velocity: Vec3A,
     /// Hydrostatic initial density below the block's top.
     pub hydrostatic: bool,
+    /// Lattice jitter as a fraction of the spacing (0 = the plain lattice).
+    pub jitter: f32,
 }
 
 /// A validated scene.
@@ -223,11 +225,20 @@ impl Validator<'_> {
                 Some(v) => self.vector(&format!("{key}.velocity"), v)?,
                 None => Vec3A::ZERO,
             };
+            let jitter = f.jitter.unwrap_or(0.0);
+            if !(0.0..=0.25).contains(&jitter) {
+                return Err(self.bad(
+                    &format!("{key}.jitter"),
+                    format!("must be between 0 and 0.25 of the spacing (got {jitter})"),
+                    "give a fraction of the spacing, e.g. jitter = 0.1, or leave it out",
+                ));
+            }
             fluids.push(FluidBlock {
                 min: lo,
                 max: hi,
                 velocity,
                 hydrostatic: f.hydrostatic.unwrap_or(true),
+                jitter: jitter as f32,
             });
         }
         for (k, b) in r.boundary.iter().enumerate() {

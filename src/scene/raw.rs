@@ -68,6 +68,9 @@ pub struct RawFluid {
     pub velocity: Option<Vec<f64>>,
     /// Start with hydrostatic density below the block's top (default true).
     pub hydrostatic: Option<bool>,
+    /// Offset every lattice point by a pseudo-random amount, uniform in ±jitter·dx per axis
+    /// (a fraction of the spacing, 0 to 0.25; default 0: the plain lattice).
+    pub jitter: Option<f64>,
 }
 
 /// `[[boundary]]`: one solid.
