@@ -259,6 +259,14 @@ fn bad_scenes_exit_1_naming_file_key_and_fix() {
             "case {k}: output written for a bad scene"
         );
     }
+    let missing = dir.path().join("missing.toml");
+    let o = pcsph(&["run", missing.to_str().unwrap(), "--out", "unused", "-q"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("missing.toml") && err.contains("Fix:"),
+        "{err}"
+    );
 }
 
 #[test]

@@ -84,7 +84,14 @@ pub struct Setup {
 
 /// Read and validate a scene file.
 pub fn load(path: &Path) -> Result<Setup> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        Error::input(
+            path,
+            "",
+            format!("the scene file cannot be read ({e})"),
+            "check the path; the shipped scenes are in scenes/, e.g. scenes/dambreak2d.toml",
+        )
+    })?;
     parse(path, &text)
 }
 
