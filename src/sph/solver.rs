@@ -780,18 +780,25 @@ impl Solver {
         (de as f64, sp as f64)
     }
 
+    /// Kinetic energy Σ ½ m v² (J; per metre of depth in 2D).
+    pub fn kinetic_energy(&self) -> f64 {
+        let (m, v) = (self.params.mass as f64, &self.particles.v);
+        det_sum(v.len(), |i| 0.5 * m * v[i].length_squared() as f64)
+    }
+
     /// Whole-state diagnostics.
     pub fn summary(&self) -> Summary {
         let ps = &self.particles;
         let m = self.params.mass as f64;
         let n = ps.len();
+        let (max_density_error, max_speed) = self.extremes();
         Summary {
             particles: n,
             total_mass: m * n as f64,
             total_volume: det_sum(n, |i| m / ps.rho[i] as f64),
-            max_density_error: self.extremes().0,
-            max_speed: self.extremes().1,
-            kinetic_energy: det_sum(n, |i| 0.5 * m * ps.v[i].length_squared() as f64),
+            max_density_error,
+            max_speed,
+            kinetic_energy: self.kinetic_energy(),
         }
     }
 }

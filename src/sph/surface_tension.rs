@@ -205,10 +205,9 @@ pub fn add_acceleration(
 /// net torque, but eqs 16–17 are neither pairwise antisymmetric nor central: their discrete
 /// sums leave residuals. Unchecked, the force accelerated the full-size free cube drop as a
 /// whole (its centroid moved 0.3 mm by t = 0.05 s in zero gravity, out of its ±6 mm domain by
-/// 0.1 s), and the torque spun it up (angular momentum per particle 1e-6 → 2e-6 m²/s from
-/// 0.05 to 0.25 s, kinetic energy ×3.5) until it stretched and shed all but 7 of its 15,625
-/// particles by 2 s. The sums run in index order in f64, so the result does not depend on the
-/// thread count. With several separate bodies the correction is shared between them (it is a
+/// 0.1 s), and the torque spun it up (angular momentum per particle 1e-6 → 3e-6 m²/s from
+/// 0.05 to 0.3 s; 5e-9 with the removal). The sums run in index order in f64, so the result
+/// does not depend on the thread count. With several separate bodies the correction is shared between them (it is a
 /// global momentum fix).
 fn remove_net_force_and_torque(a: &mut [Vec3A], x: &[Vec3A]) {
     let carriers: Vec<usize> = (0..a.len()).filter(|&i| a[i] != Vec3A::ZERO).collect();

@@ -46,9 +46,9 @@ pub struct DropReport {
     pub volume_change: f64,
     /// Sphericity of the cube at t = 0.
     pub sphericity_start: f64,
-    /// Cubic measure at t = 0 (−0.126 for a solid cube) and at the end (0 for a sphere).
+    /// Cubic measure at t = 0 (−0.126 for a solid cube).
     pub cubic_start: f64,
-    /// Cubic measure at the end.
+    /// Cubic measure at the end (0 for a sphere).
     pub cubic_end: f64,
     /// Max |(I_max − I_min)/I_mean| over the run (the l = 2 mode's amplitude).
     pub aniso_max: f64,
@@ -56,7 +56,7 @@ pub struct DropReport {
     /// settled value (the mean of the last fifth of the run); null if it still leaves that band
     /// in the last fifth (the run is too short to tell).
     pub settle_time_s: f64,
-    /// Largest and final kinetic energy Σ ½ m v² (J).
+    /// Largest kinetic energy Σ ½ m v² over the run (J).
     pub kinetic_energy_max_j: f64,
     /// Kinetic energy at the end (J).
     pub kinetic_energy_end_j: f64,
@@ -244,7 +244,7 @@ pub fn run(scene: Option<&Path>, spacing: Option<f32>, until: Option<f64>) -> Re
         let (a, b) = shape_measures(&solver.particles.x);
         (0.0, a, b)
     }];
-    let mut ke = vec![solver.summary().kinetic_energy];
+    let mut ke = vec![solver.kinetic_energy()];
     let nsteps = (until / dt).round().max(1.0) as u64;
     let avg_from = (0.7 * nsteps as f64) as u64;
     let (mut p_sum, mut p_n) = (0.0f64, 0u64);
@@ -253,7 +253,7 @@ pub fn run(scene: Option<&Path>, spacing: Option<f32>, until: Option<f64>) -> Re
         solver.step(dt).map_err(Error::Unstable)?;
         let (a, b) = shape_measures(&solver.particles.x);
         series.push((k as f64 * dt, a, b));
-        ke.push(solver.summary().kinetic_energy);
+        ke.push(solver.kinetic_energy());
         if k >= avg_from {
             let x = &solver.particles.x;
             let c = x.iter().fold(Vec3A::ZERO, |s, &p| s + p) / x.len() as f32;

@@ -217,7 +217,7 @@ pub fn run_method(s: &HydrostaticSetup, method: Method) -> Result<HydrostaticRun
         pressure_bias: bias,
         drift_dx: drifts.iter().cloned().fold(0.0, f64::max),
         mean_drift_dx: drifts.iter().sum::<f64>() / drifts.len() as f64,
-        kinetic_energy: solver.summary().kinetic_energy,
+        kinetic_energy: solver.kinetic_energy(),
         particles: np,
         steps,
         wall_guard_hits: solver.wall_guard_hits,
