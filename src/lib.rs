@@ -5,7 +5,8 @@
 //! Stages (see the README's design section): [`scene`] → [`terrain`] / [`geometry`] →
 //! [`boundary`] → [`sph`] → [`export`]; [`pipeline`] wires them, [`validate`] holds the
 //! paper's experiments; [`workflow`] makes scenes from DEMs and estimates their cost, and
-//! [`run_dir`] reads and checks finished runs (for users' own tests).
+//! [`run_dir`] reads and checks finished runs (for users' own tests), and [`reexport`] writes
+//! a run's frames again in other formats.
 //!
 //! Conventions: SI units; particle state in `f32`, reductions in `f64`. 2D runs live in the
 //! z = 0 plane of the same 3D code path (gravity along −y); 3D runs have z up (gravity along −z).
@@ -20,6 +21,7 @@ pub mod export;
 pub mod geometry;
 pub mod interrupt;
 pub mod pipeline;
+pub mod reexport;
 pub mod run_dir;
 pub mod scene;
 pub mod sph;

@@ -31,6 +31,8 @@ enum Cmd {
     Scene(cli::scene::SceneArgs),
     /// Re-read a run directory and check it.
     Check(cli::check::CheckArgs),
+    /// Write a run's frames again in other formats or render settings, without re-running.
+    Export(cli::export::ExportArgs),
     /// Write the "CASA 2009" obstacle heightmap (experiment 6) as an ESRI ASCII grid.
     Casa2009(cli::casa2009::Casa2009Args),
     /// Speed against accuracy: run a scene over a grid of methods and settings.
@@ -57,6 +59,7 @@ fn main() {
         Cmd::Terrain(a) => cli::terrain::run(a),
         Cmd::Sdf(a) => cli::sdf::run(a),
         Cmd::Check(a) => cli::check::run(a),
+        Cmd::Export(a) => cli::export::run(a),
         Cmd::Scene(a) => cli::scene::run(a),
         Cmd::Casa2009(a) => cli::casa2009::run(a),
         Cmd::Sweep(a) => cli::sweep::run(a),

@@ -285,7 +285,8 @@ pub fn frame_fields<'a>(solver: &'a Solver, names: &'a [String]) -> Vec<Field<'a
 }
 
 /// Write run.json atomically (a reader never sees a half-written manifest).
-fn write_manifest(out: &Path, manifest: &RunManifest) -> Result<()> {
+/// Write `run.json` atomically.
+pub(crate) fn write_manifest(out: &Path, manifest: &RunManifest) -> Result<()> {
     let text = serde_json::to_string_pretty(manifest).expect("manifest serialises");
     write_atomic(&out.join("run.json"), text.as_bytes())
 }
@@ -297,7 +298,7 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 }
 
 /// Progress reporting: a bar on a terminal, a line every 10 % otherwise.
-struct Progress {
+pub(crate) struct Progress {
     bar: Option<indicatif::ProgressBar>,
     total: usize,
     last_decile: usize,
@@ -305,7 +306,7 @@ struct Progress {
 }
 
 impl Progress {
-    fn new(total: usize, quiet: bool) -> Self {
+    pub(crate) fn new(total: usize, quiet: bool) -> Self {
         let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
             let b = indicatif::ProgressBar::new(total as u64);
             b.set_style(
@@ -324,7 +325,7 @@ impl Progress {
         }
     }
 
-    fn frame(&mut self, k: usize, msg: String) {
+    pub(crate) fn frame(&mut self, k: usize, msg: String) {
         if let Some(b) = &self.bar {
             b.set_position(k as u64);
             b.set_message(msg);
@@ -337,7 +338,7 @@ impl Progress {
         }
     }
 
-    fn finish(&self) {
+    pub(crate) fn finish(&self) {
         if let Some(b) = &self.bar {
             b.finish_and_clear();
         }

@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod casa2009;
 pub mod check;
+pub mod export;
 pub mod run;
 pub mod scene;
 pub mod sdf;

@@ -135,7 +135,15 @@ pub fn check_run_with_solid(
 /// Read and parse `run.json`.
 pub fn read_manifest(dir: &Path) -> Result<RunManifest> {
     let path = dir.join("run.json");
-    let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
+    let text = std::fs::read_to_string(&path).map_err(|e| match e.kind() {
+        std::io::ErrorKind::NotFound => Error::input(
+            &path,
+            "",
+            "no run.json: not a run directory",
+            "give the directory that `pcsph run SCENE --out DIR` wrote",
+        ),
+        _ => Error::io(&path, e),
+    })?;
     serde_json::from_str(&text).map_err(|e| {
         Error::input(
             &path,

@@ -31,6 +31,16 @@ pub struct FrameRecord {
     pub files: Vec<String>,
 }
 
+/// The `.vtu` files of `frames` with their times, in frame order: the entries of `frames.pvd`.
+pub fn vtu_entries(frames: &[FrameRecord]) -> impl Iterator<Item = (f64, &str)> {
+    frames.iter().flat_map(|f| {
+        f.files
+            .iter()
+            .filter(|n| n.starts_with("vtk/"))
+            .map(move |n| (f.time, n.as_str()))
+    })
+}
+
 /// The whole manifest.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct RunManifest {

@@ -77,6 +77,21 @@ pub enum PovFluid {
     Mesh,
 }
 
+impl std::str::FromStr for PovFluid {
+    type Err = String;
+    /// `spheres`, `blob` or `mesh`, as in the scene's `pov_fluid`.
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "spheres" => Ok(PovFluid::Spheres),
+            "blob" => Ok(PovFluid::Blob),
+            "mesh" => Ok(PovFluid::Mesh),
+            _ => Err(format!(
+                "unknown POV-Ray fluid '{s}': use spheres, blob or mesh"
+            )),
+        }
+    }
+}
+
 /// Output formats and fields chosen in the scene (`[output]`).
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]

@@ -418,13 +418,7 @@ impl super::frame::FrameSink for VtuSink {
         earlier: &[super::manifest::FrameRecord],
     ) -> Result<()> {
         super::io::create_dir(&self.out_dir.join("vtk"))?;
-        let files = earlier.iter().flat_map(|f| {
-            f.files
-                .iter()
-                .filter(|n| n.starts_with("vtk/"))
-                .map(move |n| (f.time, n.as_str()))
-        });
-        self.pvd.extend(files);
+        self.pvd.extend(super::manifest::vtu_entries(earlier));
         self.pvd.write()
     }
 

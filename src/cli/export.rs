@@ -1,0 +1,56 @@
+//! `pcsph export RUN_DIR --formats F[,F...]`.
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use crate::export::spec::PovFluid;
+use crate::reexport::{export_run, ExportOptions};
+
+/// Arguments of `pcsph export`.
+#[derive(Debug, Args)]
+pub struct ExportArgs {
+    /// The run directory (with run.json and .vtu or .ply frames).
+    pub input: PathBuf,
+    /// Formats to write, comma-separated: vtu, ply, pov, png (2D pressure plots).
+    #[arg(long, value_delimiter = ',', required = true)]
+    pub formats: Vec<String>,
+    /// Scene for the [output] settings and the solids (default: the scene recorded in run.json).
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+    /// POV-Ray fluid: spheres, blob or mesh (overrides the scene's pov_fluid).
+    #[arg(long)]
+    pub pov_fluid: Option<PovFluid>,
+    /// First frame to export (default 0).
+    #[arg(long)]
+    pub first: Option<usize>,
+    /// Last frame to export, inclusive (default the last).
+    #[arg(long)]
+    pub last: Option<usize>,
+    /// No progress output.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// Run `pcsph export`: write the frames again and list them in run.json.
+pub fn run(args: &ExportArgs) -> crate::Result<()> {
+    let report = export_run(
+        &args.input,
+        &ExportOptions {
+            formats: args.formats.clone(),
+            scene: args.scene.clone(),
+            pov_fluid: args.pov_fluid,
+            first: args.first,
+            last: args.last,
+            quiet: args.quiet,
+        },
+    )?;
+    let plural = if report.frames == 1 { "" } else { "s" };
+    println!(
+        "exported {} frame{plural} ({} files) into {}",
+        report.frames,
+        report.files,
+        args.input.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,195 @@
+//! `pcsph export`: write a finished (or stopped) run's frames again, in other formats or with
+//! other render settings, from the particle files it already has, without re-simulating.
+//!
+//! A full-size shot takes hours; its look (POV-Ray spheres, blob or a reconstructed mesh) or
+//! a ParaView copy is often wanted only afterwards. The frames are read back from their `.vtu`
+//! or `.ply` files ([`RunDir::frame`]) and handed to the same sinks a run uses, so an exported
+//! frame is the file the run would have written (binary PLY and VTU hold the solver's `f32`
+//! state exactly; a surface mesh only on one thread, as splashsurf's parallel reconstruction
+//! varies in order and rounding). The scene's terrain and obstacle surfaces and `pov/scene.pov` are written as
+//! by `pcsph run`, and `run.json` then lists the new files and formats.
+
+use std::path::{Path, PathBuf};
+
+use crate::error::{Error, Result};
+use crate::export::frame::RunInfo;
+use crate::export::manifest::vtu_entries;
+use crate::export::pvd::PvdWriter;
+use crate::export::spec::{PovFluid, FORMATS};
+use crate::run_dir::RunDir;
+
+/// What to export.
+#[derive(Debug, Clone, Default)]
+pub struct ExportOptions {
+    /// Formats to write (`vtu`, `ply`, `pov`, `png`).
+    pub formats: Vec<String>,
+    /// Scene whose `[output]` settings and solids are used (default: the scene text recorded in
+    /// `run.json`, with paths relative to the recorded scene file).
+    pub scene: Option<PathBuf>,
+    /// Overrides the scene's `pov_fluid`.
+    pub pov_fluid: Option<PovFluid>,
+    /// First frame to export (default 0).
+    pub first: Option<usize>,
+    /// Last frame to export, inclusive (default the run's last).
+    pub last: Option<usize>,
+    /// No progress output.
+    pub quiet: bool,
+}
+
+/// What [`export_run`] wrote.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExportReport {
+    /// Frames exported.
+    pub frames: usize,
+    /// Files written for them, relative to the run directory.
+    pub files: usize,
+}
+
+/// Export frames of the run in `dir` (see the module docs).
+pub fn export_run(dir: &Path, opts: &ExportOptions) -> Result<ExportReport> {
+    check_formats(&opts.formats)?;
+    let run = RunDir::open(dir)?;
+    let manifest = run.manifest().clone();
+    if run.is_empty() {
+        return Err(Error::input(
+            dir.join("run.json"),
+            "frames",
+            "the run has no frames",
+            "run the scene first: pcsph run SCENE --out DIR",
+        ));
+    }
+    let mut setup = match &opts.scene {
+        Some(path) => crate::scene::load(path)?,
+        None => crate::scene::parse(Path::new(&manifest.scene_file), &manifest.scene)?,
+    };
+    if setup.params.dim != manifest.dim {
+        return Err(Error::input(
+            opts.scene
+                .as_deref()
+                .unwrap_or(Path::new(&manifest.scene_file)),
+            "dim",
+            format!(
+                "the scene is {}D, the run {}D",
+                setup.params.dim, manifest.dim
+            ),
+            "give the scene the run was made from",
+        ));
+    }
+    let last_frame = run.len() - 1;
+    let (first, last) = (opts.first.unwrap_or(0), opts.last.unwrap_or(last_frame));
+    if first > last || last > last_frame {
+        return Err(Error::input(
+            "--first/--last",
+            "",
+            format!("frames {first}..={last} asked, the run has 0..={last_frame}"),
+            format!("ask for frames within 0..={last_frame}, first ≤ last"),
+        ));
+    }
+    // The frames carry the run's fields; the settings are the scene's, with the overrides.
+    setup.output.formats = opts.formats.clone();
+    setup.output.fields = manifest.fields.clone();
+    if let Some(f) = opts.pov_fluid {
+        if f == PovFluid::Mesh && manifest.dim != 3 {
+            return Err(Error::input(
+                "--pov-fluid",
+                "",
+                "a surface mesh needs a 3D run",
+                "use --pov-fluid spheres or blob for a 2D run",
+            ));
+        }
+        setup.output.pov_fluid = f;
+    }
+    let info = RunInfo {
+        out_dir: dir.to_path_buf(),
+        dim: manifest.dim,
+        spacing: manifest.spacing as f32,
+        fps: manifest.fps,
+        domain: (
+            manifest.domain_min.map(|v| v as f32).into(),
+            manifest.domain_max.map(|v| v as f32).into(),
+        ),
+        rest_density: setup.params.rest_density,
+        scene_name: setup.name.clone(),
+    };
+    let mut sinks = crate::export::make_sinks(&setup.output, &info)?;
+    crate::pipeline::write_solid_surfaces(&setup, dir)?;
+    if setup.output.has("pov") {
+        let shot = setup.output.shot.as_deref().unwrap_or("wetbed");
+        crate::export::shot::write_scene_pov(&info, shot, dir)?;
+    }
+    for s in sinks.iter_mut() {
+        s.begin(&info)?;
+    }
+    let mut progress = crate::pipeline::Progress::new(last - first + 1, opts.quiet);
+    let mut updated = manifest.clone();
+    let mut written = 0;
+    let mut result = Ok(());
+    for k in first..=last {
+        let rec = &manifest.frames[k];
+        let frame = match run.frame(k) {
+            Ok(f) => f,
+            Err(e) => {
+                result = Err(e);
+                break;
+            }
+        };
+        let view = frame.view(rec.index, rec.time);
+        for s in sinks.iter_mut() {
+            match s.frame(&view) {
+                Ok(files) => {
+                    let listed = &mut updated.frames[k].files;
+                    for f in files {
+                        if !listed.contains(&f) {
+                            listed.push(f);
+                        }
+                        written += 1;
+                    }
+                }
+                Err(e) => result = Err(e),
+            }
+        }
+        if result.is_err() {
+            break;
+        }
+        progress.frame(k - first + 1, format!("t = {:.3} s", rec.time));
+    }
+    progress.finish();
+    for s in sinks.iter_mut() {
+        s.finish()?;
+    }
+    // What was written is complete, also after a failure: run.json lists it, and frames.pvd
+    // then lists every frame's .vtu, before, inside and after the exported range.
+    for f in &opts.formats {
+        if !updated.formats.contains(f) {
+            updated.formats.push(f.clone());
+        }
+    }
+    crate::pipeline::write_manifest(dir, &updated)?;
+    if setup.output.has("vtu") {
+        let mut pvd = PvdWriter::new(&dir.join("frames.pvd"));
+        pvd.extend(vtu_entries(&updated.frames));
+        pvd.write()?;
+    }
+    result?;
+    Ok(ExportReport {
+        frames: last - first + 1,
+        files: written,
+    })
+}
+
+/// Refuse an empty or unknown `--formats` list.
+fn check_formats(formats: &[String]) -> Result<()> {
+    let unknown = formats.iter().find(|f| !FORMATS.contains(&f.as_str()));
+    if formats.is_empty() || unknown.is_some() {
+        return Err(Error::input(
+            "--formats",
+            "",
+            match unknown {
+                Some(f) => format!("unknown format '{f}'"),
+                None => "no format given".into(),
+            },
+            "give a comma-separated list of vtu, ply, pov, png (for example --formats pov)",
+        ));
+    }
+    Ok(())
+}
