@@ -3,7 +3,7 @@
 //!
 //! A full-size shot takes hours; its look (POV-Ray spheres, blob or a reconstructed mesh) or
 //! a ParaView copy is often wanted only afterwards. The frames are read back from their `.vtu`
-//! or `.ply` files ([`RunDir::frame`]) and handed to the same sinks a run uses, so an exported
+//! or `.ply` files and handed to the same sinks a run uses, so an exported
 //! frame is the file the run would have written (binary PLY and VTU hold the solver's `f32`
 //! state exactly; a surface mesh only on one thread, as splashsurf's parallel reconstruction
 //! varies in order and rounding). The scene's terrain and obstacle surfaces and `pov/scene.pov` are written as
@@ -12,8 +12,10 @@
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
+use crate::export::check::read_frame;
+use crate::export::frame::ParticleFrame;
 use crate::export::frame::RunInfo;
-use crate::export::manifest::vtu_entries;
+use crate::export::manifest::{vtu_entries, FrameRecord};
 use crate::export::pvd::PvdWriter;
 use crate::export::spec::{PovFluid, FORMATS};
 use crate::run_dir::RunDir;
@@ -126,7 +128,7 @@ pub fn export_run(dir: &Path, opts: &ExportOptions) -> Result<ExportReport> {
     let mut result = Ok(());
     for k in first..=last {
         let rec = &manifest.frames[k];
-        let frame = match run.frame(k) {
+        let frame = match source_frame(dir, k, rec, &opts.formats) {
             Ok(f) => f,
             Err(e) => {
                 result = Err(e);
@@ -175,6 +177,34 @@ pub fn export_run(dir: &Path, opts: &ExportOptions) -> Result<ExportReport> {
         frames: last - first + 1,
         files: written,
     })
+}
+
+/// Read frame `k` from one of its particle files: one of a format not being written if there
+/// is one (so a frame is never read from the file it replaces), `.vtu` before `.ply`, and only
+/// a file that is there.
+fn source_frame(
+    dir: &Path,
+    k: usize,
+    rec: &FrameRecord,
+    writing: &[String],
+) -> Result<ParticleFrame> {
+    let ext = |f: &str| f.rsplit('.').next().unwrap_or("").to_string();
+    let format = |f: &str| if ext(f) == "vtu" { "vtu" } else { "ply" };
+    let mut files: Vec<&String> = rec
+        .files
+        .iter()
+        .filter(|f| matches!(ext(f).as_str(), "vtu" | "ply") && dir.join(f).is_file())
+        .collect();
+    files.sort_by_key(|f| (writing.iter().any(|w| w == format(f)), ext(f) != "vtu"));
+    match files.first() {
+        Some(f) => read_frame(&dir.join(f)),
+        None => Err(Error::input(
+            dir.join("run.json"),
+            format!("frames[{k}]"),
+            "the frame has no .vtu or .ply file on disk (only those carry particles)",
+            "export from a run with \"vtu\" or \"ply\" in [output] formats",
+        )),
+    }
 }
 
 /// Refuse an empty or unknown `--formats` list.

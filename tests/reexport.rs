@@ -199,3 +199,46 @@ fn bad_exports_exit_1_naming_the_problem() {
     }
     assert_eq!(std::fs::read(run.join("run.json")).unwrap(), before);
 }
+
+/// Exporting one frame of a run that has `.vtu` files rewrites that frame's file identically
+/// and leaves `frames.pvd` listing every frame, before and after it, for ParaView.
+#[test]
+fn exporting_one_vtu_frame_keeps_the_whole_collection() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    ok(&pcsph(&[
+        "run",
+        "scenes/dambreak2d.toml",
+        "--preview",
+        "--until",
+        "0.04",
+        "-q",
+        "--out",
+        run.to_str().unwrap(),
+    ]));
+    let pvd = pcsph::export::pvd::read_pvd(&run.join("frames.pvd")).unwrap();
+    assert_eq!(pvd.len(), 3);
+    let vtu = run.join("vtk/frame_00001.vtu");
+    let before = std::fs::read(&vtu).unwrap();
+    std::fs::remove_file(&vtu).unwrap();
+    ok(&pcsph(&[
+        "export",
+        run.to_str().unwrap(),
+        "--formats",
+        "vtu",
+        "--first",
+        "1",
+        "--last",
+        "1",
+        "-q",
+    ]));
+    assert!(
+        std::fs::read(&vtu).unwrap() == before,
+        "frame 1's .vtu differs"
+    );
+    assert_eq!(
+        pcsph::export::pvd::read_pvd(&run.join("frames.pvd")).unwrap(),
+        pvd
+    );
+    ok(&pcsph(&["check", run.to_str().unwrap()]));
+}
