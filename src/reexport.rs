@@ -12,7 +12,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
-use crate::export::check::read_frame;
+use crate::export::check::{frame_file, read_frame};
 use crate::export::frame::ParticleFrame;
 use crate::export::frame::RunInfo;
 use crate::export::manifest::{vtu_entries, FrameRecord};
@@ -159,10 +159,15 @@ pub fn export_run(dir: &Path, opts: &ExportOptions) -> Result<ExportReport> {
     for s in sinks.iter_mut() {
         s.finish()?;
     }
-    // What was written is complete, also after a failure: run.json lists it, and frames.pvd
-    // then lists every frame's .vtu, before, inside and after the exported range.
+    // What was written is complete, also after a failure: run.json lists it (`formats` gains
+    // a format once every frame has its file), and frames.pvd then lists every frame's .vtu,
+    // before, inside and after the exported range.
     for f in &opts.formats {
-        if !updated.formats.contains(f) {
+        let everywhere = updated
+            .frames
+            .iter()
+            .all(|r| frame_file(f, r.index).is_some_and(|rel| r.files.contains(&rel)));
+        if everywhere && !updated.formats.contains(f) {
             updated.formats.push(f.clone());
         }
     }

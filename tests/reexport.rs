@@ -201,7 +201,8 @@ fn bad_exports_exit_1_naming_the_problem() {
 }
 
 /// Exporting one frame of a run that has `.vtu` files rewrites that frame's file identically
-/// and leaves `frames.pvd` listing every frame, before and after it, for ParaView.
+/// and leaves `frames.pvd` listing every frame, before and after it, for ParaView; a format
+/// exported for some frames only keeps the run directory consistent for `pcsph check`.
 #[test]
 fn exporting_one_vtu_frame_keeps_the_whole_collection() {
     let dir = tempfile::tempdir().unwrap();
@@ -240,5 +241,41 @@ fn exporting_one_vtu_frame_keeps_the_whole_collection() {
         pcsph::export::pvd::read_pvd(&run.join("frames.pvd")).unwrap(),
         pvd
     );
+    ok(&pcsph(&["check", run.to_str().unwrap()]));
+
+    // A new format for part of the run: listed for those frames, but `formats` (what every
+    // frame has) gains it only once every frame has its file.
+    let has_pov = || {
+        manifest(&run)["formats"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|f| f == "pov")
+    };
+    assert!(!has_pov());
+    ok(&pcsph(&[
+        "export",
+        run.to_str().unwrap(),
+        "--formats",
+        "pov",
+        "--last",
+        "0",
+        "-q",
+    ]));
+    assert!(!has_pov());
+    assert!(manifest(&run)["frames"][0]["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|f| f == "pov/frame_00000.inc"));
+    ok(&pcsph(&["check", run.to_str().unwrap()]));
+    ok(&pcsph(&[
+        "export",
+        run.to_str().unwrap(),
+        "--formats",
+        "pov",
+        "-q",
+    ]));
+    assert!(has_pov());
     ok(&pcsph(&["check", run.to_str().unwrap()]));
 }

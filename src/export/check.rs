@@ -162,6 +162,14 @@ const FRAME_FORMATS: [(&str, &str); 4] = [
     ("png", "png"),
 ];
 
+/// The file a frame of format `fmt` (`vtu`, `ply`, `pov`, `png`) has, relative to the run
+/// directory (`vtk/frame_00003.vtu`, `pov/frame_00003.inc`, ...).
+pub fn frame_file(fmt: &str, index: usize) -> Option<String> {
+    let (_, sub) = FRAME_FORMATS.iter().find(|(f, _)| *f == fmt)?;
+    let ext = if fmt == "pov" { "inc" } else { fmt };
+    Some(format!("{sub}/{}", super::io::frame_file_name(index, ext)))
+}
+
 struct Ctx<'a> {
     dir: &'a Path,
     m: &'a RunManifest,
@@ -390,10 +398,9 @@ fn check_impl(
                 c.problem(&run_json, &place, format!("total mass {} kg differs from frame 0's {m0} kg, and no particles were removed", rec.total_mass), "mass must be conserved: this is a solver bug");
             }
         }
-        for (fmt, sub) in FRAME_FORMATS {
+        for (fmt, _) in FRAME_FORMATS {
             if m.formats.iter().any(|f| f == fmt) && !(fmt == "png" && m.dim != 2) {
-                let ext = if fmt == "pov" { "inc" } else { fmt };
-                let rel = format!("{sub}/{}", super::io::frame_file_name(rec.index, ext));
+                let rel = frame_file(fmt, rec.index).expect("a frame format");
                 if !rec.files.contains(&rel) {
                     c.problem(
                         &run_json,
