@@ -292,10 +292,11 @@ fn drop_keeps_its_centroid() {
 /// issue's keys,
 /// Lamb's periods are the formula's for the cube's 3.10 mm equivalent radius, and the physics
 /// holds: the cube rounds off (sphericity up, cubic harmonic towards 0), its oscillation
-/// decays and settles, the inside pressure is above the outside by a good part of 2σ/R, and no
-/// particle leaves. Measured here (seeds jittered by ±0.1 dx): period 1.65× Lamb's l = 4,
-/// Laplace −30 %, sphericity 0.866 → 0.961, kinetic energy down 111× from its peak, settled from
-/// 0.21 s, ΔV/V −0.46 %.
+/// decays and settles, the inside pressure is 2σ/R within 15 %, and no particle leaves.
+/// Measured here (seeds jittered by ±0.1 dx, colour gradient Shepard-scaled): period 1.42×
+/// Lamb's l = 4, Laplace −6 %, sphericity 0.866 → 0.959, kinetic energy down 173× from its
+/// peak, settled from 0.13 s, ΔV/V −0.62 % (the Laplace pressure's compression at c = 2.5 m/s).
+/// With the plain gradient of eq 16 it was 1.65×, −30 %, 0.961, 111×, 0.21 s, −0.46 %.
 #[test]
 fn validate_drop_json_reports_a_drop_that_rounds_off_and_settles() {
     let dir = tempfile::tempdir().unwrap();
@@ -327,11 +328,11 @@ fn validate_drop_json_reports_a_drop_that_rounds_off_and_settles() {
     );
     let period = num("period_s");
     assert!(
-        period > l4 && period < 2.0 * l4,
+        period > l4 && period < 1.6 * l4,
         "period {period} vs Lamb l = 4 {l4}"
     );
     let laplace = num("laplace_rel_error");
-    assert!(laplace > -0.5 && laplace < 0.1, "Laplace {laplace}");
+    assert!(laplace > -0.15 && laplace < 0.1, "Laplace {laplace}");
     assert!(num("volume_change").abs() < 0.01);
     assert!(num("sphericity") > num("sphericity_start") + 0.03);
     assert!(num("cubic_end").abs() < 0.25 * num("cubic_start").abs());

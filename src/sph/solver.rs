@@ -450,7 +450,7 @@ impl Solver {
                 &mut self.acc,
             );
             if self.surface_tension > 0.0 {
-                let st = (self.surface_tension, Default::default());
+                let st = (self.surface_tension, Default::default(), Default::default());
                 super::surface_tension::add_acceleration(
                     &ctx,
                     rho,

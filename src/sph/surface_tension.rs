@@ -25,6 +25,11 @@
 //!      makes up for the missing half of it at the surface, where the plain sum gave about half
 //!      the curvature (the preview drop's inside pressure −60 % off Laplace's 2σ/R, now −33 %;
 //!      its l = 4 period 2.7× Lamb's, now 1.7×).
+//!
+//!    The force then uses the colour gradient divided by the colour, `σ κ n_i / c_i`
+//!    ([`NormalScale::Shepard`]): without particles outside a free surface the colour falls
+//!    only to about ½ on the fluid's side, and the plain gradient carried only part of the
+//!    jump (the drop's inside pressure −22 to −30 % off 2σ/R, now −1 to −5 %).
 //! 3. Eq 17 smoothing `f_i ← Σ_j f_s,j W_ij / Σ_j W_ij` (i included), then the acceleration
 //!    `f_i / ρ_i` is added to the forces.
 //!
@@ -113,18 +118,39 @@ pub enum Curvature {
     Laplacian,
 }
 
+/// Which colour gradient eq 16's force `σ κ n` uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum NormalScale {
+    /// `n_i / max(c_i, SHEPARD_FLOOR)`, the gradient divided by the colour (the Shepard sum
+    /// Σ_j V_j W_ij, i included). A free surface has no particles outside it, so the colour
+    /// only falls from 1 to about ½ across the fluid's side and Σ V |n| through the interface
+    /// holds only part of the unit jump; dividing by c_i, which is ½ there, restores it. The
+    /// solver's choice: the cube drop's inside pressure is −5 % off 2σ/R at dx = 0.5 mm and
+    /// −1 % at 0.33 mm (−30 % and −26 % with [`NormalScale::Gradient`]).
+    #[default]
+    Shepard,
+    /// `n_i` as in eq 16.
+    Gradient,
+}
+
+/// Lower bound on the colour in [`NormalScale::Shepard`]: a flat surface has c ≈ 0.5, an
+/// edge or corner 0.3–0.4; a particle with fewer neighbours than that is spray, whose force
+/// is not amplified further (a lone particle has c ≈ 0.15).
+pub const SHEPARD_FLOOR: f32 = 0.3;
+
 /// The smoothed surface-tension acceleration (eqs 16, 17) for coefficient `sigma` (N/m), with
 /// its net force and torque removed ([`remove_net_force_and_torque`]), added to `acc`.
 pub fn add_acceleration(
     ctx: &PairCtx,
     rho: &[f32],
     kernel: &CubicSpline,
-    (sigma, form): (f32, Curvature),
+    (sigma, form, scale): (f32, Curvature, NormalScale),
     s: &mut SurfaceScratch,
     acc: &mut [Vec3A],
 ) {
     let div_form = form == Curvature::NormalDivergence;
-    colour_field(ctx, rho, kernel, s, !div_form);
+    let shepard = scale == NormalScale::Shepard;
+    colour_field(ctx, rho, kernel, s, !div_form || shepard);
     let n = ctx.x.len();
     let m = ctx.params.mass;
     let min_n = NORMAL_THRESHOLD / ctx.params.h;
@@ -140,6 +166,12 @@ pub fn add_acceleration(
         }
         let row = ctx.nl.of(i);
         let xi = ctx.x[i];
+        // × 1 for the plain gradient is exact: that form's results are unchanged.
+        let sc = if shepard {
+            1.0 / colour[i].max(SHEPARD_FLOOR)
+        } else {
+            1.0
+        };
         if div_form {
             let ni = nv / len;
             let (mut div, mut full) = (0.0f32, 0.0f32);
@@ -156,7 +188,7 @@ pub fn add_acceleration(
             // denominator is d/m on a full neighbourhood and corrects the truncated one at the
             // surface. f = σ κ n with κ = −∇·n̂.
             *f = if full > 0.0 {
-                (-sigma * dim * div / full) * nv
+                (-sigma * dim * div / full * sc) * nv
             } else {
                 Vec3A::ZERO
             };
@@ -168,7 +200,7 @@ pub fn add_acceleration(
             lap += (ci - colour[j]) * fij / rho[j];
         }
         let lap = 2.0 * m * lap;
-        *f = (-sigma * lap / len) * nv;
+        *f = (-sigma * lap / len * sc) * nv;
     });
     let force = &s.force;
     let w0 = kernel.w(0.0);
@@ -238,5 +270,80 @@ fn remove_net_force_and_torque(a: &mut [Vec3A], x: &[Vec3A]) {
     let spin = (inertia.inverse() * torque).as_vec3a();
     for &i in &carriers {
         a[i] -= spin.cross(x[i] - c);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sph::neighbors::{CellGrid, NeighborList};
+
+    /// The inward surface force on a ball of water at rest, integrated through its surface
+    /// layer, is the Laplace jump 2σ/R: the pressure that must hold it. At
+    /// R = 8 dx the Shepard-scaled normal gives it within 3 % (measured −0.5 %); the plain
+    /// gradient of eq 16 gives less than 80 % of it (measured 71 %).
+    #[test]
+    fn surface_force_on_a_ball_holds_the_laplace_jump() {
+        let setup = crate::scene::load(std::path::Path::new("scenes/drop_settle.toml"))
+            .unwrap()
+            .with_spacing(0.0002)
+            .unwrap();
+        let p = &setup.params;
+        let (dx, sigma) = (p.spacing, 0.0728f32);
+        let radius = 8.0 * dx;
+        let n = 10i32;
+        let mut x0 = Vec::new();
+        for i in -n..=n {
+            for j in -n..=n {
+                for k in -n..=n {
+                    let q = Vec3A::new(i as f32, j as f32, k as f32) * dx;
+                    if q.length() < radius {
+                        x0.push(q);
+                    }
+                }
+            }
+        }
+        // The lattice ball's volume is its particles' volume: its surface is a sphere of that.
+        let r_eq = (x0.len() as f32 * dx.powi(3) * 3.0 / (4.0 * std::f32::consts::PI)).cbrt();
+        let kernel = CubicSpline::new(p.h, 3);
+        let lo = Vec3A::splat(-(n as f32 + 3.0) * dx);
+        let mut grid = CellGrid::new(lo, -lo, kernel.support(), 3);
+        let perm = grid.sort(&x0).to_vec();
+        let x: Vec<Vec3A> = perm.iter().map(|&k| x0[k as usize]).collect();
+        let nl = NeighborList::build(&x, &grid, &kernel);
+        let rho = vec![p.rest_density; x.len()];
+        let ctx = PairCtx {
+            x: &x,
+            nl: &nl,
+            walls: &[],
+            params: p,
+        };
+        let laplace = |scale| {
+            let mut acc = vec![Vec3A::ZERO; x.len()];
+            let mut s = SurfaceScratch::default();
+            let model = (sigma, Curvature::NormalDivergence, scale);
+            add_acceleration(&ctx, &rho, &kernel, model, &mut s, &mut acc);
+            // Δp = ∫ f·(−r̂) dr: each particle's inward force over its own shell's area.
+            (0..x.len())
+                .filter(|&i| x[i] != Vec3A::ZERO)
+                .map(|i| {
+                    let inward = -(p.mass * acc[i].dot(x[i].normalize())) as f64;
+                    inward / (4.0 * std::f64::consts::PI * x[i].length_squared() as f64)
+                })
+                .sum::<f64>()
+        };
+        let exact = 2.0 * sigma as f64 / r_eq as f64;
+        let (shepard, plain) = (
+            laplace(NormalScale::Shepard),
+            laplace(NormalScale::Gradient),
+        );
+        assert!(
+            (shepard / exact - 1.0).abs() < 0.03,
+            "Shepard: {shepard:.2} Pa vs 2σ/R = {exact:.2} Pa"
+        );
+        assert!(
+            plain / exact < 0.8,
+            "plain gradient: {plain:.2} Pa vs 2σ/R = {exact:.2} Pa"
+        );
     }
 }
