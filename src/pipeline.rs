@@ -285,7 +285,6 @@ pub fn frame_fields<'a>(solver: &'a Solver, names: &'a [String]) -> Vec<Field<'a
 }
 
 /// Write run.json atomically (a reader never sees a half-written manifest).
-/// Write `run.json` atomically.
 pub(crate) fn write_manifest(out: &Path, manifest: &RunManifest) -> Result<()> {
     let text = serde_json::to_string_pretty(manifest).expect("manifest serialises");
     write_atomic(&out.join("run.json"), text.as_bytes())

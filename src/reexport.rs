@@ -12,13 +12,11 @@
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
-use crate::export::check::{frame_file, read_frame};
-use crate::export::frame::ParticleFrame;
-use crate::export::frame::RunInfo;
+use crate::export::check::{frame_file, read_frame, read_manifest};
+use crate::export::frame::{ParticleFrame, RunInfo};
 use crate::export::manifest::{vtu_entries, FrameRecord};
 use crate::export::pvd::PvdWriter;
 use crate::export::spec::{PovFluid, FORMATS};
-use crate::run_dir::RunDir;
 
 /// What to export.
 #[derive(Debug, Clone, Default)]
@@ -50,9 +48,8 @@ pub struct ExportReport {
 /// Export frames of the run in `dir` (see the module docs).
 pub fn export_run(dir: &Path, opts: &ExportOptions) -> Result<ExportReport> {
     check_formats(&opts.formats)?;
-    let run = RunDir::open(dir)?;
-    let manifest = run.manifest().clone();
-    if run.is_empty() {
+    let manifest = read_manifest(dir)?;
+    if manifest.frames.is_empty() {
         return Err(Error::input(
             dir.join("run.json"),
             "frames",
@@ -77,7 +74,7 @@ pub fn export_run(dir: &Path, opts: &ExportOptions) -> Result<ExportReport> {
             "give the scene the run was made from",
         ));
     }
-    let last_frame = run.len() - 1;
+    let last_frame = manifest.frames.len() - 1;
     let (first, last) = (opts.first.unwrap_or(0), opts.last.unwrap_or(last_frame));
     if first > last || last > last_frame {
         return Err(Error::input(

@@ -38,6 +38,20 @@ fn run_preview(scene: &Path, out: &Path) {
     ]));
 }
 
+/// The 2D dam break at preview spacing to `until` seconds (VTU, PLY and PNG frames).
+fn run_2d(out: &Path, until: &str) {
+    ok(&pcsph(&[
+        "run",
+        "scenes/dambreak2d.toml",
+        "--preview",
+        "--until",
+        until,
+        "-q",
+        "--out",
+        out.to_str().unwrap(),
+    ]));
+}
+
 fn manifest(dir: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap()
 }
@@ -146,16 +160,7 @@ fn exported_pov_frames_equal_the_ones_the_run_writes() {
 fn bad_exports_exit_1_naming_the_problem() {
     let dir = tempfile::tempdir().unwrap();
     let run = dir.path().join("run");
-    ok(&pcsph(&[
-        "run",
-        "scenes/dambreak2d.toml",
-        "--preview",
-        "--until",
-        "0.02",
-        "-q",
-        "--out",
-        run.to_str().unwrap(),
-    ]));
+    run_2d(&run, "0.02");
     let before = std::fs::read(run.join("run.json")).unwrap();
     let r = run.to_str().unwrap();
     let missing = dir.path().join("missing");
@@ -207,16 +212,7 @@ fn bad_exports_exit_1_naming_the_problem() {
 fn exporting_one_vtu_frame_keeps_the_whole_collection() {
     let dir = tempfile::tempdir().unwrap();
     let run = dir.path().join("run");
-    ok(&pcsph(&[
-        "run",
-        "scenes/dambreak2d.toml",
-        "--preview",
-        "--until",
-        "0.04",
-        "-q",
-        "--out",
-        run.to_str().unwrap(),
-    ]));
+    run_2d(&run, "0.04");
     let pvd = pcsph::export::pvd::read_pvd(&run.join("frames.pvd")).unwrap();
     assert_eq!(pvd.len(), 3);
     let vtu = run.join("vtk/frame_00001.vtu");

@@ -81,7 +81,6 @@ pub fn colour_field(
 ) {
     let n = ctx.x.len();
     let m = ctx.params.mass;
-    let w0 = kernel.w(0.0);
     s.colour.resize(if with_colour { n } else { 0 }, 0.0);
     s.normal.resize(n, Vec3A::ZERO);
     s.normal.par_iter_mut().enumerate().for_each(|(i, nv)| {
@@ -94,16 +93,23 @@ pub fn colour_field(
         *nv = m * g;
     });
     if with_colour {
-        s.colour.par_iter_mut().enumerate().for_each(|(i, c)| {
-            let xi = ctx.x[i];
-            let mut cs = w0 / rho[i];
-            for &j in ctx.nl.of(i).j {
-                let j = j as usize;
-                cs += (1.0 / rho[j]) * kernel.w((xi - ctx.x[j]).length());
-            }
-            *c = m * cs;
-        });
+        s.colour
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(i, c)| *c = colour_at(ctx, rho, kernel, i));
     }
+}
+
+/// The colour `c_i = Σ_j (m/ρ_j) W_ij` of particle i, i included.
+#[inline]
+fn colour_at(ctx: &PairCtx, rho: &[f32], kernel: &CubicSpline, i: usize) -> f32 {
+    let xi = ctx.x[i];
+    let mut cs = kernel.w(0.0) / rho[i];
+    for &j in ctx.nl.of(i).j {
+        let j = j as usize;
+        cs += (1.0 / rho[j]) * kernel.w((xi - ctx.x[j]).length());
+    }
+    ctx.params.mass * cs
 }
 
 /// How the curvature `κ = −∇²c/|n|` of eq 16 is discretised.
@@ -150,7 +156,7 @@ pub fn add_acceleration(
 ) {
     let div_form = form == Curvature::NormalDivergence;
     let shepard = scale == NormalScale::Shepard;
-    colour_field(ctx, rho, kernel, s, !div_form || shepard);
+    colour_field(ctx, rho, kernel, s, !div_form);
     let n = ctx.x.len();
     let m = ctx.params.mass;
     let min_n = NORMAL_THRESHOLD / ctx.params.h;
@@ -166,9 +172,15 @@ pub fn add_acceleration(
         }
         let row = ctx.nl.of(i);
         let xi = ctx.x[i];
-        // × 1 for the plain gradient is exact: that form's results are unchanged.
+        // × 1 for the plain gradient is exact: that form's results are unchanged. The colour
+        // is summed here, for surface particles only, unless the Laplacian form has it.
         let sc = if shepard {
-            1.0 / colour[i].max(SHEPARD_FLOOR)
+            let ci = if div_form {
+                colour_at(ctx, rho, kernel, i)
+            } else {
+                colour[i]
+            };
+            1.0 / ci.max(SHEPARD_FLOOR)
         } else {
             1.0
         };
