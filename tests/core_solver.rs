@@ -478,3 +478,31 @@ fn correction_runs_where_wcsph_fails_at_the_same_c_and_dt() {
         }
     }
 }
+
+/// An end time before the first frame writes frame 0 and says so, instead of a time per step
+/// over no steps.
+#[test]
+fn end_before_the_first_frame_writes_frame_0_and_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("early");
+    let o = pcsph(&[
+        "run",
+        "scenes/dambreak2d.toml",
+        "--preview",
+        "--until",
+        "0.001",
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("no step taken") && !err.contains("s/step"),
+        "{err}"
+    );
+    let run = pcsph::run_dir::RunDir::open(&out).unwrap();
+    assert_eq!(run.manifest().steps, 0);
+    assert_eq!(run.manifest().frames.len(), 1);
+    assert!(out.join("ply/frame_00000.ply").is_file());
+}

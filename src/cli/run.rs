@@ -61,13 +61,18 @@ pub fn run(a: &RunArgs) -> crate::Result<()> {
     crate::interrupt::install();
     let res = pipeline::run(&setup, &opts);
     match &res {
+        Ok(m) if m.steps == 0 => eprintln!(
+            "completed: frame 0 only, no step taken: the end time is before the first frame \
+             at {:.4} s (1/fps); give a later --until or [frames] end",
+            1.0 / m.fps
+        ),
         Ok(m) => eprintln!(
             "completed: {} particles, {} steps, {} frames, {:.1} s wall ({:.3e} s/step)",
             m.frames.last().map(|f| f.particles).unwrap_or(0),
             m.steps,
             m.frames.len(),
             m.wall_s,
-            m.wall_s / m.steps.max(1) as f64
+            m.wall_s / m.steps as f64
         ),
         Err(crate::Error::Unstable(d)) => eprintln!("run stopped: {d}"),
         Err(_) => {}
