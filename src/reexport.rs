@@ -122,36 +122,23 @@ pub fn export_run(dir: &Path, opts: &ExportOptions) -> Result<ExportReport> {
     let mut progress = crate::pipeline::Progress::new(last - first + 1, opts.quiet);
     let mut updated = manifest.clone();
     let mut written = 0;
-    let mut result = Ok(());
-    for k in first..=last {
+    // The first failure stops the export; what was written before it is listed below.
+    let result = (first..=last).try_for_each(|k| {
         let rec = &manifest.frames[k];
-        let frame = match source_frame(dir, k, rec, &opts.formats) {
-            Ok(f) => f,
-            Err(e) => {
-                result = Err(e);
-                break;
-            }
-        };
+        let frame = source_frame(dir, k, rec, &opts.formats)?;
         let view = frame.view(rec.index, rec.time);
         for s in sinks.iter_mut() {
-            match s.frame(&view) {
-                Ok(files) => {
-                    let listed = &mut updated.frames[k].files;
-                    for f in files {
-                        if !listed.contains(&f) {
-                            listed.push(f);
-                        }
-                        written += 1;
-                    }
+            for f in s.frame(&view)? {
+                let listed = &mut updated.frames[k].files;
+                if !listed.contains(&f) {
+                    listed.push(f);
                 }
-                Err(e) => result = Err(e),
+                written += 1;
             }
         }
-        if result.is_err() {
-            break;
-        }
         progress.frame(k - first + 1, format!("t = {:.3} s", rec.time));
-    }
+        Ok(())
+    });
     progress.finish();
     for s in sinks.iter_mut() {
         s.finish()?;
@@ -190,14 +177,14 @@ fn source_frame(
     rec: &FrameRecord,
     writing: &[String],
 ) -> Result<ParticleFrame> {
+    // A particle file's extension is its format's name.
     let ext = |f: &str| f.rsplit('.').next().unwrap_or("").to_string();
-    let format = |f: &str| if ext(f) == "vtu" { "vtu" } else { "ply" };
     let mut files: Vec<&String> = rec
         .files
         .iter()
         .filter(|f| matches!(ext(f).as_str(), "vtu" | "ply") && dir.join(f).is_file())
         .collect();
-    files.sort_by_key(|f| (writing.iter().any(|w| w == format(f)), ext(f) != "vtu"));
+    files.sort_by_key(|f| (writing.contains(&ext(f)), ext(f) != "vtu"));
     match files.first() {
         Some(f) => read_frame(&dir.join(f)),
         None => Err(Error::input(
