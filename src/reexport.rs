@@ -14,8 +14,7 @@ use std::path::{Path, PathBuf};
 use crate::error::{Error, Result};
 use crate::export::check::{frame_file, read_frame, read_manifest};
 use crate::export::frame::{ParticleFrame, RunInfo};
-use crate::export::manifest::{vtu_entries, FrameRecord};
-use crate::export::pvd::PvdWriter;
+use crate::export::manifest::FrameRecord;
 use crate::export::spec::{PovFluid, FORMATS};
 
 /// What to export.
@@ -116,8 +115,10 @@ pub fn export_run(dir: &Path, opts: &ExportOptions) -> Result<ExportReport> {
         let shot = setup.output.shot.as_deref().unwrap_or("wetbed");
         crate::export::shot::write_scene_pov(&info, shot, dir)?;
     }
+    // As on a resumed run the sinks take up the run's frames, so frames.pvd lists every
+    // frame's .vtu throughout, and an exported frame replaces its own entry.
     for s in sinks.iter_mut() {
-        s.begin(&info)?;
+        s.resume(&info, &manifest.frames)?;
     }
     let mut progress = crate::pipeline::Progress::new(last - first + 1, opts.quiet);
     let mut updated = manifest.clone();
@@ -144,8 +145,7 @@ pub fn export_run(dir: &Path, opts: &ExportOptions) -> Result<ExportReport> {
         s.finish()?;
     }
     // What was written is complete, also after a failure: run.json lists it (`formats` gains
-    // a format once every frame has its file), and frames.pvd then lists every frame's .vtu,
-    // before, inside and after the exported range.
+    // a format once every frame has its file).
     for f in &opts.formats {
         let everywhere = updated
             .frames
@@ -156,11 +156,6 @@ pub fn export_run(dir: &Path, opts: &ExportOptions) -> Result<ExportReport> {
         }
     }
     crate::pipeline::write_manifest(dir, &updated)?;
-    if setup.output.has("vtu") {
-        let mut pvd = PvdWriter::new(&dir.join("frames.pvd"));
-        pvd.extend(vtu_entries(&updated.frames));
-        pvd.write()?;
-    }
     result?;
     Ok(ExportReport {
         frames: last - first + 1,

@@ -33,12 +33,18 @@ impl PvdWriter {
         }
     }
 
-    /// Add a dataset and rewrite the file.
+    /// Add a dataset and rewrite the file. A file already listed (a frame written again by
+    /// `pcsph export`) is replaced; the entries stay in time order.
     pub fn push(&mut self, time: f64, file: &str) -> Result<()> {
-        self.entries.push(PvdEntry {
-            time,
-            file: file.to_string(),
-        });
+        self.entries.retain(|e| e.file != file);
+        let at = self.entries.partition_point(|e| e.time <= time);
+        self.entries.insert(
+            at,
+            PvdEntry {
+                time,
+                file: file.to_string(),
+            },
+        );
         self.write()
     }
 
@@ -131,4 +137,23 @@ pub fn read_pvd(path: &Path) -> Result<Vec<PvdEntry>> {
         });
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A frame pushed again (re-exported) replaces its own entry, in time order.
+    #[test]
+    fn a_frame_pushed_again_replaces_its_entry_in_time_order() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("frames.pvd");
+        let mut pvd = PvdWriter::new(&path);
+        pvd.extend([(0.0, "vtk/a.vtu"), (0.1, "vtk/b.vtu"), (0.2, "vtk/c.vtu")]);
+        pvd.push(0.1, "vtk/b.vtu").unwrap();
+        pvd.push(0.3, "vtk/d.vtu").unwrap();
+        let files: Vec<&str> = pvd.entries().iter().map(|e| e.file.as_str()).collect();
+        assert_eq!(files, ["vtk/a.vtu", "vtk/b.vtu", "vtk/c.vtu", "vtk/d.vtu"]);
+        assert_eq!(read_pvd(&path).unwrap(), pvd.entries());
+    }
 }
