@@ -202,7 +202,7 @@ fn unit_hash(c: u64, axis: u64) -> f32 {
 }
 
 /// Fill the fluid blocks with particles on a lattice, skipping points inside or against a
-/// solid, with hydrostatic density where requested.
+/// solid, with hydrostatic density where requested (and the method needs it).
 pub fn seed_particles(setup: &Setup, solid: Option<&dyn SignedDistance>) -> Result<Particles> {
     let p = &setup.params;
     let up = p.up_axis();
@@ -222,7 +222,9 @@ pub fn seed_particles(setup: &Setup, solid: Option<&dyn SignedDistance>) -> Resu
             ));
         }
         for pos in points {
-            let rho = if f.hydrostatic {
+            // The density-invariant correction holds the water up with its own pressure, not
+            // with compression: its water starts at rest density.
+            let rho = if f.hydrostatic && !p.density_invariant() {
                 p.density_for_pressure(p.rest_density * g * (f.max[up] - pos[up]).max(0.0))
             } else {
                 p.rest_density

@@ -98,6 +98,7 @@ fn free_params(method: Method) -> SimParams {
         tait_gamma: 7.0,
         viscosity: 1e-3,
         artificial_viscosity: 0.05,
+        density_diffusion: 0.0,
         gravity: [0.0; 3],
         method,
         correction: Correction {
@@ -105,6 +106,7 @@ fn free_params(method: Method) -> SimParams {
             tolerance: 0.0,
             relax_pressure: 0.5,
             relax_velocity: 0.5,
+            density_error: 0.0,
         },
         time_step: TimeStep::Fixed { dt: 2e-4 },
         guard: GuardLimits {
@@ -385,7 +387,7 @@ fn verlet_skin_changes_only_the_summation_order() {
 
 #[test]
 fn dam_break_front_and_noise_at_coarse_spacing() {
-    let runs = pcsph::validate::dambreak::run(Some(0.04), None).unwrap();
+    let runs = pcsph::validate::dambreak::run(Some(0.04), None, None, None).unwrap();
     let (nocorr, corr) = (&runs[0], &runs[1]);
     assert!(!nocorr.corrected && corr.corrected);
     for r in &runs {
@@ -432,6 +434,26 @@ fn hydrostatic_tank_keeps_pressure_and_stays_at_rest() {
             let mass = 1000.0 * (run.particles as f64) * (r.spacing).powi(dim as i32);
             assert!(run.kinetic_energy / mass < 1e-4, "{dim}D {run:?}");
         }
+    }
+}
+
+/// With δ-SPH density diffusion (δ = 0.1, Fourtakas' hydrostatic correction) the tank's
+/// time-averaged pressure meets the targets of 1 % (2D) and 2 % (3D) mean error, where the
+/// plain continuity density leaves 4.0 % and 7.9 % of noise frozen in. Measured (bao2009, 5
+/// iterations): 2D 0.41 %, drift 1.15 dx; 3D 1.14 %. The drift target of 0.5 dx is not met:
+/// the plain lattice settles against the walls in the first 0.1 s (bound: measured + noise).
+#[test]
+fn density_diffusion_meets_the_hydrostatic_pressure_targets() {
+    use pcsph::validate::hydrostatic::{run_method, HydrostaticSetup};
+    for (dim, target, drift) in [(2, 0.01, 1.3), (3, 0.02, 1.0)] {
+        let s = HydrostaticSetup {
+            density_diffusion: 0.1,
+            ..HydrostaticSetup::for_dim(dim)
+        };
+        let r = run_method(&s, Method::Bao2009).unwrap();
+        eprintln!("{dim}D: {r:?}");
+        assert!(r.pressure_rel_error < target, "{dim}D {r:?}");
+        assert!(r.drift_dx < drift, "{dim}D {r:?}");
     }
 }
 
@@ -505,4 +527,114 @@ fn end_before_the_first_frame_writes_frame_0_and_says_so() {
     assert_eq!(run.manifest().steps, 0);
     assert_eq!(run.manifest().frames.len(), 1);
     assert!(out.join("ply/frame_00000.ply").is_file());
+}
+
+/// A 2D lattice block in free space (no walls) with density `rho(x)`.
+fn lattice_solver(params: SimParams, n: usize, rho: impl Fn(Vec3A) -> f32) -> Solver {
+    let mut ps = Particles::default();
+    for j in 0..n {
+        for i in 0..n {
+            let x = Vec3A::new(i as f32 + 0.5, j as f32 + 0.5, 0.0) * params.spacing;
+            ps.id.push(ps.x.len() as u32);
+            ps.x.push(x);
+            ps.v.push(Vec3A::ZERO);
+            ps.rho.push(rho(x));
+            ps.p.push(0.0);
+        }
+    }
+    let hi = Vec3A::new(n as f32, n as f32, 0.0) * params.spacing;
+    Solver::new(params, ps, None, (Vec3A::ZERO, hi))
+}
+
+/// δ-SPH with Fourtakas' hydrostatic correction: on an exactly hydrostatic (ideal-gas) density
+/// field every pair term vanishes, at the free surface and the block's cut edges too, where
+/// the plain Molteni–Colagrossi form (gravity off in the term) pulls the gradient flat; and a
+/// density bump spreads to its neighbours while the mass-weighted sum Σ (m/ρ_i) D_i stays ~0.
+#[test]
+fn density_diffusion_keeps_hydrostatic_density_and_smooths_a_bump() {
+    let mut p = free_params(Method::Bao2009);
+    p.dim = 2;
+    p.mass = 1000.0 * p.spacing * p.spacing;
+    p.eos = Eos::IdealGas;
+    p.gravity = [0.0, -9.81, 0.0];
+    p.density_diffusion = 0.1;
+    let n = 20;
+    let top = n as f32 * p.spacing;
+    let c2 = p.sound_speed * p.sound_speed;
+    let hydro = |x: Vec3A| 1000.0 * (1.0 + 9.81 * (top - x.y) / c2);
+    let max_term = |s: &Solver| {
+        let ctx = s.ctx();
+        (0..s.particles.len())
+            .map(|i| ctx.density_diffusion(i, &s.particles.rho).abs())
+            .fold(0.0f32, f32::max)
+    };
+    let corrected = max_term(&lattice_solver(p, n, hydro));
+    let mut plain_p = p;
+    plain_p.gravity = [0.0; 3];
+    let plain = max_term(&lattice_solver(plain_p, n, hydro));
+    // Scale: the plain term at the surface, 2δhc Σ V ρ0 g |Δy|/c² |F| ~ δ c g ρ0/c² ≈ 0.6 kg/m³/s.
+    assert!(plain > 0.1, "plain δ-SPH term at the surface {plain}");
+    assert!(
+        corrected < 1e-3 * plain,
+        "hydrostatic field not left alone: {corrected} vs plain {plain}"
+    );
+    // A bump of 1 % at one interior particle.
+    let centre = Vec3A::new(10.5, 10.5, 0.0) * p.spacing;
+    let s = lattice_solver(plain_p, n, |x| {
+        1000.0 * (1.0 + 0.01 * f32::from((x - centre).length() < 1e-4))
+    });
+    let ctx = s.ctx();
+    let d: Vec<f32> = (0..s.particles.len())
+        .map(|i| ctx.density_diffusion(i, &s.particles.rho))
+        .collect();
+    let k = (0..s.particles.len())
+        .find(|&i| (s.particles.x[i] - centre).length() < 1e-4)
+        .unwrap();
+    assert!(d[k] < 0.0, "the bump does not fall: {}", d[k]);
+    let gained: f32 = ctx.nl.of(k).iter().map(|(j, _)| d[j]).sum();
+    let m = p.mass as f64;
+    let net: f64 = (0..d.len())
+        .map(|i| m / s.particles.rho[i] as f64 * d[i] as f64)
+        .sum();
+    assert!(
+        gained > 0.0 && (gained + d[k]).abs() < 0.02 * d[k].abs(),
+        "{gained} vs {}",
+        d[k]
+    );
+    assert!(
+        net.abs() < 1e-3 * m / 1000.0 * d[k].abs() as f64,
+        "net {net}"
+    );
+}
+
+/// The density options are checked at load: out-of-range values are input errors (exit 1).
+#[test]
+fn density_options_out_of_range_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    for (from, to, key) in [
+        (
+            "[physics]\n",
+            "[physics]\ndensity_diffusion = 2\n",
+            "physics.density_diffusion",
+        ),
+        (
+            "[solver.correction]\n",
+            "[solver.correction]\ndensity_error = -0.5\n",
+            "solver.correction.density_error",
+        ),
+    ] {
+        let text = SCENE.replacen(from, to, 1);
+        let path = write_scene(dir.path(), "bad.toml", &text);
+        let o = pcsph(&[
+            "run",
+            &path,
+            "--out",
+            dir.path().join("o").to_str().unwrap(),
+            "-q",
+        ]);
+        assert_eq!(o.status.code(), Some(1));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(key) && err.contains("Fix"), "{err}");
+        assert!(!dir.path().join("o").exists());
+    }
 }

@@ -23,10 +23,10 @@ fn ok(out: &std::process::Output, what: &str) {
     );
 }
 
-/// `vol_tol`: allowed |ΔV/V| against frame 0. 1 % for the drop; for the dam breaks the ideal
-/// gas at the c that dt = 5e-4 allows (6–7 m/s) releases its mean hydrostatic compression
-/// g H/(2c²) ≈ 4 % as the column collapses (the correction removes short-wave divergence, not
-/// this long-wave mode), so they get that bound. See docs/shots.md.
+/// `vol_tol`: allowed |ΔV/V| of the volume per particle against frame 0. The shot scenes use
+/// the density-invariant correction, which holds the volume at the paper's c and dt (the
+/// paper's form releases the ideal gas's hydrostatic compression g H/(2c²), 2.5–3.4 %, as a
+/// column collapses; docs/pressure.md).
 ///
 /// `pen_tol_dx`: how far (in preview spacings) a particle may sit inside the exact solid. The
 /// solver sees the solid through its trilinear SDF grid (cell = dx at preview), which rounds
@@ -85,9 +85,11 @@ fn drop_preview() {
     );
 }
 
+/// Measured peak −0.06 % to 0.08 s and −0.18 % to 0.72 s (the paper's form: +1.76 % at
+/// 0.06 s).
 #[test]
 fn wetbed_preview() {
-    shot("scenes/wetbed.toml", "0.08", 0.5 * 9.81 * 0.45 / 49.0, 0.1);
+    shot("scenes/wetbed.toml", "0.08", 0.005, 0.1);
 }
 
 /// The wet bed at twice the sound speed and half the step (scenes/wetbed_c14.toml) holds the
@@ -99,11 +101,11 @@ fn wetbed_c14_preview_keeps_volume_within_one_percent() {
 }
 
 /// The DEM shot at preview spacing (0.1 m, ~21k particles) to 0.5 s: the water released at
-/// 3 m/s has run 1.5 m over the terrain. Ideal gas at c = 20 m/s: bound by the mean
-/// hydrostatic compression g H/(2c²) ≈ 1.3 % at H = 1.06 m (measured ≤ 0.3 % to 0.6 s).
+/// 3 m/s has run 1.5 m over the terrain. Measured peak −0.06 % to 0.5 s and over the whole
+/// 7.9 s (the paper's form at c = 20: ≤ 0.3 % to 0.6 s, +1.41 % at 3 s).
 #[test]
 fn terrain_preview() {
-    let m = shot("scenes/terrain.toml", "0.5", 0.5 * 9.81 * 1.06 / 400.0, 0.1);
+    let m = shot("scenes/terrain.toml", "0.5", 0.005, 0.1);
     assert_eq!(m.parameters["sound_speed"].as_f64().unwrap(), 20.0);
 }
 
@@ -112,14 +114,10 @@ fn terrain_preview() {
 /// frame. The letters' strokes are 0.02 m wide, one preview spacing: the scene's
 /// `max_boundary_cell = 0.01 m` gives them two grid cells, and no particle enters them (measured:
 /// 0.000 m at every frame to 4.64 s; with one cell per stroke a particle sat 0.24 dx deep, and the
-/// run failed the density guard at 3.6 s).
+/// run failed the density guard at 3.6 s). Volume per particle: measured peak −0.29 % to
+/// 1.14 s and over the whole 4.64 s (the paper's form: +2.95 %).
 fn casa2009_preview() {
-    let m = shot(
-        "scenes/casa2009.toml",
-        "1.14",
-        0.5 * 9.81 * 0.31 / 36.0,
-        0.01,
-    );
+    let m = shot("scenes/casa2009.toml", "1.14", 0.005, 0.01);
     assert!(m.frames.last().unwrap().time >= 1.14 - 1e-9);
     assert!((m.parameters["boundary_cell"].as_f64().unwrap() - 0.01).abs() < 1e-6);
 }

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use clap::{Args, Subcommand};
 
-use crate::validate::{dambreak, divergence, drop, hydrostatic};
+use crate::validate::{dambreak, divergence, drop, hydrostatic, variants};
 
 /// Arguments of `pcsph validate`.
 #[derive(Debug, Args)]
@@ -12,6 +12,27 @@ pub struct ValidateArgs {
     /// Which experiment.
     #[command(subcommand)]
     pub case: Case,
+}
+
+/// The pressure options every validation can switch on (the scene keys of the same names).
+#[derive(Debug, Clone, Copy, Args)]
+pub struct DensityOptions {
+    /// `[solver.correction] density_error` β of the corrected runs: the fraction of the
+    /// density error removed per step, with the pressure carried between steps (0: the paper's
+    /// form).
+    #[arg(long, value_parser = fraction)]
+    pub density_error: Option<f32>,
+    /// `[physics] density_diffusion` δ of every run (δ-SPH with the hydrostatic correction;
+    /// 0: off, DualSPHysics uses 0.1).
+    #[arg(long, value_parser = fraction)]
+    pub density_diffusion: Option<f32>,
+}
+
+fn fraction(s: &str) -> Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(v) if (0.0..=1.0).contains(&v) => Ok(v),
+        _ => Err(format!("'{s}' is not a number in [0, 1]")),
+    }
 }
 
 /// The validation cases.
@@ -52,6 +73,9 @@ pub enum Case {
         /// Simulated seconds.
         #[arg(long, default_value_t = 2.0)]
         duration: f64,
+        /// Pressure options.
+        #[command(flatten)]
+        density: DensityOptions,
         /// Write the report as JSON.
         #[arg(long)]
         json: Option<PathBuf>,
@@ -64,9 +88,29 @@ pub enum Case {
         /// End time (default: the scenes' 0.9 s).
         #[arg(long)]
         until: Option<f64>,
+        /// Pressure options.
+        #[command(flatten)]
+        density: DensityOptions,
         /// Write the report as JSON.
         #[arg(long)]
         json: Option<PathBuf>,
+    },
+    /// The pressure variants side by side (paper's correction, density term, diffusion, both,
+    /// WCSPH with and without diffusion, IISPH) on the hydrostatic tanks, the 2D dam break and
+    /// the wet-bed preview: the docs' comparison table.
+    Variants {
+        /// Dam-break spacing.
+        #[arg(long, default_value_t = 0.04)]
+        spacing: f32,
+        /// Wet-bed preview end time (s).
+        #[arg(long, default_value_t = 0.72)]
+        until: f64,
+        /// Write the table as JSON.
+        #[arg(long)]
+        json: Option<PathBuf>,
+        /// Write the table as Markdown.
+        #[arg(long)]
+        markdown: Option<PathBuf>,
     },
     /// Experiment 3: the surface-tension cube drop in zero gravity, against Lamb and Laplace.
     Drop {
@@ -158,6 +202,7 @@ pub fn run(a: &ValidateArgs) -> crate::Result<()> {
             dim,
             spacing,
             duration,
+            density,
             json,
         } => {
             if *dim != 2 && *dim != 3 {
@@ -173,6 +218,12 @@ pub fn run(a: &ValidateArgs) -> crate::Result<()> {
                 s.spacing = *dx;
             }
             s.duration = *duration;
+            if let Some(b) = density.density_error {
+                s.density_error = b;
+            }
+            if let Some(d) = density.density_diffusion {
+                s.density_diffusion = d;
+            }
             let r = hydrostatic::run(&s)?;
             println!(
                 "hydrostatic tank {dim}D: depth {} m, dx {} m, {} s",
@@ -198,9 +249,15 @@ pub fn run(a: &ValidateArgs) -> crate::Result<()> {
         Case::Dambreak {
             spacing,
             until,
+            density,
             json,
         } => {
-            let runs = dambreak::run(*spacing, *until)?;
+            let runs = dambreak::run(
+                *spacing,
+                *until,
+                density.density_error,
+                density.density_diffusion,
+            )?;
             println!(
                 "{:<32} {:>9} {:>7} {:>9} {:>10} {:>10} {:>10} {:>8}",
                 "scene", "corrected", "c", "dt", "front rms", "p noise", "dV/V", "wall s"
@@ -220,6 +277,30 @@ pub fn run(a: &ValidateArgs) -> crate::Result<()> {
             }
             let j: Vec<_> = runs.iter().map(|r| r.json()).collect();
             write_json(json, &serde_json::json!({ "runs": j }))
+        }
+        Case::Variants {
+            spacing,
+            until,
+            json,
+            markdown,
+        } => {
+            if !(*spacing > 0.0 && *until > 0.0) {
+                return Err(crate::Error::input(
+                    "--spacing/--until",
+                    "",
+                    format!("must be positive (got {spacing} m, {until} s)"),
+                    "e.g. --spacing 0.04 --until 0.72",
+                ));
+            }
+            let t = variants::run(*spacing, *until, |r| {
+                eprintln!("{}: done", r.variant.name);
+            });
+            let md = variants::markdown(&t);
+            print!("{md}");
+            if let Some(p) = markdown {
+                std::fs::write(p, &md).map_err(|e| crate::Error::io(p, e))?;
+            }
+            write_json(json, &t)
         }
         Case::Drop {
             scene,

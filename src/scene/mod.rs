@@ -389,7 +389,26 @@ impl Validator<'_> {
             tolerance: cr.tolerance.unwrap_or(0.0) as f32,
             relax_pressure: cr.relax_pressure.unwrap_or(0.5) as f32,
             relax_velocity: cr.relax_velocity.unwrap_or(0.5) as f32,
+            density_error: cr.density_error.unwrap_or(0.0) as f32,
         };
+        if !(0.0..=1.0).contains(&correction.density_error) {
+            return Err(self.bad(
+                "solver.correction.density_error",
+                format!(
+                    "must be in [0, 1]: the fraction of the density error removed per step (got {})",
+                    correction.density_error
+                ),
+                "use 0 (the paper's correction) or a fraction such as 0.1",
+            ));
+        }
+        let density_diffusion = ph.density_diffusion.unwrap_or(0.0);
+        if !(0.0..=1.0).contains(&density_diffusion) {
+            return Err(self.bad(
+                "physics.density_diffusion",
+                format!("δ must be in [0, 1] (got {density_diffusion})"),
+                "use 0 (off) or DualSPHysics' 0.1",
+            ));
+        }
         // ω only scales the pressure it accumulates (the paper asks ω < 1); Ω sets the
         // loop's step, whose real bound (κ_max < 2) `check_correction_stability` tests.
         for (key, v, max) in [
@@ -426,6 +445,7 @@ impl Validator<'_> {
                 .unwrap_or(crate::sph::iisph::DEFAULT.relax_pressure as f64)
                 as f32,
             relax_velocity: crate::sph::iisph::DEFAULT.relax_velocity,
+            density_error: 0.0,
         };
         if !(iisph.relax_pressure > 0.0 && iisph.relax_pressure <= 1.0) {
             return Err(self.bad(
@@ -497,6 +517,7 @@ impl Validator<'_> {
             tait_gamma: ph.tait_gamma.unwrap_or(7.0) as f32,
             viscosity: viscosity as f32,
             artificial_viscosity: ph.artificial_viscosity.unwrap_or(0.0) as f32,
+            density_diffusion: density_diffusion as f32,
             gravity: gravity.to_array(),
             method,
             correction: if method == Method::Iisph {
@@ -580,6 +601,27 @@ impl Setup {
         };
         s.check_correction_stability()?;
         Ok(s)
+    }
+
+    /// The same scene with the density-invariant correction's β (`[solver.correction]
+    /// density_error`, for `bao2009`) and the density diffusion δ (`[physics]
+    /// density_diffusion`, every method) set; None keeps the scene's value.
+    pub fn with_density_options(
+        &self,
+        density_error: Option<f32>,
+        diffusion: Option<f32>,
+    ) -> Setup {
+        let mut s = self.clone();
+        if let Some(b) = density_error {
+            s.correction.density_error = b;
+            if s.params.method != Method::Iisph {
+                s.params.correction.density_error = b;
+            }
+        }
+        if let Some(d) = diffusion {
+            s.params.density_diffusion = d;
+        }
+        s
     }
 
     /// Without `[validate]`: one water block resting on the floor of a tank is a dam break when

@@ -126,6 +126,8 @@ pub struct RawPhysics {
     pub tait_gamma: Option<f64>,
     /// Surface tension σ (N/m) of the colour-field model (eqs 16–17); default off.
     pub surface_tension: Option<Quantity>,
+    /// δ of the δ-SPH density diffusion with the hydrostatic correction (default 0 = off).
+    pub density_diffusion: Option<f64>,
 }
 
 /// `[solver]`.
@@ -188,6 +190,9 @@ pub struct RawCorrection {
     pub relax_pressure: Option<f64>,
     /// Ω (default 0.5).
     pub relax_velocity: Option<f64>,
+    /// β: fraction of the density error removed per step, its pressure carried between steps
+    /// (default 0 = the paper's form).
+    pub density_error: Option<f64>,
 }
 
 /// `[validate]`: what kind of experiment the scene is, for `pcsph sweep`'s measures.

@@ -10,6 +10,20 @@
 //! symmetric form used here is dimensionally consistent and, unlike the difference form,
 //! keeps a mirrored wall term (the paper allows "other form of the gradient of pressure").
 //! The correction depends on c and δt only through `c² δt²`.
+//!
+//! **Density-invariant form** (`[solver.correction] density_error = β > 0`, beyond the paper).
+//! Eq 11 drives ∇·v to zero but has no term for density error already accumulated, so the
+//! water keeps the compression it took (an impact's pockets, and the ideal gas's g H/c² at the
+//! bottom of a column, released as the column spreads: +2.5–3.4 % volume in the shots at the
+//! paper's c and δt). The loop then solves for the predicted density `ρ*_i = ρ_i + δt q_i(v)`
+//! reaching `ρ0 + (1 − β)(ρ_i − ρ0)` instead of `ρ_i`, as PCISPH and DFSPH's density solve do:
+//! `δp_i = c² [δt q_i(v) + β (ρ_i − ρ0)]`, the same operator, so the same κ bound, and
+//! `p_i += Ω δp_i` (the pressure the step applied). Nothing is carried between steps: a
+//! pressure carried as state would integrate the density error, and an integral term grows
+//! the long, slow modes that a few iterations cannot reach (docs/pressure.md). For those modes the term acts as an equation of state
+//! `Ω k β c²` times stiffer than the ideal gas (k iterations): water then holds its weight
+//! nearly uncompressed, so it starts at ρ0 rather than hydrostatically compressed
+//! ([`SimParams::density_invariant`](super::params::SimParams::density_invariant)).
 
 use glam::Vec3A;
 use rayon::prelude::*;
@@ -81,6 +95,9 @@ pub struct LoopReport {
 ///
 /// `on_iteration(n, v)` is called before each iteration's update and once after the last
 /// (n = iterations), for diagnostics; pass a no-op in production.
+///
+/// With `cfg.density_error` β > 0 each δp_i also holds `c² β (ρ_i − ρ0)`: the density
+/// error the step should remove (the density-invariant form, see the module notes).
 #[allow(clippy::too_many_arguments)]
 pub fn correct(
     ctx: &PairCtx,
@@ -92,9 +109,14 @@ pub fn correct(
     scratch: &mut Scratch,
     mut on_iteration: impl FnMut(u32, &[Vec3A]),
 ) -> LoopReport {
-    let c2dt = ctx.params.sound_speed * ctx.params.sound_speed * dt;
+    let c2 = ctx.params.sound_speed * ctx.params.sound_speed;
+    let c2dt = c2 * dt;
     let (omega, big_omega) = (cfg.relax_pressure, cfg.relax_velocity);
     let rho0 = ctx.params.rest_density;
+    let c2beta = c2 * cfg.density_error;
+    // The density-invariant form's pressure comes mostly from the loop: report what the step
+    // applied (Ω Σ δp), not the paper's ω-relaxed sum.
+    let accumulate = if c2beta > 0.0 { big_omega } else { omega };
     let floor = DENSITY_FLOOR * rho0;
     scratch.dp.resize(v.len(), 0.0);
     scratch.a.resize(v.len(), 0.0);
@@ -115,7 +137,10 @@ pub fn correct(
             .enumerate()
             .map(|(i, ((dpi, pi), ai))| {
                 *dpi = c2dt * ctx.compression(i, vv);
-                *pi += omega * *dpi;
+                if c2beta > 0.0 {
+                    *dpi += c2beta * (rho[i] - rho0);
+                }
+                *pi += accumulate * *dpi;
                 let r = rho[i].max(floor);
                 *ai = *dpi / (r * r);
                 dpi.abs()

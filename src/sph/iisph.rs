@@ -42,6 +42,7 @@ pub const DEFAULT: Correction = Correction {
     tolerance: 1e-3,
     relax_pressure: 0.5,
     relax_velocity: 0.5,
+    density_error: 0.0,
 };
 
 /// Scratch space kept between steps (the warm start follows the particles by id).

@@ -49,6 +49,10 @@ pub struct Correction {
     pub relax_pressure: f32,
     /// Ω of eq 15: relaxation of the velocity correction (sets convergence and stability).
     pub relax_velocity: f32,
+    /// β of the density-invariant correction: the fraction of the density error ρ_i − ρ0 the
+    /// loop removes per step, beside the divergence (`sph::bao2009_correction`). 0 = the
+    /// paper's eqs 11, 12, 15.
+    pub density_error: f32,
 }
 
 /// Time-step control: a fixed dt, or eq 8 with coefficients α, β, γ.
@@ -106,6 +110,9 @@ pub struct SimParams {
     pub viscosity: f32,
     /// Monaghan artificial viscosity α (dimensionless), added as ν_art = α h c / (2(d+2)).
     pub artificial_viscosity: f32,
+    /// δ of the δ-SPH density diffusion with Fourtakas' hydrostatic correction (0 = off;
+    /// DualSPHysics' default 0.1).
+    pub density_diffusion: f32,
     /// Gravity (m/s²).
     pub gravity: [f32; 3],
     /// Pressure method.
@@ -119,6 +126,15 @@ pub struct SimParams {
 }
 
 impl SimParams {
+    /// Whether the correction also removes accumulated density error (`bao2009` with
+    /// `[solver.correction] density_error > 0`): the pressure then comes from the loop rather
+    /// than from compression, so water starts at ρ0 instead of hydrostatically compressed.
+    pub fn density_invariant(&self) -> bool {
+        self.method == Method::Bao2009
+            && self.correction.iterations > 0
+            && self.correction.density_error > 0.0
+    }
+
     /// Effective kinematic viscosity: physical plus artificial.
     pub fn effective_viscosity(&self) -> f32 {
         self.viscosity

@@ -532,7 +532,7 @@ impl Solver {
                 walls: &self.walls,
                 params: &self.params,
             };
-            terms::density_rate(&ctx, &self.particles.v, &mut self.drho);
+            terms::density_rate(&ctx, &self.particles.v, &self.particles.rho, &mut self.drho);
         }
         self.stages.add("density", t);
 

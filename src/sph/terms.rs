@@ -129,6 +129,31 @@ impl PairCtx<'_> {
         self.params.mass * s
     }
 
+    /// δ-SPH density diffusion (Molteni & Colagrossi 2009) with the hydrostatic correction of
+    /// Fourtakas et al. (2019), as DualSPHysics' DDT type 2:
+    /// `D_i = 2 δ h c Σ_j (m/ρ_j) (ρ_j − ρ_i − ρ^H_ji) (x_ji·∇_i W_ij) / |x_ij|²`
+    /// `= −2 δ h c Σ_j (m/ρ_j) (ρ_j − ρ_i − ρ^H_ji) F_ij`. Plain diffusion would pull the
+    /// hydrostatic density gradient flat and so push the water up; the hydrostatic density
+    /// difference `ρ^H_ji = (ρ0/c²) g·(x_j − x_i)` is taken from the EOS's slope at ρ0
+    /// (exact for the ideal gas; for Tait it differs from Fourtakas' exponent form by
+    /// (ρ0 g 2h/B)² of the term, under 1e-5 in every shipped scene). Only fluid pairs take
+    /// part: the wall's density is ρ0 through Ψ and needs no smoothing.
+    #[inline(always)]
+    pub fn density_diffusion(&self, i: usize, rho: &[f32]) -> f32 {
+        let p = self.params;
+        let row = self.nl.of(i);
+        let (xi, ri) = (self.x[i], rho[i]);
+        // ρ^H_ji = k·(x_j − x_i) = −k·x_ij.
+        let k = Vec3A::from(p.gravity) * (p.rest_density / (p.sound_speed * p.sound_speed));
+        let mut s = 0.0f32;
+        for (j, f) in row.iter() {
+            let xij = xi - self.x[j];
+            let rj = rho[j];
+            s += f * (rj - ri + k.dot(xij)) / rj;
+        }
+        -2.0 * p.density_diffusion * p.h * p.sound_speed * p.mass * s
+    }
+
     /// Laminar viscosity `2(d+2) ν Σ_j (m/ρ_j) (v_ij·x_ij)/(r² + 0.01h²) ∇_i W_ij` (Monaghan's
     /// form, momentum-conserving; free slip at walls).
     #[inline(always)]
@@ -189,9 +214,17 @@ pub fn accelerations(
     });
 }
 
-/// Continuity (eq 5) with the wall term: `dρ_i/dt = Σ_j m (v_i − v_j)·∇_i W_ij + ρ0 v_i·∇Ψ_i`.
-pub fn density_rate(ctx: &PairCtx, v: &[Vec3A], drho: &mut [f32]) {
-    drho.par_iter_mut()
-        .enumerate()
-        .for_each(|(i, d)| *d = ctx.compression(i, v));
+/// Continuity (eq 5) with the wall term: `dρ_i/dt = Σ_j m (v_i − v_j)·∇_i W_ij + ρ0 v_i·∇Ψ_i`,
+/// plus the density diffusion of [`PairCtx::density_diffusion`] when `[physics]
+/// density_diffusion` δ > 0.
+pub fn density_rate(ctx: &PairCtx, v: &[Vec3A], rho: &[f32], drho: &mut [f32]) {
+    if ctx.params.density_diffusion > 0.0 {
+        drho.par_iter_mut()
+            .enumerate()
+            .for_each(|(i, d)| *d = ctx.compression(i, v) + ctx.density_diffusion(i, rho));
+    } else {
+        drho.par_iter_mut()
+            .enumerate()
+            .for_each(|(i, d)| *d = ctx.compression(i, v));
+    }
 }

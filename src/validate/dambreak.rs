@@ -210,10 +210,19 @@ pub fn run_scene(setup: &Setup, spacing: Option<f32>, until: Option<f64>) -> Res
     })
 }
 
-/// Run both shipped scenes.
-pub fn run(spacing: Option<f32>, until: Option<f64>) -> Result<Vec<DamBreakRun>> {
+/// Run both shipped scenes, with the density options set on each.
+pub fn run(
+    spacing: Option<f32>,
+    until: Option<f64>,
+    density_error: Option<f32>,
+    density_diffusion: Option<f32>,
+) -> Result<Vec<DamBreakRun>> {
     SCENES
         .iter()
-        .map(|(path, text)| run_scene(&scene::parse(Path::new(path), text)?, spacing, until))
+        .map(|(path, text)| {
+            let setup = scene::parse(Path::new(path), text)?
+                .with_density_options(density_error, density_diffusion);
+            run_scene(&setup, spacing, until)
+        })
         .collect()
 }

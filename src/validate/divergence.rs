@@ -130,6 +130,7 @@ pub fn params(s: &DivergenceSetup) -> SimParams {
         tait_gamma: 7.0,
         viscosity: 0.0,
         artificial_viscosity: 0.0,
+        density_diffusion: 0.0,
         gravity: [0.0; 3],
         method: Method::Bao2009,
         correction: Correction {
@@ -137,6 +138,7 @@ pub fn params(s: &DivergenceSetup) -> SimParams {
             tolerance: 0.0,
             relax_pressure: 0.5,
             relax_velocity: s.relax_velocity,
+            density_error: 0.0,
         },
         time_step: TimeStep::Fixed { dt: s.dt },
         guard: GuardLimits {

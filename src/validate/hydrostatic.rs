@@ -72,6 +72,10 @@ pub struct HydrostaticSetup {
     pub c: f32,
     /// Step.
     pub dt: f64,
+    /// `[solver.correction] density_error` β of the corrected run (0: the paper's form).
+    pub density_error: f32,
+    /// `[physics] density_diffusion` δ of every run (0: off).
+    pub density_diffusion: f32,
 }
 
 impl HydrostaticSetup {
@@ -86,6 +90,8 @@ impl HydrostaticSetup {
                 duration: 2.0,
                 c: 30.0,
                 dt: 2e-4,
+                density_error: 0.0,
+                density_diffusion: 0.0,
             }
         } else {
             HydrostaticSetup {
@@ -96,6 +102,8 @@ impl HydrostaticSetup {
                 duration: 2.0,
                 c: 30.0,
                 dt: 3e-4,
+                density_error: 0.0,
+                density_diffusion: 0.0,
             }
         }
     }
@@ -114,10 +122,8 @@ impl HydrostaticSetup {
             eos: Eos::IdealGas,
             tait_gamma: 7.0,
             viscosity: 1e-6,
-            artificial_viscosity: std::env::var("AV")
-                .ok()
-                .and_then(|v| v.parse().ok())
-                .unwrap_or(0.02),
+            artificial_viscosity: 0.02,
+            density_diffusion: self.density_diffusion,
             gravity: g,
             method,
             correction: if method == Method::Iisph {
@@ -128,6 +134,7 @@ impl HydrostaticSetup {
                     tolerance: 0.0,
                     relax_pressure: 0.5,
                     relax_velocity: 0.5,
+                    density_error: self.density_error,
                 }
             },
             time_step: TimeStep::Fixed { dt: self.dt },
@@ -182,8 +189,12 @@ pub fn run_method(s: &HydrostaticSetup, method: Method) -> Result<HydrostaticRun
                     x.z = 0.0;
                 }
                 ps.id.push(ps.x.len() as u32);
-                ps.rho
-                    .push(p.density_for_pressure(p.rest_density * g * (s.depth - x[up])));
+                let p_static = p.rest_density * g * (s.depth - x[up]);
+                ps.rho.push(if p.density_invariant() {
+                    p.rest_density
+                } else {
+                    p.density_for_pressure(p_static)
+                });
                 ps.x.push(x);
                 ps.v.push(Vec3A::ZERO);
                 ps.p.push(0.0);

@@ -7,3 +7,4 @@ pub mod hydrostatic;
 pub mod measure;
 pub mod reference;
 pub mod sweep;
+pub mod variants;
