@@ -24,6 +24,7 @@ pub mod pipeline;
 pub mod reexport;
 pub mod run_dir;
 pub mod scene;
+pub mod surface_report;
 pub mod sph;
 pub mod terrain;
 pub mod validate;

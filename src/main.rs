@@ -33,6 +33,8 @@ enum Cmd {
     Check(cli::check::CheckArgs),
     /// Write a run's frames again in other formats or render settings, without re-running.
     Export(cli::export::ExportArgs),
+    /// Roughness and volume of a run's fluid surface, splashsurf alone against post-processed.
+    SurfaceStats(cli::surface_stats::SurfaceStatsArgs),
     /// Write the "CASA 2009" obstacle heightmap (experiment 6) as an ESRI ASCII grid.
     Casa2009(cli::casa2009::Casa2009Args),
     /// Speed against accuracy: run a scene over a grid of methods and settings.
@@ -61,6 +63,7 @@ fn main() {
         Cmd::Check(a) => cli::check::run(a),
         Cmd::Export(a) => cli::export::run(a),
         Cmd::Scene(a) => cli::scene::run(a),
+        Cmd::SurfaceStats(a) => cli::surface_stats::run(a),
         Cmd::Casa2009(a) => cli::casa2009::run(a),
         Cmd::Sweep(a) => cli::sweep::run(a),
         Cmd::Bench(a) => cli::bench::run(a),

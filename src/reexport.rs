@@ -166,7 +166,7 @@ pub fn export_run(dir: &Path, opts: &ExportOptions) -> Result<ExportReport> {
 /// Read frame `k` from one of its particle files: one of a format not being written if there
 /// is one (so a frame is never read from the file it replaces), `.vtu` before `.ply`, and only
 /// a file that is there.
-fn source_frame(
+pub(crate) fn source_frame(
     dir: &Path,
     k: usize,
     rec: &FrameRecord,

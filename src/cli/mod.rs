@@ -7,6 +7,7 @@ pub mod export;
 pub mod run;
 pub mod scene;
 pub mod sdf;
+pub mod surface_stats;
 pub mod sweep;
 pub mod terrain;
 pub mod validate;

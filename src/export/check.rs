@@ -162,9 +162,12 @@ const FRAME_FORMATS: [(&str, &str); 4] = [
     ("png", "png"),
 ];
 
-/// The file a frame of format `fmt` (`vtu`, `ply`, `pov`, `png`) has, relative to the run
-/// directory (`vtk/frame_00003.vtu`, `pov/frame_00003.inc`, ...).
+/// The file a frame of format `fmt` (`vtu`, `ply`, `pov`, `png`, `surface_vtp`, ...) has,
+/// relative to the run directory (`vtk/frame_00003.vtu`, `surface/frame_00003.obj`, ...).
 pub fn frame_file(fmt: &str, index: usize) -> Option<String> {
+    if let Some(f) = super::surface_files::surface_file(fmt, index) {
+        return Some(f);
+    }
     let (_, sub) = FRAME_FORMATS.iter().find(|(f, _)| *f == fmt)?;
     let ext = if fmt == "pov" { "inc" } else { fmt };
     Some(format!("{sub}/{}", super::io::frame_file_name(index, ext)))
@@ -297,6 +300,25 @@ impl Ctx<'_> {
         }
     }
 
+    /// Check a surface mesh file: complete (a `.vtp` closes its `VTKFile`, an `.obj` ends with
+    /// a face line, a `.ply` has its header).
+    fn surface_file(&mut self, path: &Path) {
+        let fix = "the surface file is damaged: export it again (pcsph export RUN --formats ...)";
+        let Ok(bytes) = std::fs::read(path) else {
+            return self.problem(path, "", "not readable", fix);
+        };
+        let tail = String::from_utf8_lossy(&bytes[bytes.len().saturating_sub(64)..]).into_owned();
+        let whole = match path.extension().and_then(|e| e.to_str()) {
+            Some("vtp") => tail.ends_with("</VTKFile>\n"),
+            Some("obj") => tail.ends_with('\n') && bytes.starts_with(b"# pcsph"),
+            Some("ply") => bytes.starts_with(b"ply\n") && bytes.windows(11).any(|w| w == b"end_header\n"),
+            _ => true,
+        };
+        if !whole {
+            self.problem(path, "", "incomplete or not a pcsph surface file", fix);
+        }
+    }
+
     /// Check a `.inc` file: complete, declares `Fluid` and the particle count.
     fn pov_inc(&mut self, path: &Path, rec: &FrameRecord) {
         let fix = "the include is damaged: re-run the simulation";
@@ -398,7 +420,8 @@ fn check_impl(
                 c.problem(&run_json, &place, format!("total mass {} kg differs from frame 0's {m0} kg, and no particles were removed", rec.total_mass), "mass must be conserved: this is a solver bug");
             }
         }
-        for (fmt, _) in FRAME_FORMATS {
+        let per_frame = FRAME_FORMATS.iter().map(|(f, _)| *f);
+        for fmt in per_frame.chain(crate::export::spec::SURFACE_FORMATS) {
             if m.formats.iter().any(|f| f == fmt) && !(fmt == "png" && m.dim != 2) {
                 let rel = frame_file(fmt, rec.index).expect("a frame format");
                 if !rec.files.contains(&rel) {
@@ -427,6 +450,10 @@ fn check_impl(
             };
             c.report.files += 1;
             c.report.bytes += size;
+            if rel.starts_with("surface/") {
+                c.surface_file(&path);
+                continue;
+            }
             match path.extension().and_then(|e| e.to_str()) {
                 Some("vtu") | Some("ply") => match read_frame(&path) {
                     Ok(f) => c.particles(&path, rec, &f, solid),
@@ -529,7 +556,8 @@ fn stray_frames(c: &mut Ctx) {
             .iter()
             .flat_map(|r| r.files.iter().map(|s| s.as_str()))
             .collect();
-    for (_, sub) in FRAME_FORMATS {
+    let dirs = FRAME_FORMATS.iter().map(|(_, d)| *d);
+    for sub in dirs.chain(["surface"]) {
         let Ok(rd) = std::fs::read_dir(c.dir.join(sub)) else {
             continue;
         };

@@ -15,6 +15,9 @@ pub mod pov;
 pub mod pvd;
 pub mod shot;
 pub mod spec;
+pub mod surface;
+pub mod surface_files;
+pub mod surface_stats;
 pub mod sweep_png;
 pub mod vtk;
 pub mod vtk_read;
@@ -23,8 +26,8 @@ use frame::{FrameSink, RunInfo};
 use spec::OutputSpec;
 
 /// One sink per format requested in `spec` (`vtu` → [`vtk::VtuSink`], `ply` →
-/// [`ply::PlySink`], `pov` → [`pov::PovSink`], `png` → [`png2d::PngSink`]), in the order of
-/// `spec.formats`. Fails with an input error for an unknown format or a request that does not
+/// [`ply::PlySink`], `pov` → [`pov::PovSink`], `png` → [`png2d::PngSink`], all `surface_*`
+/// formats together → [`surface_files::SurfaceSink`]), in the order of `spec.formats`. Fails with an input error for an unknown format or a request that does not
 /// fit the run (see [`OutputSpec::validate`]).
 pub fn make_sinks(spec: &OutputSpec, info: &RunInfo) -> crate::Result<Vec<Box<dyn FrameSink>>> {
     let scene = std::path::PathBuf::from(format!("{}.toml", info.scene_name));
@@ -38,6 +41,9 @@ pub fn make_sinks(spec: &OutputSpec, info: &RunInfo) -> crate::Result<Vec<Box<dy
         ));
     }
     let mut sinks: Vec<Box<dyn FrameSink>> = Vec::new();
+    // The POV-Ray mesh and the surface files share each frame's reconstruction.
+    let cache = surface::SurfaceCache::default();
+    let mut surface_sink = false;
     for f in &spec.formats {
         match f.as_str() {
             "vtu" => sinks.push(Box::new(vtk::VtuSink::new(
@@ -48,7 +54,17 @@ pub fn make_sinks(spec: &OutputSpec, info: &RunInfo) -> crate::Result<Vec<Box<dy
                 &info.out_dir,
                 spec.ply_encoding,
             ))),
-            "pov" => sinks.push(Box::new(pov::PovSink::new(spec, info))),
+            "pov" => sinks.push(Box::new(
+                pov::PovSink::new(spec, info).with_cache(cache.clone()),
+            )),
+            f if f.starts_with("surface_") && !surface_sink => {
+                surface_sink = true;
+                sinks.push(Box::new(surface_files::SurfaceSink::new(
+                    spec,
+                    info,
+                    cache.clone(),
+                )));
+            }
             "png" => sinks.push(Box::new(png2d::PngSink::new(spec, info))),
             // validate() has rejected anything else.
             _ => {}

@@ -7,7 +7,8 @@
 //!
 //! `pov/frame_NNNNN.inc` declares `FrameTime`, `FrameIndex`, `FluidCount` and `Fluid`, which
 //! is one of: a `union` of spheres, a `blob` of sphere components, or a `mesh2` surface (3D)
-//! reconstructed with splashsurf_lib, with splashsurf's area-weighted vertex normals.
+//! reconstructed and post-processed with splashsurf_lib ([`surface`]), with droplet spheres
+//! and an optional white `Foam`.
 
 use std::fmt::Write as _;
 use std::io::Write;
@@ -19,6 +20,7 @@ use rayon::prelude::*;
 use super::frame::{FrameSink, FrameView, RunInfo};
 use super::io::{create_dir, frame_file_name, write_atomic, write_bytes_atomic};
 use super::spec::{OutputSpec, PovFluid};
+use super::surface::{self, FluidSurface, SurfaceCache, SurfaceParams};
 use crate::{Error, Result};
 
 /// Simulation coordinates → POV-Ray coordinates (see the module docs).
@@ -134,28 +136,18 @@ pub struct PovFluidParams {
     pub radius: f32,
     /// Blob threshold.
     pub blob_threshold: f32,
-    /// Surface mesh: particle radius (m).
-    pub mesh_radius: f32,
-    /// Surface mesh: compact support (m).
-    pub mesh_support: f32,
-    /// Surface mesh: marching-cubes cell (m).
-    pub mesh_cube: f32,
-    /// Surface mesh: iso level.
-    pub mesh_iso: f32,
+    /// Surface mesh: reconstruction, post-processing, droplets and foam.
+    pub surface: SurfaceParams,
 }
 
 impl PovFluidParams {
     /// Resolve the factors of `spec` with the particle `spacing`.
     pub fn new(spec: &OutputSpec, spacing: f32) -> Self {
-        let r = spec.mesh_radius * spacing;
         PovFluidParams {
             kind: spec.pov_fluid,
             radius: spec.pov_radius * spacing,
             blob_threshold: spec.blob_threshold,
-            mesh_radius: r,
-            mesh_support: spec.mesh_support * r,
-            mesh_cube: spec.mesh_cube * r,
-            mesh_iso: spec.mesh_iso,
+            surface: SurfaceParams::new(spec, spacing),
         }
     }
 }
@@ -166,6 +158,18 @@ pub fn write_frame_inc(
     frame: &FrameView,
     dim: usize,
     params: &PovFluidParams,
+) -> Result<u64> {
+    write_frame_inc_cached(path, frame, dim, params, &SurfaceCache::default())
+}
+
+/// [`write_frame_inc`] taking a surface mesh from `cache` (shared with the surface-file sink,
+/// so a frame is reconstructed once).
+pub fn write_frame_inc_cached(
+    path: &Path,
+    frame: &FrameView,
+    dim: usize,
+    params: &PovFluidParams,
+    cache: &SurfaceCache,
 ) -> Result<u64> {
     let n = frame.positions.len();
     let mut head = frame_head(frame, params);
@@ -212,7 +216,7 @@ pub fn write_frame_inc(
                     "use \"spheres\" or \"blob\" for 2D runs",
                 ));
             }
-            let surface = reconstruct_surface(path, frame.positions, params)?;
+            let surface = cache.get(path, frame, &params.surface)?;
             return write_surface_inc(path, frame, &surface, params);
         }
     };
@@ -236,19 +240,70 @@ fn frame_head(frame: &FrameView, params: &PovFluidParams) -> String {
 }
 
 /// Write `pov/frame_NNNNN.inc` for one frame of a 3D run whose fluid is the already
-/// reconstructed `surface` (see [`reconstruct_surface`]): `Fluid` is a `mesh2` with vertex
-/// normals, vertices rounded to a thousandth of a marching-cubes cell. Returns the file size.
+/// reconstructed `surface` (see [`surface::reconstruct`]): `Fluid` is a `mesh2` with vertex
+/// normals, vertices rounded to a thousandth of a marching-cubes cell, in a `union` with the
+/// droplet spheres if there are any; `Foam` (declared only when there is foam, with
+/// `FoamRadius`) is a union of spheres for the templates to draw white. Returns the file size.
 pub fn write_surface_inc(
     path: &Path,
     frame: &FrameView,
-    surface: &Surface,
+    surface: &FluidSurface,
     params: &PovFluidParams,
 ) -> Result<u64> {
-    let (v, nrm, t) = surface;
     let mut head = frame_head(frame, params);
-    head.push_str("#declare Fluid = ");
-    let digits = Some(surface_decimals(params.mesh_cube));
-    let body = mesh2_body(v, Some(nrm), t, true, digits);
+    let r = params.surface.radius;
+    let _ = writeln!(
+        head,
+        "#declare DropletCount = {};\n#declare FoamCount = {};\n#declare DropletRadius = {r};",
+        surface.droplets.len(),
+        surface.foam.len()
+    );
+    let digits = surface_decimals(params.surface.cube);
+    let spheres = |items: &[Vec3A], radius: &str| {
+        par_format(items, |s, p| {
+            s.push_str("sphere{");
+            vec3_fixed(s, to_pov(*p, 3), digits);
+            s.push(',');
+            s.push_str(radius);
+            s.push_str("}\n");
+        })
+    };
+    let mut body = Vec::new();
+    let has_mesh = !surface.triangles.is_empty();
+    let union = !surface.droplets.is_empty() || !has_mesh;
+    body.push(if union {
+        "#declare Fluid = union {\n".to_string()
+    } else {
+        "#declare Fluid = ".to_string()
+    });
+    if has_mesh {
+        body.extend(mesh2_body(
+            &surface.vertices,
+            Some(&surface.normals),
+            &surface.triangles,
+            true,
+            Some(digits),
+        ));
+    }
+    if union {
+        body.extend(spheres(&surface.droplets, "DropletRadius"));
+        if surface.droplets.len() + usize::from(has_mesh) < 2 {
+            // A union needs two members: a far-away speck keeps it valid.
+            body.push("sphere { <0, -1e6, 0>, 1e-6 }\n".into());
+        }
+        body.push("}\n".into());
+    }
+    if !surface.foam.is_empty() {
+        body.push(format!(
+            "#declare FoamRadius = {};\n#declare Foam = union {{\n",
+            surface::FOAM_SCALE * r
+        ));
+        body.extend(spheres(&surface.foam, "FoamRadius"));
+        if surface.foam.len() < 2 {
+            body.push("sphere { <0, -1e6, 0>, 1e-6 }\n".into());
+        }
+        body.push("}\n".into());
+    }
     write_atomic(path, |w| {
         w.write_all(head.as_bytes())?;
         for b in &body {
@@ -256,61 +311,6 @@ pub fn write_surface_inc(
         }
         Ok(())
     })
-}
-
-/// A triangle surface in simulation coordinates.
-pub type Surface = (Vec<Vec3A>, Vec<Vec3A>, Vec<[u32; 3]>);
-
-/// Surface of the particles with splashsurf_lib: vertices, unit vertex normals and triangles,
-/// all in simulation coordinates. An empty surface is returned as empty vectors.
-pub fn reconstruct_surface(
-    path: &Path,
-    positions: &[Vec3A],
-    params: &PovFluidParams,
-) -> Result<Surface> {
-    use splashsurf_lib::nalgebra::Vector3;
-    let pts: Vec<Vector3<f32>> = positions
-        .iter()
-        .map(|p| Vector3::new(p.x, p.y, p.z))
-        .collect();
-    let sp = splashsurf_lib::Parameters {
-        iso_surface_threshold: params.mesh_iso,
-        ..splashsurf_lib::Parameters::new(params.mesh_radius, params.mesh_support, params.mesh_cube)
-    };
-    let surf = splashsurf_lib::reconstruct_surface::<i64, f32>(&pts, &sp).map_err(|e| {
-        Error::input(
-            path,
-            "surface reconstruction",
-            format!("splashsurf failed: {e}"),
-            "check mesh_radius / mesh_support / mesh_cube in [output], or use pov_fluid = \"blob\"",
-        )
-    })?;
-    let m = &surf.mesh;
-    let normals = m.par_vertex_normals();
-    let v = m
-        .vertices
-        .iter()
-        .map(|p| Vec3A::new(p.x, p.y, p.z))
-        .collect();
-    // A vertex whose triangles all have zero area gets a NaN normal from splashsurf (seen at
-    // 318k particles): POV-Ray cannot parse it, so such vertices point up (+z) instead.
-    let n = normals
-        .iter()
-        .map(|p| {
-            let n = Vec3A::new(p.x, p.y, p.z);
-            if n.is_finite() {
-                n
-            } else {
-                Vec3A::Z
-            }
-        })
-        .collect();
-    let t = m
-        .triangles
-        .iter()
-        .map(|t| [t[0] as u32, t[1] as u32, t[2] as u32])
-        .collect();
-    Ok((v, n, t))
 }
 
 /// The text of `mesh2 { ... }` for vertices in simulation coordinates (of a 3D run if
@@ -502,6 +502,7 @@ pub struct PovSink {
     out_dir: PathBuf,
     dim: usize,
     params: PovFluidParams,
+    cache: SurfaceCache,
 }
 
 impl PovSink {
@@ -511,7 +512,14 @@ impl PovSink {
             out_dir: info.out_dir.clone(),
             dim: info.dim,
             params: PovFluidParams::new(spec, info.spacing),
+            cache: SurfaceCache::default(),
         }
+    }
+
+    /// The same sink sharing its surface meshes through `cache`.
+    pub fn with_cache(mut self, cache: SurfaceCache) -> Self {
+        self.cache = cache;
+        self
     }
 }
 
@@ -522,7 +530,13 @@ impl FrameSink for PovSink {
 
     fn frame(&mut self, frame: &FrameView) -> Result<Vec<String>> {
         let rel = format!("pov/{}", frame_file_name(frame.index, "inc"));
-        write_frame_inc(&self.out_dir.join(&rel), frame, self.dim, &self.params)?;
+        write_frame_inc_cached(
+            &self.out_dir.join(&rel),
+            frame,
+            self.dim,
+            &self.params,
+            &self.cache,
+        )?;
         Ok(vec![rel])
     }
 

@@ -14,6 +14,15 @@
 //! mesh_support = 4.0                       # mesh: kernel support, factor of the particle radius
 //! mesh_cube = 1.0                          # mesh: marching-cubes cell, factor of the particle radius
 //! mesh_iso = 0.6                           # mesh: iso-surface threshold
+//! mesh_smoothing_iters = 25                # mesh: Laplacian smoothing iterations (0: off)
+//! mesh_smoothing_weights = true            # mesh: feature weights (sheets and drops move less)
+//! mesh_weights_normalization = 13.0        # mesh: weighted neighbour count of full smoothing
+//! mesh_normal_smoothing_iters = 10         # mesh: normal smoothing iterations (0: off)
+//! mesh_cleanup = true                      # mesh: marching-cubes cleanup (vertex snapping)
+//! mesh_decimate = false                    # mesh: barnacle decimation
+//! mesh_droplets = 6                        # mesh: clusters of ≤ 6 particles drawn as spheres
+//! foam_speed = 0.0                         # foam: min speed (m/s) of white spray spheres (0: off)
+//! foam_neighbours = 20                     # foam: fewer neighbours than this in the support
 //! shot = "wetbed"                          # render/ template for pov/scene.pov
 //! png_size = [800, 500]                    # 2D pressure plots, pixels
 //! pressure_range = [0.0, 5000.0]           # colour bar range (Pa); default: per-frame min/max
@@ -132,6 +141,34 @@ pub struct OutputSpec {
     /// Surface mesh: iso-surface threshold.
     #[serde(default = "default_mesh_iso")]
     pub mesh_iso: f32,
+    /// Surface mesh: Laplacian smoothing iterations of the vertices (0: off).
+    #[serde(default = "default_mesh_smoothing_iters")]
+    pub mesh_smoothing_iters: usize,
+    /// Surface mesh: splashsurf's feature weights in the smoothing.
+    #[serde(default = "default_true")]
+    pub mesh_smoothing_weights: bool,
+    /// Surface mesh: distance-weighted neighbour count that gets the full smoothing weight.
+    #[serde(default = "default_mesh_weights_normalization")]
+    pub mesh_weights_normalization: f32,
+    /// Surface mesh: Laplacian smoothing iterations of the vertex normals (0: off).
+    #[serde(default = "default_mesh_normal_smoothing_iters")]
+    pub mesh_normal_smoothing_iters: usize,
+    /// Surface mesh: splashsurf's marching-cubes cleanup.
+    #[serde(default = "default_true")]
+    pub mesh_cleanup: bool,
+    /// Surface mesh: splashsurf's barnacle decimation.
+    #[serde(default)]
+    pub mesh_decimate: bool,
+    /// Surface mesh: particle clusters of at most this many particles are drawn as spheres
+    /// (0: everything is meshed).
+    #[serde(default = "default_mesh_droplets")]
+    pub mesh_droplets: usize,
+    /// Foam: particles at least this fast (m/s) with few neighbours are drawn white (0: off).
+    #[serde(default)]
+    pub foam_speed: f32,
+    /// Foam: a foam particle has fewer than this many neighbours within the kernel support.
+    #[serde(default = "default_foam_neighbours")]
+    pub foam_neighbours: usize,
     /// Shot template in `render/` used for `pov/scene.pov` (`wetbed`, `terrain`, `casa2009`, `drop`).
     #[serde(default)]
     pub shot: Option<String>,
@@ -173,12 +210,45 @@ fn default_mesh_cube() -> f32 {
 fn default_mesh_iso() -> f32 {
     0.6
 }
+fn default_true() -> bool {
+    true
+}
+/// splashsurf's README recommends 15–25 with feature weights and cleanup; 25 is measured in
+/// docs/renders.md (wet bed at 0.34 s).
+fn default_mesh_smoothing_iters() -> usize {
+    25
+}
+/// splashsurf's default for a support of 4 particle radii.
+fn default_mesh_weights_normalization() -> f32 {
+    13.0
+}
+fn default_mesh_normal_smoothing_iters() -> usize {
+    10
+}
+fn default_mesh_droplets() -> usize {
+    6
+}
+/// A third of the ~58 neighbours inside a 2.4-spacing support.
+fn default_foam_neighbours() -> usize {
+    20
+}
 fn default_png_size() -> [u32; 2] {
     [800, 500]
 }
 
-/// Formats `make_sinks` knows.
-pub const FORMATS: [&str; 4] = ["vtu", "ply", "pov", "png"];
+/// Formats `make_sinks` knows: particles (`vtu`, `ply`), POV-Ray includes, 2D plots, and the
+/// fluid surface mesh (3D) as VTK PolyData, Wavefront OBJ or PLY.
+pub const FORMATS: [&str; 7] = [
+    "vtu",
+    "ply",
+    "pov",
+    "png",
+    "surface_vtp",
+    "surface_obj",
+    "surface_ply",
+];
+/// The surface-mesh formats (3D runs).
+pub const SURFACE_FORMATS: [&str; 3] = ["surface_vtp", "surface_obj", "surface_ply"];
 /// Shot templates shipped in `render/`.
 pub const SHOTS: [&str; 4] = ["wetbed", "terrain", "casa2009", "drop"];
 
@@ -197,6 +267,15 @@ impl Default for OutputSpec {
             mesh_support: default_mesh_support(),
             mesh_cube: default_mesh_cube(),
             mesh_iso: default_mesh_iso(),
+            mesh_smoothing_iters: default_mesh_smoothing_iters(),
+            mesh_smoothing_weights: true,
+            mesh_weights_normalization: default_mesh_weights_normalization(),
+            mesh_normal_smoothing_iters: default_mesh_normal_smoothing_iters(),
+            mesh_cleanup: true,
+            mesh_decimate: false,
+            mesh_droplets: default_mesh_droplets(),
+            foam_speed: 0.0,
+            foam_neighbours: default_foam_neighbours(),
             shot: None,
             png_size: default_png_size(),
             pressure_range: None,
@@ -234,7 +313,7 @@ impl OutputSpec {
                 return bad(
                     "formats",
                     format!("unknown format '{f}'"),
-                    "use any of \"vtu\", \"ply\", \"pov\", \"png\"",
+                    "use any of \"vtu\", \"ply\", \"pov\", \"png\", \"surface_vtp\", \"surface_obj\", \"surface_ply\"",
                 );
             }
         }
@@ -245,6 +324,7 @@ impl OutputSpec {
             ("mesh_support", self.mesh_support),
             ("mesh_cube", self.mesh_cube),
             ("mesh_iso", self.mesh_iso),
+            ("mesh_weights_normalization", self.mesh_weights_normalization),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return bad(
@@ -276,6 +356,22 @@ impl OutputSpec {
                 "\"mesh\" needs a 3D run".into(),
                 "use \"spheres\" or \"blob\" for a 2D run",
             );
+        }
+        if !(self.foam_speed.is_finite() && self.foam_speed >= 0.0) {
+            return bad(
+                "foam_speed",
+                format!("{} is not a speed", self.foam_speed),
+                "give a speed ≥ 0 in m/s (0 turns foam off)",
+            );
+        }
+        if let Some(f) = self.formats.iter().find(|f| f.starts_with("surface_")) {
+            if dim != 3 {
+                return bad(
+                    "formats",
+                    format!("\"{f}\" is a surface mesh, made for 3D runs only"),
+                    "remove it, or write particles (vtu, ply) for a 2D run",
+                );
+            }
         }
         if self.png_size[0] < 100 || self.png_size[1] < 100 {
             return bad(

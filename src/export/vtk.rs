@@ -339,6 +339,38 @@ pub fn write_vtp_surface(
     vertices: &[[f32; 3]],
     triangles: &[[u32; 3]],
 ) -> Result<u64> {
+    let v: Vec<Vec3A> = vertices.iter().map(|&p| Vec3A::from(p)).collect();
+    write_vtp_mesh(path, &VtpMesh::new(&v, triangles), ONCE_PER_RUN)
+}
+
+/// A triangle mesh with optional point normals and a per-triangle integer tag for `.vtp`.
+#[derive(Debug, Clone, Copy)]
+pub struct VtpMesh<'a> {
+    /// Points.
+    pub vertices: &'a [Vec3A],
+    /// Triangles indexing `vertices`.
+    pub triangles: &'a [[u32; 3]],
+    /// Unit normals per point (point data `Normals`, set as the active normals).
+    pub normals: Option<&'a [Vec3A]>,
+    /// Cell data `(name, one value per triangle)`.
+    pub cell_tag: Option<(&'a str, &'a [u8])>,
+}
+
+impl<'a> VtpMesh<'a> {
+    /// Points and triangles only.
+    pub fn new(vertices: &'a [Vec3A], triangles: &'a [[u32; 3]]) -> Self {
+        VtpMesh {
+            vertices,
+            triangles,
+            normals: None,
+            cell_tag: None,
+        }
+    }
+}
+
+/// Write `mesh` as `.vtp` PolyData in `format`. Returns the file size.
+pub fn write_vtp_mesh(path: &Path, mesh: &VtpMesh, format: VtuFormat) -> Result<u64> {
+    let (vertices, triangles) = (mesh.vertices, mesh.triangles);
     if let Some((t, tri)) = triangles
         .iter()
         .enumerate()
@@ -354,7 +386,7 @@ pub fn write_vtp_surface(
             "pass triangles that index the given vertices",
         ));
     }
-    let mut x = VtkXml::new("PolyData", ONCE_PER_RUN);
+    let mut x = VtkXml::new("PolyData", format);
     x.open("PolyData", "");
     x.open(
         "Piece",
@@ -364,13 +396,18 @@ pub fn write_vtp_surface(
             triangles.len()
         ),
     );
+    if let Some(n) = mesh.normals {
+        x.open("PointData", "Normals=\"Normals\"");
+        x.vec3_array("Normals", n);
+        x.close("PointData");
+    }
+    if let Some((name, tag)) = mesh.cell_tag {
+        x.open("CellData", &format!("Scalars=\"{name}\""));
+        x.array(VtkType::UInt8, name, 1, tag);
+        x.close("CellData");
+    }
     x.open("Points", "");
-    let pts: Vec<u8> = vertices
-        .iter()
-        .flatten()
-        .flat_map(|c| c.to_le_bytes())
-        .collect();
-    x.array(VtkType::Float32, "Points", 3, &pts);
+    x.vec3_array("Points", vertices);
     x.close("Points");
     x.open("Polys", "");
     let conn: Vec<u8> = triangles
