@@ -1,6 +1,8 @@
 //! `cargo bench --bench export`: the POV-Ray surface-mesh frame (`pov_fluid = "mesh"`) on a
-//! dam-break-like frame: reconstruction (splashsurf_lib + vertex normals) and writing the
-//! `mesh2` include, timed separately. `PCSPH_BENCH_N` sets the particle count (300 000),
+//! dam-break-like frame: reconstruction (splashsurf_lib + vertex normals), each post-processing
+//! step added in turn (droplet search, marching-cubes cleanup, feature-weighted smoothing,
+//! normal smoothing: the `[output]` defaults), and writing the `mesh2` include, timed
+//! separately. `PCSPH_BENCH_N` sets the particle count (300 000),
 //! `PCSPH_BENCH_REPS` the repetitions (5), `PCSPH_BENCH_MESH_CUBE` the marching-cubes cell as
 //! a factor of the particle radius (the default of `[output] mesh_cube`). Prints min and median.
 
@@ -10,6 +12,7 @@ use glam::Vec3A;
 use pcsph::export::frame::FrameView;
 use pcsph::export::pov::{self, PovFluidParams};
 use pcsph::export::spec::{OutputSpec, PovFluid};
+use pcsph::export::surface::{self, PostProcess, SurfaceParams};
 
 /// A uniform number in [0, 1) from `i` (splitmix64).
 fn unit(i: u64) -> f32 {
@@ -122,7 +125,7 @@ fn main() {
         positions: &positions,
         fields: vec![],
     };
-    let surface = pov::reconstruct_surface(&path, &positions, &params).expect("surface");
+    let surface = surface::reconstruct(&path, &positions, None, &params.surface).expect("surface");
     let size = pov::write_surface_inc(&path, &frame, &surface, &params).expect("write");
     println!(
         "{} particles (dam-break frame, spacing {dx} m), {} threads, mesh_cube {} radii: \
@@ -130,8 +133,8 @@ fn main() {
         positions.len(),
         rayon::current_num_threads(),
         spec.mesh_cube,
-        surface.0.len(),
-        surface.2.len(),
+        surface.vertices.len(),
+        surface.triangles.len(),
         size as f64 / 1e6
     );
     let time = |f: &mut dyn FnMut()| -> Times {
@@ -147,12 +150,53 @@ fn main() {
         }
         (wall, cpu)
     };
-    report(
-        "mesh reconstruct + normals",
-        time(&mut || {
-            pov::reconstruct_surface(&path, &positions, &params).expect("surface");
-        }),
-    );
+    // Each step added to the previous ones; the last row is the [output] default.
+    let full = params.surface;
+    let raw = SurfaceParams {
+        post: PostProcess::NONE,
+        droplet_max_volume: 0.0,
+        ..full
+    };
+    let steps = [
+        ("splashsurf alone", raw),
+        (
+            "+ droplets",
+            SurfaceParams {
+                droplet_max_volume: full.droplet_max_volume,
+                ..raw
+            },
+        ),
+        (
+            "+ cleanup",
+            SurfaceParams {
+                droplet_max_volume: full.droplet_max_volume,
+                post: PostProcess {
+                    cleanup: full.post.cleanup,
+                    ..PostProcess::NONE
+                },
+                ..raw
+            },
+        ),
+        (
+            "+ weighted smoothing",
+            SurfaceParams {
+                post: PostProcess {
+                    normal_smoothing_iters: 0,
+                    ..full.post
+                },
+                ..full
+            },
+        ),
+        ("+ normal smoothing", full),
+    ];
+    for (name, p) in steps {
+        report(
+            name,
+            time(&mut || {
+                surface::reconstruct(&path, &positions, None, &p).expect("surface");
+            }),
+        );
+    }
     report(
         "mesh2 text + write",
         time(&mut || {

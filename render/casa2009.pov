@@ -1,5 +1,6 @@
-// pcsph shot: casa2009, ORTHOGRAPHIC top-down view of the whole domain (map view:
-// image right = sim +x, image up = sim +y, which is POV +z).
+// pcsph shot: casa2009, ORTHOGRAPHIC top-down view of the whole domain as the paper's figure
+// (map view: image right = sim +x, image up = sim +y, which is POV +z). The sun stands high
+// and a little to the south-west so the letters cast short soft shadows through the water.
 #version 3.7;
 global_settings { assumed_gamma 1.0 max_trace_level 8 }
 #include "water.inc"
@@ -13,6 +14,6 @@ camera {
   up z * ViewH
   right x * ViewH * Aspect
 }
-SkyAndSun(<0.2, 1.0, 0.3>)
+SkyAndSun(<-0.25, 1.0, -0.35>)
 Terrain_or_Floor()
 WaterObject()

@@ -1,7 +1,9 @@
 // pcsph shot: a drop floating in zero gravity at the domain centre (Bao et al. 2009,
-// experiment 3). Close-up aimed at the centre, slightly from above, the floor far below.
+// experiment 3). Close-up aimed at the centre, slightly from above, over a tiled floor
+// (tiles of a tenth of the domain) that the drop refracts. Square images fit the drop best.
 #version 3.7;
 global_settings { assumed_gamma 1.0 max_trace_level 14 }
+#declare TileSize = (DomainMax.x - DomainMin.x) / 10;
 #include "water.inc"
 
 camera {
@@ -12,5 +14,5 @@ camera {
   angle 48
 }
 SkyAndSun(<0.5, 1.0, -0.4>)
-Terrain_or_Floor()
+plane { y, DomainMin.y texture { TileTexture } }
 WaterObject()

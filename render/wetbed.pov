@@ -1,21 +1,32 @@
-// pcsph shot: dam break over a wet bed (Bao et al. 2009). A low side view through the tank's
-// glass front wall, framing the tank's length and the lower half of its height, where the
-// jet and the breaking waves are (render wide: e.g. --width 800 --height 260). Sim z up is
-// POV y up.
+// pcsph shot: dam break over a wet bed (Bao et al. 2009, experiment 4). Seen from the side
+// and above through the tank's (left out) glass front, as the paper's figures: the whole tank
+// length, the collapsing column, the jet where it meets the bed and the breaking waves, over a
+// tiled floor that shows through the shallow bed. The back and end walls are drawn to 0.6 of
+// the tank's height (0.54 m: above the 0.45 m column) so they frame rather than fill the
+// picture. 16:9 (render.sh's default 1280 × 720). Sim z up is POV y up.
 #version 3.7;
 global_settings { assumed_gamma 1.0 max_trace_level 12 }
 #include "water.inc"
 
+#declare L = DomainSize.x;
+#declare WallTop = DomainMin.y + 0.6 * DomainSize.y;
+#declare WallT = 0.01 * L;
 camera {
   perspective
-  location <DomainMin.x + 0.47 * DomainSize.x, DomainMin.y + 0.42 * DomainSize.y, DomainMin.z - 0.9 * DomainSize.x>
-  look_at <DomainMin.x + 0.47 * DomainSize.x, DomainMin.y + 0.14 * DomainSize.y, DomainMin.z + 0.5 * DomainSize.z>
+  location <DomainMin.x + 0.5 * L, DomainMin.y + 0.6 * L, DomainMin.z - 0.92 * L>
+  look_at <DomainMin.x + 0.5 * L, DomainMin.y + 0.02 * L, DomainMin.z + 0.5 * DomainSize.z>
   right x * image_width / image_height
   angle 50
 }
-SkyAndSun(<0.4, 1.0, -0.6>)
-Terrain_or_Floor()
-// The tank's back wall.
-box { <DomainMin.x, DomainMin.y, DomainMax.z>, <DomainMax.x, DomainMax.y, DomainMax.z + 0.02 * DomainExtent>
-  texture { pigment { rgb <0.85, 0.85, 0.82> } finish { diffuse 0.7 } } }
+SkyAndSun(<0.35, 1.0, -0.45>)
+// Ground outside the tank, then the tank: tiled floor, back wall, both end walls.
+plane { y, DomainMin.y - WallT texture { GroundTexture } }
+box { <DomainMin.x - WallT, DomainMin.y - WallT, DomainMin.z>, <DomainMax.x + WallT, DomainMin.y, DomainMax.z + WallT>
+  texture { TileTexture } }
+box { <DomainMin.x - WallT, DomainMin.y, DomainMax.z>, <DomainMax.x + WallT, WallTop, DomainMax.z + WallT>
+  texture { TileTexture } }
+box { <DomainMin.x - WallT, DomainMin.y, DomainMin.z>, <DomainMin.x, WallTop, DomainMax.z>
+  texture { TileTexture } }
+box { <DomainMax.x, DomainMin.y, DomainMin.z>, <DomainMax.x + WallT, WallTop, DomainMax.z>
+  texture { TileTexture } }
 WaterObject()

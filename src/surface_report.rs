@@ -68,8 +68,12 @@ fn measure(
     let s = reconstruct(path, positions, velocities, p)?;
     let seconds = t.elapsed().as_secs_f64();
     let mesh = surface_stats(&s.vertices, &s.triangles);
-    let ball = 4.0 / 3.0 * std::f64::consts::PI * (p.radius as f64).powi(3);
-    let volume_with_droplets = mesh.volume + ball * s.droplets.len() as f64;
+    let balls: f64 = s
+        .droplet_radii
+        .iter()
+        .map(|&r| 4.0 / 3.0 * std::f64::consts::PI * (r as f64).powi(3))
+        .sum();
+    let volume_with_droplets = mesh.volume + balls;
     Ok(VariantStats {
         mesh,
         droplets: s.droplets.len(),
@@ -98,7 +102,7 @@ pub fn surface_stats_run(dir: &Path, opts: &SurfaceStatsOptions) -> Result<Vec<F
     let processed = SurfaceParams::new(&setup.output, manifest.spacing as f32);
     let raw = SurfaceParams {
         post: PostProcess::NONE,
-        droplet_max: 0,
+        droplet_max_volume: 0.0,
         foam_speed: 0.0,
         ..processed
     };

@@ -242,8 +242,8 @@ fn frame_head(frame: &FrameView, params: &PovFluidParams) -> String {
 /// Write `pov/frame_NNNNN.inc` for one frame of a 3D run whose fluid is the already
 /// reconstructed `surface` (see [`surface::reconstruct`]): `Fluid` is a `mesh2` with vertex
 /// normals, vertices rounded to a thousandth of a marching-cubes cell, in a `union` with the
-/// droplet spheres if there are any; `Foam` (declared only when there is foam, with
-/// `FoamRadius`) is a union of spheres for the templates to draw white. Returns the file size.
+/// droplet spheres if there are any (each of its mesh piece's volume); `Foam` (declared only
+/// when there is foam, with `FoamRadius`) is a union of spheres for the templates to draw white. Returns the file size.
 pub fn write_surface_inc(
     path: &Path,
     frame: &FrameView,
@@ -254,20 +254,24 @@ pub fn write_surface_inc(
     let r = params.surface.radius;
     let _ = writeln!(
         head,
-        "#declare DropletCount = {};\n#declare FoamCount = {};\n#declare DropletRadius = {r};",
+        "#declare DropletCount = {};\n#declare FoamCount = {};",
         surface.droplets.len(),
         surface.foam.len()
     );
     let digits = surface_decimals(params.surface.cube);
-    let spheres = |items: &[Vec3A], radius: &str| {
-        par_format(items, |s, p| {
-            s.push_str("sphere{");
-            vec3_fixed(s, to_pov(*p, 3), digits);
-            s.push(',');
-            s.push_str(radius);
-            s.push_str("}\n");
-        })
+    let sphere = |s: &mut String, p: &Vec3A, radius: f32| {
+        s.push_str("sphere{");
+        vec3_fixed(s, to_pov(*p, 3), digits);
+        s.push(',');
+        push_fixed(s, radius, digits);
+        s.push_str("}\n");
     };
+    let droplets: Vec<(Vec3A, f32)> = surface
+        .droplets
+        .iter()
+        .copied()
+        .zip(surface.droplet_radii.iter().copied())
+        .collect();
     let mut body = Vec::new();
     let has_mesh = !surface.triangles.is_empty();
     let union = !surface.droplets.is_empty() || !has_mesh;
@@ -286,7 +290,7 @@ pub fn write_surface_inc(
         ));
     }
     if union {
-        body.extend(spheres(&surface.droplets, "DropletRadius"));
+        body.extend(par_format(&droplets, |s, (c, r)| sphere(s, c, *r)));
         if surface.droplets.len() + usize::from(has_mesh) < 2 {
             // A union needs two members: a far-away speck keeps it valid.
             body.push("sphere { <0, -1e6, 0>, 1e-6 }\n".into());
@@ -298,7 +302,8 @@ pub fn write_surface_inc(
             "#declare FoamRadius = {};\n#declare Foam = union {{\n",
             surface::FOAM_SCALE * r
         ));
-        body.extend(spheres(&surface.foam, "FoamRadius"));
+        let fr = surface::FOAM_SCALE * r;
+        body.extend(par_format(&surface.foam, |s, c| sphere(s, c, fr)));
         if surface.foam.len() < 2 {
             body.push("sphere { <0, -1e6, 0>, 1e-6 }\n".into());
         }

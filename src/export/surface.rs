@@ -4,12 +4,14 @@
 //! 2023, area-weighted vertex normals, normal smoothing), plus the particles that are shown as
 //! spheres instead of mesh fragments:
 //!
-//! - **droplets**: clusters of at most `droplet_max` particles (connected within the kernel
-//!   support) leave the mesh; marching cubes turns them into faceted lumps a cell or two wide,
-//!   a sphere of the particle radius reads as a drop;
+//! - **droplets**: closed pieces of the mesh that enclose at most `mesh_droplets` particle
+//!   volumes (spacing³) leave it; marching cubes turns a lone particle or a small cluster into
+//!   a faceted lump a cell or two wide, a sphere of the same volume at its centre reads as a
+//!   drop;
 //! - **foam**: particles faster than `foam_speed` with fewer than `foam_neighbours` neighbours
 //!   in the kernel support (spray, sheet edges, wave crests; the neighbour-count class of Ihmsen
-//!   et al. 2012), drawn white by the shot templates. Off unless `foam_speed > 0`.
+//!   et al. 2012), drawn white by the shot templates (they stay in the mesh too). Off unless
+//!   `foam_speed > 0`.
 
 use glam::Vec3A;
 use rayon::prelude::*;
@@ -68,8 +70,8 @@ pub struct SurfaceParams {
     pub iso: f32,
     /// Post-processing of the mesh.
     pub post: PostProcess,
-    /// Clusters of at most this many particles are droplets (0: none).
-    pub droplet_max: usize,
+    /// Closed mesh pieces enclosing at most this volume (m³) become droplet spheres (0: none).
+    pub droplet_max_volume: f32,
     /// Foam: minimum speed in m/s (0: no foam).
     pub foam_speed: f32,
     /// Foam: fewer neighbours than this within the support.
@@ -93,7 +95,7 @@ impl SurfaceParams {
                 cleanup: spec.mesh_cleanup,
                 decimate: spec.mesh_decimate,
             },
-            droplet_max: spec.mesh_droplets,
+            droplet_max_volume: spec.mesh_droplets as f32 * spacing.powi(3),
             foam_speed: spec.foam_speed,
             foam_neighbours: spec.foam_neighbours,
         }
@@ -140,18 +142,12 @@ pub struct FluidSurface {
     pub normals: Vec<Vec3A>,
     /// Triangles (counter-clockwise seen from outside).
     pub triangles: Vec<[u32; 3]>,
-    /// Centres of the droplet spheres (radius: the particle radius).
+    /// Centres of the droplet spheres.
     pub droplets: Vec<Vec3A>,
+    /// Radii of the droplet spheres: each encloses the volume of the mesh piece it replaces.
+    pub droplet_radii: Vec<f32>,
     /// Centres of the foam spheres.
     pub foam: Vec<Vec3A>,
-}
-
-/// Which particles are droplets, which foam, and which are meshed.
-struct Classes {
-    droplet: Vec<bool>,
-    foam: Vec<bool>,
-    /// Distance-weighted neighbour count Σ (1 − r²/R²) per particle (feature weights).
-    weighted_count: Vec<f32>,
 }
 
 fn to_na(p: &Vec3A) -> Vector3<f32> {
@@ -171,35 +167,92 @@ fn find(parent: &mut [usize], mut i: usize) -> usize {
     i
 }
 
-/// Sizes of the connected components of the neighbour graph, per particle.
-fn component_sizes(neighbours: &[Vec<usize>]) -> Vec<usize> {
-    let n = neighbours.len();
-    let mut parent: Vec<usize> = (0..n).collect();
-    for (i, nl) in neighbours.iter().enumerate() {
-        for &j in nl {
-            let (a, b) = (find(&mut parent, i), find(&mut parent, j));
+/// The connected component (a root vertex index) of each vertex of `triangles`.
+fn mesh_components(nv: usize, triangles: &[[usize; 3]]) -> Vec<usize> {
+    let mut parent: Vec<usize> = (0..nv).collect();
+    for t in triangles {
+        for k in 1..3 {
+            let (a, b) = (find(&mut parent, t[0]), find(&mut parent, t[k]));
             if a != b {
                 parent[a.max(b)] = a.min(b);
             }
         }
     }
-    let roots: Vec<usize> = (0..n).map(|i| find(&mut parent, i)).collect();
-    let mut size = vec![0usize; n];
-    for &r in &roots {
-        size[r] += 1;
-    }
-    roots.iter().map(|&r| size[r]).collect()
+    (0..nv).map(|i| find(&mut parent, i)).collect()
 }
 
-fn classify(pts: &[Vector3<f32>], velocities: Option<&[Vec3A]>, p: &SurfaceParams) -> Classes {
-    let n = pts.len();
-    let needs_graph = p.droplet_max > 0 || p.post.smoothing_weights || p.foam_speed > 0.0;
-    if !needs_graph {
-        return Classes {
-            droplet: vec![false; n],
-            foam: vec![false; n],
-            weighted_count: Vec::new(),
-        };
+/// Take the closed pieces of `mesh` enclosing at most `max_volume` out of it and return them as
+/// spheres of the same volume at their vertex centroids: (centres, radii).
+fn split_off_droplets(mesh: &mut TriMesh3d<f32>, max_volume: f32) -> (Vec<Vec3A>, Vec<f32>) {
+    let nv = mesh.vertices.len();
+    let comp = mesh_components(nv, &mesh.triangles);
+    // Volume (divergence theorem about the piece's first vertex), vertex sum and count per piece.
+    let mut volume = vec![0.0f64; nv];
+    let mut sum = vec![Vector3::<f64>::zeros(); nv];
+    let mut count = vec![0usize; nv];
+    for (i, &c) in comp.iter().enumerate() {
+        sum[c] += mesh.vertices[i].cast::<f64>();
+        count[c] += 1;
+    }
+    for t in &mesh.triangles {
+        let c = comp[t[0]];
+        let o = mesh.vertices[c].cast::<f64>();
+        let [a, b, d] = t.map(|i| mesh.vertices[i].cast::<f64>() - o);
+        volume[c] += a.dot(&b.cross(&d)) / 6.0;
+    }
+    let small = |c: usize| volume[c] <= max_volume as f64;
+    let (mut centres, mut radii) = (Vec::new(), Vec::new());
+    for c in (0..nv).filter(|&c| comp[c] == c && small(c)) {
+        let centre = sum[c] / count[c] as f64;
+        centres.push(Vec3A::new(centre.x as f32, centre.y as f32, centre.z as f32));
+        radii.push((3.0 * volume[c].max(0.0) / (4.0 * std::f64::consts::PI)).cbrt() as f32);
+    }
+    if centres.is_empty() {
+        return (centres, radii);
+    }
+    let mut new_index = vec![usize::MAX; nv];
+    let mut kept = Vec::with_capacity(nv);
+    for i in 0..nv {
+        if !small(comp[i]) {
+            new_index[i] = kept.len();
+            kept.push(mesh.vertices[i]);
+        }
+    }
+    mesh.triangles.retain(|t| !small(comp[t[0]]));
+    for t in mesh.triangles.iter_mut() {
+        *t = t.map(|i| new_index[i]);
+    }
+    mesh.vertices = kept;
+    (centres, radii)
+}
+
+/// Distance-weighted neighbour counts Σ (1 − r²/R²) over each particle's neighbour list
+/// (splashsurf's feature-weight input).
+fn weighted_counts(pts: &[Vector3<f32>], nl: &[Vec<usize>], support: f32) -> Vec<f32> {
+    let r2 = support * support;
+    nl.par_iter()
+        .enumerate()
+        .map(|(i, js)| {
+            js.iter()
+                .map(|&j| 1.0 - ((pts[i] - pts[j]).norm_squared() / r2).clamp(0.0, 1.0))
+                .sum()
+        })
+        .collect()
+}
+
+/// Foam: particles at least `foam_speed` fast with fewer than `foam_neighbours` neighbours.
+fn foam_particles(
+    positions: &[Vec3A],
+    pts: &[Vector3<f32>],
+    velocities: Option<&[Vec3A]>,
+    p: &SurfaceParams,
+) -> Vec<Vec3A> {
+    let Some(v) = velocities.filter(|v| p.foam_speed > 0.0 && v.len() == pts.len()) else {
+        return Vec::new();
+    };
+    let fast: Vec<usize> = (0..v.len()).filter(|&i| v[i].length() >= p.foam_speed).collect();
+    if fast.is_empty() {
+        return Vec::new();
     }
     let mut domain = Aabb3d::from_points(pts);
     domain.grow_uniformly(p.support);
@@ -207,37 +260,10 @@ fn classify(pts: &[Vector3<f32>], velocities: Option<&[Vec3A]>, p: &SurfaceParam
     splashsurf_lib::neighborhood_search::neighborhood_search_spatial_hashing_parallel::<i64, f32>(
         &domain, pts, p.support, &mut nl,
     );
-    let r2 = p.support * p.support;
-    let weighted_count = nl
-        .par_iter()
-        .enumerate()
-        .map(|(i, js)| {
-            js.iter()
-                .map(|&j| 1.0 - ((pts[i] - pts[j]).norm_squared() / r2).clamp(0.0, 1.0))
-                .sum()
-        })
-        .collect();
-    let droplet = if p.droplet_max > 0 {
-        component_sizes(&nl)
-            .into_iter()
-            .map(|s| s <= p.droplet_max)
-            .collect()
-    } else {
-        vec![false; n]
-    };
-    let foam = match velocities {
-        Some(v) if p.foam_speed > 0.0 && v.len() == n => nl
-            .par_iter()
-            .zip(v.par_iter())
-            .map(|(js, v)| js.len() < p.foam_neighbours && v.length() >= p.foam_speed)
-            .collect(),
-        _ => vec![false; n],
-    };
-    Classes {
-        droplet,
-        foam,
-        weighted_count,
-    }
+    fast.into_iter()
+        .filter(|&i| nl[i].len() < p.foam_neighbours)
+        .map(|i| positions[i])
+        .collect()
 }
 
 /// splashsurf's feature weights: the distance-weighted neighbour count interpolated to the
@@ -270,34 +296,23 @@ pub fn reconstruct(
     velocities: Option<&[Vec3A]>,
     p: &SurfaceParams,
 ) -> Result<FluidSurface> {
-    let all: Vec<Vector3<f32>> = positions.iter().map(to_na).collect();
-    let classes = classify(&all, velocities, p);
-    let mut out = FluidSurface::default();
-    let mut bulk = Vec::with_capacity(all.len());
-    let mut bulk_counts = Vec::new();
-    for (i, x) in all.iter().enumerate() {
-        if classes.foam[i] {
-            out.foam.push(positions[i]);
-        }
-        if classes.droplet[i] {
-            if !classes.foam[i] {
-                out.droplets.push(positions[i]);
-            }
-        } else {
-            bulk.push(*x);
-            if let Some(c) = classes.weighted_count.get(i) {
-                bulk_counts.push(*c);
-            }
-        }
-    }
-    if bulk.is_empty() {
+    let pts: Vec<Vector3<f32>> = positions.iter().map(to_na).collect();
+    let mut out = FluidSurface {
+        foam: foam_particles(positions, &pts, velocities, p),
+        ..FluidSurface::default()
+    };
+    if pts.is_empty() {
         return Ok(out);
     }
+    let smoothing = p.post.smoothing_iters > 0;
+    let weighted = smoothing && p.post.smoothing_weights;
     let sp = splashsurf_lib::Parameters {
         iso_surface_threshold: p.iso,
+        // The feature weights need the particles' neighbour lists: the reconstruction has them.
+        global_neighborhood_list: weighted,
         ..splashsurf_lib::Parameters::new(p.radius, p.support, p.cube)
     };
-    let rec = splashsurf_lib::reconstruct_surface::<i64, f32>(&bulk, &sp).map_err(|e| {
+    let mut rec = splashsurf_lib::reconstruct_surface::<i64, f32>(&pts, &sp).map_err(|e| {
         Error::input(
             path,
             "surface reconstruction",
@@ -305,7 +320,10 @@ pub fn reconstruct(
             "check mesh_radius / mesh_support / mesh_cube in [output], or use pov_fluid = \"blob\"",
         )
     })?;
-    let mut mesh = rec.mesh.clone();
+    let mut mesh = std::mem::take(&mut rec.mesh);
+    if p.droplet_max_volume > 0.0 {
+        (out.droplets, out.droplet_radii) = split_off_droplets(&mut mesh, p.droplet_max_volume);
+    }
     let mut connectivity = None;
     if p.post.cleanup {
         connectivity = Some(splashsurf_lib::postprocessing::marching_cubes_cleanup(
@@ -315,14 +333,14 @@ pub fn reconstruct(
     if p.post.decimate {
         connectivity = Some(splashsurf_lib::postprocessing::decimation(&mut mesh, false));
     }
-    let smoothing = p.post.smoothing_iters > 0;
     if connectivity.is_none() && (smoothing || p.post.normal_smoothing_iters > 0) {
         connectivity = Some(mesh.vertex_vertex_connectivity());
     }
     if smoothing {
-        let weights = match (&rec.particle_densities, p.post.smoothing_weights) {
-            (Some(d), true) if d.len() == bulk.len() => {
-                feature_weights(&mesh, &bulk, d, &bulk_counts, p)
+        let weights = match (&rec.particle_densities, &rec.particle_neighbors) {
+            (Some(d), Some(nl)) if weighted && d.len() == pts.len() && nl.len() == pts.len() => {
+                let counts = weighted_counts(&pts, nl, p.support);
+                feature_weights(&mesh, &pts, d, &counts, p)
             }
             _ => vec![1.0; mesh.vertices.len()],
         };
@@ -378,9 +396,28 @@ mod tests {
     use super::*;
 
     #[test]
-    fn components_are_counted_per_particle() {
-        // 0-1-2 chained, 3 alone, 4-5 a pair.
-        let nl = vec![vec![1], vec![0, 2], vec![1], vec![], vec![5], vec![4]];
-        assert_eq!(component_sizes(&nl), vec![3, 3, 3, 1, 2, 2]);
+    fn a_small_closed_piece_becomes_a_sphere_of_its_volume() {
+        // Two tetrahedra, unit-leg (volume 1/6) and 0.1-leg (1/6000), far apart.
+        let tet = |o: Vector3<f32>, s: f32| {
+            vec![
+                o,
+                o + Vector3::x() * s,
+                o + Vector3::y() * s,
+                o + Vector3::z() * s,
+            ]
+        };
+        let mut vertices = tet(Vector3::zeros(), 1.0);
+        vertices.extend(tet(Vector3::new(5.0, 0.0, 0.0), 0.1));
+        let faces = |b: usize| [[b, b + 2, b + 1], [b, b + 1, b + 3], [b, b + 3, b + 2], [b + 1, b + 2, b + 3]];
+        let mut triangles = faces(0).to_vec();
+        triangles.extend(faces(4));
+        let mut mesh = TriMesh3d { vertices, triangles };
+        let (c, r) = split_off_droplets(&mut mesh, 0.01);
+        assert_eq!((mesh.vertices.len(), mesh.triangles.len()), (4, 4));
+        assert!(mesh.triangles.iter().flatten().all(|&i| i < 4));
+        assert_eq!(c.len(), 1);
+        assert!((c[0] - Vec3A::new(5.025, 0.025, 0.025)).length() < 1e-6);
+        let v = 4.0 / 3.0 * std::f32::consts::PI * r[0].powi(3);
+        assert!((v - 1.0 / 6000.0).abs() < 1e-8, "{v}");
     }
 }

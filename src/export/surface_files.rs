@@ -3,8 +3,8 @@
 //! `surface_vtp`, `surface_obj`, `surface_ply`.
 //!
 //! Each file holds what the POV-Ray include draws ([`super::surface`]): the water mesh with its
-//! (smoothed) vertex normals, plus every droplet and foam particle as a small icosphere of the
-//! particle radius (foam at [`FOAM_SCALE`] of it). The parts are told apart by the `.vtp`
+//! (smoothed) vertex normals, plus every droplet (of its mesh piece's volume) and foam particle
+//! (at [`FOAM_SCALE`] of the particle radius) as a small icosphere. The parts are told apart by the `.vtp`
 //! cell data `part` and the `.ply` face property `part` (0 water, 1 droplet, 2 foam), and by
 //! the `.obj` groups `water`, `droplets` and `foam` (Blender: Import OBJ, Split by Group).
 
@@ -39,8 +39,8 @@ pub struct SurfaceMesh {
 }
 
 impl SurfaceMesh {
-    /// The water mesh of `s` with its droplets and foam as icospheres (80 triangles each) of
-    /// `radius`.
+    /// The water mesh of `s` with its droplets (at their radii) and foam (at [`FOAM_SCALE`] ×
+    /// `radius`, the particle radius) as icospheres of 80 triangles.
     pub fn new(s: &FluidSurface, radius: f32) -> Self {
         let mut m = SurfaceMesh {
             vertices: s.vertices.clone(),
@@ -49,11 +49,12 @@ impl SurfaceMesh {
             part: vec![WATER; s.triangles.len()],
         };
         let (ball, ball_t) = icosphere(1);
-        for (centres, r, tag) in [
-            (&s.droplets, radius, DROPLET),
-            (&s.foam, FOAM_SCALE * radius, FOAM),
+        let foam_r = vec![FOAM_SCALE * radius; s.foam.len()];
+        for (centres, radii, tag) in [
+            (&s.droplets, &s.droplet_radii, DROPLET),
+            (&s.foam, &foam_r, FOAM),
         ] {
-            for c in centres {
+            for (c, &r) in centres.iter().zip(radii.iter()) {
                 let base = m.vertices.len() as u32;
                 m.vertices.extend(ball.iter().map(|&u| *c + u * r));
                 m.normals.extend_from_slice(&ball);
