@@ -1,6 +1,6 @@
 // pcsph shot: a flood over real terrain. High oblique view from the south-west corner, the
 // whole model in frame, the sun low from the south-east so the relief and the flow's edges
-// cast soft shadows. Shallow sheets are tinted through WaterFade (15 spacings) and show the
+// cast soft shadows. Shallow sheets are tinted through WaterFade (10 spacings) and show the
 // ground under them. 16:9.
 #version 3.7;
 global_settings { assumed_gamma 1.0 max_trace_level 10 }

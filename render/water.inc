@@ -8,10 +8,10 @@
 #declare DomainExtent = max(DomainSize.x, max(DomainSize.y, DomainSize.z));
 
 // Water: clear, refracting (ior 1.33), Fresnel reflection, a sharp specular highlight, and a
-// blue-green absorption over WaterFade: 15 particle spacings by default, so a flow a few
+// blue-green absorption over WaterFade: 10 particle spacings by default, so a flow a few
 // particles deep is tinted but shows the floor through it, and a deep column reads as blue.
-#ifndef (WaterFade) #declare WaterFade = 15 * Spacing; #end
-#ifndef (WaterColour) #declare WaterColour = <0.10, 0.42, 0.62>; #end
+#ifndef (WaterFade) #declare WaterFade = 10 * Spacing; #end
+#ifndef (WaterColour) #declare WaterColour = <0.03, 0.32, 0.52>; #end
 #declare WaterMaterial = material {
   texture {
     pigment { rgbf <0.90, 0.96, 1.0, 0.94> }

@@ -13,10 +13,10 @@ global_settings { assumed_gamma 1.0 max_trace_level 12 }
 #declare WallT = 0.01 * L;
 camera {
   perspective
-  location <DomainMin.x + 0.5 * L, DomainMin.y + 0.6 * L, DomainMin.z - 0.92 * L>
-  look_at <DomainMin.x + 0.5 * L, DomainMin.y + 0.02 * L, DomainMin.z + 0.5 * DomainSize.z>
+  location <DomainMin.x + 0.5 * L, DomainMin.y + 0.42 * L, DomainMin.z - 0.85 * L>
+  look_at <DomainMin.x + 0.5 * L, DomainMin.y + 0.06 * L, DomainMin.z + 0.5 * DomainSize.z>
   right x * image_width / image_height
-  angle 50
+  angle 42
 }
 SkyAndSun(<0.35, 1.0, -0.45>)
 // Ground outside the tank, then the tank: tiled floor, back wall, both end walls.

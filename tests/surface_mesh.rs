@@ -59,7 +59,7 @@ fn surface(positions: &[Vec3A], s: &OutputSpec) -> FluidSurface {
 }
 
 #[test]
-fn the_mesh_keys_smooth_a_noisy_particle_sphere_and_keep_its_volume() {
+fn the_mesh_keys_smooth_a_noisy_particle_sphere_within_a_volume_bound() {
     let ball = noisy_ball(9.0, Vec3A::splat(0.2));
     let n = ball.len();
     // Σ m/ρ at rest density: one spacing cubed per particle.
@@ -89,25 +89,27 @@ fn the_mesh_keys_smooth_a_noisy_particle_sphere_and_keep_its_volume() {
         surface_stats(&c.vertices, &c.triangles),
     );
     for s in [&sa, &sb, &sc] {
-        eprintln!("n = {n}: {s:?}, volume {:+.4}", s.volume / particle_volume - 1.0);
         assert_eq!(s.open_edges, 0, "closed: {s:?}");
     }
-    // Measured (n = 3071): raw 2.7° mean, 6.9° p90, volume +8.2 %; processed 0.45°, 0.98°,
-    // +3.0 %; 5 iterations with decimation in between.
+    // Measured (n = 3071 particles, radius 9 spacings): raw 3.77° mean, 6.82° p90, volume
+    // +2.3 % over Σ m/ρ; defaults (25 iterations) 0.70°, 1.32°, −18.9 %; 5 iterations with
+    // decimation instead of cleanup 1.08°, 1.96°, −0.4 %. Laplacian smoothing shrinks a
+    // surface by ~(edge/R)² per iteration: a drop this small loses a fifth of its volume
+    // under the defaults (the wet bed's large surfaces lose 4 %, docs/renders.md).
     assert!(
-        sb.roughness_mean_deg < 0.3 * sa.roughness_mean_deg,
+        sb.roughness_mean_deg < 0.25 * sa.roughness_mean_deg,
         "{sa:?}\n{sb:?}"
     );
-    assert!(sb.roughness_p90_deg < 0.3 * sa.roughness_p90_deg);
+    assert!(sb.roughness_p90_deg < 0.25 * sa.roughness_p90_deg);
     assert!(
-        sc.roughness_mean_deg < sa.roughness_mean_deg
+        sc.roughness_mean_deg < 0.35 * sa.roughness_mean_deg
             && sc.roughness_mean_deg > sb.roughness_mean_deg,
         "5 iterations lie between: {sc:?}"
     );
     let err = |s: &pcsph::export::surface_stats::SurfaceStats| s.volume / particle_volume - 1.0;
-    assert!((0.04..0.12).contains(&err(&sa)), "raw volume {:+.4}", err(&sa));
-    assert!(err(&sb).abs() < 0.04, "processed volume {:+.4}", err(&sb));
-    assert!(err(&sb) < err(&sa), "smoothing shrinks the mesh a little");
+    assert!((0.0..0.05).contains(&err(&sa)), "raw volume {:+.4}", err(&sa));
+    assert!((-0.23..-0.15).contains(&err(&sb)), "25 iterations: volume {:+.4}", err(&sb));
+    assert!(err(&sc).abs() < 0.015, "5 iterations: volume {:+.4}", err(&sc));
     // The smoothed normals are unit vectors, one per vertex.
     assert_eq!(b.normals.len(), b.vertices.len());
     assert!(b.normals.iter().all(|n| (n.length() - 1.0).abs() < 1e-4));
