@@ -1,22 +1,22 @@
 // pcsph shot: dam break over a wet bed (Bao et al. 2009, experiment 4). Seen from the side
-// and above through the tank's (left out) glass front, as the paper's figures: the whole tank
-// length, the collapsing column, the jet where it meets the bed and the breaking waves, over a
-// tiled floor that shows through the shallow bed. The back and end walls are drawn to 0.6 of
-// the tank's height (0.54 m: above the 0.45 m column) so they frame rather than fill the
-// picture. 16:9 (render.sh's default 1280 × 720). Sim z up is POV y up.
+// and above (about 45° down) through the tank's (left out) glass front, as the paper's
+// figures: the whole tank length, the collapsing column, the jet where it meets the bed and
+// the breaking waves, over a tiled floor that shows through the shallow bed. The back and end
+// walls are drawn to half the tank's height (0.45 m, the column's) so they frame rather than
+// fill the picture. 16:9 (render.sh's default 1280 × 720). Sim z up is POV y up.
 #version 3.7;
 global_settings { assumed_gamma 1.0 max_trace_level 12 }
 #include "water.inc"
 
 #declare L = DomainSize.x;
-#declare WallTop = DomainMin.y + 0.6 * DomainSize.y;
+#declare WallTop = DomainMin.y + 0.5 * DomainSize.y;
 #declare WallT = 0.01 * L;
 camera {
   perspective
-  location <DomainMin.x + 0.5 * L, DomainMin.y + 0.42 * L, DomainMin.z - 0.85 * L>
-  look_at <DomainMin.x + 0.5 * L, DomainMin.y + 0.06 * L, DomainMin.z + 0.5 * DomainSize.z>
+  location <DomainMin.x + 0.5 * L, DomainMin.y + 0.72 * L, DomainMin.z - 0.72 * L>
+  look_at <DomainMin.x + 0.5 * L, DomainMin.y + 0.04 * L, DomainMin.z + 0.6 * DomainSize.z>
   right x * image_width / image_height
-  angle 42
+  angle 50
 }
 SkyAndSun(<0.35, 1.0, -0.45>)
 // Ground outside the tank, then the tank: tiled floor, back wall, both end walls.

@@ -44,7 +44,8 @@ fn noisy_ball(radius: f32, centre: Vec3A) -> Vec<Vec3A> {
 
 fn spec(toml_text: &str) -> OutputSpec {
     let s: OutputSpec = toml::from_str(toml_text).expect("[output] parses");
-    s.validate(std::path::Path::new("test.toml"), 3).expect("valid");
+    s.validate(std::path::Path::new("test.toml"), 3)
+        .expect("valid");
     s
 }
 
@@ -107,9 +108,21 @@ fn the_mesh_keys_smooth_a_noisy_particle_sphere_within_a_volume_bound() {
         "5 iterations lie between: {sc:?}"
     );
     let err = |s: &pcsph::export::surface_stats::SurfaceStats| s.volume / particle_volume - 1.0;
-    assert!((0.0..0.05).contains(&err(&sa)), "raw volume {:+.4}", err(&sa));
-    assert!((-0.23..-0.15).contains(&err(&sb)), "25 iterations: volume {:+.4}", err(&sb));
-    assert!(err(&sc).abs() < 0.015, "5 iterations: volume {:+.4}", err(&sc));
+    assert!(
+        (0.0..0.05).contains(&err(&sa)),
+        "raw volume {:+.4}",
+        err(&sa)
+    );
+    assert!(
+        (-0.23..-0.15).contains(&err(&sb)),
+        "25 iterations: volume {:+.4}",
+        err(&sb)
+    );
+    assert!(
+        err(&sc).abs() < 0.015,
+        "5 iterations: volume {:+.4}",
+        err(&sc)
+    );
     // The smoothed normals are unit vectors, one per vertex.
     assert_eq!(b.normals.len(), b.vertices.len());
     assert!(b.normals.iter().all(|n| (n.length() - 1.0).abs() < 1e-4));
@@ -129,9 +142,18 @@ fn small_clusters_become_droplets_and_leave_the_mesh() {
     let vol = |r: f32| 4.0 / 3.0 * std::f32::consts::PI * r.powi(3) / DX.powi(3);
     let (v0, v1) = (vol(s.droplet_radii[0]), vol(s.droplet_radii[1]));
     assert!(v0 > 0.1 && v1 > 0.1 && v0.max(v1) <= 3.0, "{v0} {v1}");
-    let lo = s.vertices.iter().fold(Vec3A::splat(f32::MAX), |a, &v| a.min(v));
-    let hi = s.vertices.iter().fold(Vec3A::splat(f32::MIN), |a, &v| a.max(v));
-    assert!(hi.max_element() < 0.3 && lo.min_element() > 0.1, "{lo} {hi}");
+    let lo = s
+        .vertices
+        .iter()
+        .fold(Vec3A::splat(f32::MAX), |a, &v| a.min(v));
+    let hi = s
+        .vertices
+        .iter()
+        .fold(Vec3A::splat(f32::MIN), |a, &v| a.max(v));
+    assert!(
+        hi.max_element() < 0.3 && lo.min_element() > 0.1,
+        "{lo} {hi}"
+    );
     // With droplets off everything is meshed: the far particles add vertices out there.
     let all = surface(&p, &spec("mesh_droplets = 0"));
     assert!(all.droplets.is_empty());
@@ -241,12 +263,18 @@ fn surface_files_read_back_with_other_readers() {
         Property::UChar(u) => u,
         ref other => panic!("part is {other:?}"),
     };
-    assert_eq!((part(0), part(nt_mesh - 1), part(nt_mesh), part(nt - 1)), (0, 0, 1, 1));
+    assert_eq!(
+        (part(0), part(nt_mesh - 1), part(nt_mesh), part(nt - 1)),
+        (0, 0, 1, 1)
+    );
     match &faces[0]["vertex_indices"] {
         Property::ListUInt(ix) => assert_eq!(ix.as_slice(), &reference.triangles[0]),
         other => panic!("vertex_indices is {other:?}"),
     }
-    match (&ply.payload["vertex"][5]["x"], &ply.payload["vertex"][5]["nz"]) {
+    match (
+        &ply.payload["vertex"][5]["x"],
+        &ply.payload["vertex"][5]["nz"],
+    ) {
         (Property::Float(x), Property::Float(nz)) => {
             assert_eq!(*x, reference.vertices[5].x);
             assert!((nz - reference.normals[5].z).abs() < 1e-6);
@@ -295,5 +323,8 @@ fn surface_formats_are_refused_for_2d_runs() {
         .validate(std::path::Path::new("flat.toml"), 2)
         .unwrap_err()
         .to_string();
-    assert!(e.contains("flat.toml") && e.contains("surface_obj") && e.contains("3D"), "{e}");
+    assert!(
+        e.contains("flat.toml") && e.contains("surface_obj") && e.contains("3D"),
+        "{e}"
+    );
 }

@@ -311,7 +311,9 @@ impl Ctx<'_> {
         let whole = match path.extension().and_then(|e| e.to_str()) {
             Some("vtp") => tail.ends_with("</VTKFile>\n"),
             Some("obj") => tail.ends_with('\n') && bytes.starts_with(b"# pcsph"),
-            Some("ply") => bytes.starts_with(b"ply\n") && bytes.windows(11).any(|w| w == b"end_header\n"),
+            Some("ply") => {
+                bytes.starts_with(b"ply\n") && bytes.windows(11).any(|w| w == b"end_header\n")
+            }
             _ => true,
         };
         if !whole {

@@ -324,7 +324,10 @@ impl OutputSpec {
             ("mesh_support", self.mesh_support),
             ("mesh_cube", self.mesh_cube),
             ("mesh_iso", self.mesh_iso),
-            ("mesh_weights_normalization", self.mesh_weights_normalization),
+            (
+                "mesh_weights_normalization",
+                self.mesh_weights_normalization,
+            ),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return bad(

@@ -204,7 +204,11 @@ fn split_off_droplets(mesh: &mut TriMesh3d<f32>, max_volume: f32) -> (Vec<Vec3A>
     let (mut centres, mut radii) = (Vec::new(), Vec::new());
     for c in (0..nv).filter(|&c| comp[c] == c && small(c)) {
         let centre = sum[c] / count[c] as f64;
-        centres.push(Vec3A::new(centre.x as f32, centre.y as f32, centre.z as f32));
+        centres.push(Vec3A::new(
+            centre.x as f32,
+            centre.y as f32,
+            centre.z as f32,
+        ));
         radii.push((3.0 * volume[c].max(0.0) / (4.0 * std::f64::consts::PI)).cbrt() as f32);
     }
     if centres.is_empty() {
@@ -250,7 +254,9 @@ fn foam_particles(
     let Some(v) = velocities.filter(|v| p.foam_speed > 0.0 && v.len() == pts.len()) else {
         return Vec::new();
     };
-    let fast: Vec<usize> = (0..v.len()).filter(|&i| v[i].length() >= p.foam_speed).collect();
+    let fast: Vec<usize> = (0..v.len())
+        .filter(|&i| v[i].length() >= p.foam_speed)
+        .collect();
     if fast.is_empty() {
         return Vec::new();
     }
@@ -408,10 +414,20 @@ mod tests {
         };
         let mut vertices = tet(Vector3::zeros(), 1.0);
         vertices.extend(tet(Vector3::new(5.0, 0.0, 0.0), 0.1));
-        let faces = |b: usize| [[b, b + 2, b + 1], [b, b + 1, b + 3], [b, b + 3, b + 2], [b + 1, b + 2, b + 3]];
+        let faces = |b: usize| {
+            [
+                [b, b + 2, b + 1],
+                [b, b + 1, b + 3],
+                [b, b + 3, b + 2],
+                [b + 1, b + 2, b + 3],
+            ]
+        };
         let mut triangles = faces(0).to_vec();
         triangles.extend(faces(4));
-        let mut mesh = TriMesh3d { vertices, triangles };
+        let mut mesh = TriMesh3d {
+            vertices,
+            triangles,
+        };
         let (c, r) = split_off_droplets(&mut mesh, 0.01);
         assert_eq!((mesh.vertices.len(), mesh.triangles.len()), (4, 4));
         assert!(mesh.triangles.iter().flatten().all(|&i| i < 4));

@@ -83,7 +83,11 @@ impl SurfaceMesh {
     /// Wavefront `.obj`: `v`, `vn`, then faces `f a//a b//b c//c` in groups by part.
     pub fn write_obj(&self, path: &Path) -> Result<u64> {
         write_atomic(path, |w| {
-            writeln!(w, "# pcsph fluid surface: {} triangles", self.triangles.len())?;
+            writeln!(
+                w,
+                "# pcsph fluid surface: {} triangles",
+                self.triangles.len()
+            )?;
             for v in &self.vertices {
                 writeln!(w, "v {} {} {}", v.x, v.y, v.z)?;
             }

@@ -201,7 +201,10 @@ mod tests {
     fn an_icosphere_is_closed_round_and_encloses_its_volume() {
         let (v, t) = icosphere(4);
         let r = 0.3f32;
-        let v: Vec<Vec3A> = v.iter().map(|&p| p * r + Vec3A::new(1.0, 2.0, 3.0)).collect();
+        let v: Vec<Vec3A> = v
+            .iter()
+            .map(|&p| p * r + Vec3A::new(1.0, 2.0, 3.0))
+            .collect();
         let s = surface_stats(&v, &t);
         assert_eq!((s.vertices, s.triangles, s.open_edges), (2562, 5120, 0));
         let exact = 4.0 / 3.0 * std::f64::consts::PI * (r as f64).powi(3);
