@@ -202,7 +202,7 @@ fn check_formats(formats: &[String]) -> Result<()> {
                 Some(f) => format!("unknown format '{f}'"),
                 None => "no format given".into(),
             },
-            "give a comma-separated list of vtu, ply, pov, png (for example --formats pov)",
+            "give a comma-separated list of vtu, ply, pov, png, surface_vtp, surface_obj, surface_ply (for example --formats pov)",
         ));
     }
     Ok(())

@@ -12,7 +12,8 @@ use crate::reexport::{export_run, ExportOptions};
 pub struct ExportArgs {
     /// The run directory (with run.json and .vtu or .ply frames).
     pub input: PathBuf,
-    /// Formats to write, comma-separated: vtu, ply, pov, png (2D pressure plots).
+    /// Formats to write, comma-separated: vtu, ply, pov, png (2D pressure plots), surface_vtp,
+    /// surface_obj, surface_ply (3D: the fluid surface mesh for ParaView, Blender, Houdini).
     #[arg(long, value_delimiter = ',', required = true)]
     pub formats: Vec<String>,
     /// Scene for the [output] settings and the solids (default: the scene recorded in run.json).
