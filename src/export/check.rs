@@ -42,6 +42,9 @@ pub struct CheckReport {
     pub last_time: f64,
     /// Largest relative deviation of a frame's total mass from frame 0's.
     pub mass_drift: f64,
+    /// Volume per particle Σ(m/ρ)/N against frame 0's, from `run.json`: (the largest
+    /// deviation, signed, its frame time, the last frame's); None without frames.
+    pub volume_per_particle: Option<(f64, f64, f64)>,
     /// `run.json` status.
     pub status: String,
     /// With a solid: the deepest particle inside it over all frames (m, ≥ 0; 0 when none is
@@ -70,6 +73,14 @@ impl std::fmt::Display for CheckReport {
             self.particles.1,
             self.mass_drift
         )?;
+        if let Some((peak, t, end)) = self.volume_per_particle {
+            writeln!(
+                f,
+                "  volume per particle: peak {:+.2} % (t = {t} s), end {:+.2} %",
+                100.0 * peak,
+                100.0 * end
+            )?;
+        }
         if let Some((d, t)) = self.deepest_in_solid {
             writeln!(
                 f,
@@ -329,6 +340,23 @@ impl Ctx<'_> {
     }
 }
 
+/// (peak signed deviation, its time, last deviation) of Σ(m/ρ)/N against the first frame.
+fn volume_per_particle(frames: &[FrameRecord]) -> Option<(f64, f64, f64)> {
+    let per = |f: &FrameRecord| f.total_volume / f.particles.max(1) as f64;
+    let v0 = per(frames.first()?);
+    let dev = |f: &FrameRecord| per(f) / v0 - 1.0;
+    let peak = frames
+        .iter()
+        .fold((0.0, 0.0), |(p, t), f| {
+            if dev(f).abs() > f64::abs(p) {
+                (dev(f), f.time)
+            } else {
+                (p, t)
+            }
+        });
+    Some((peak.0, peak.1, dev(frames.last()?)))
+}
+
 fn check_impl(
     dir: &Path,
     solid: Option<(&(dyn Fn(Vec3A) -> f32 + Sync), f32)>,
@@ -344,6 +372,7 @@ fn check_impl(
             frames: m.frames.len(),
             formats: m.formats.clone(),
             status: m.status.clone(),
+            volume_per_particle: volume_per_particle(&m.frames),
             ..CheckReport::default()
         },
     };

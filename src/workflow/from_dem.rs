@@ -630,6 +630,8 @@ eos = "ideal_gas"
 sound_speed = "{c} m/s"
 viscosity = 1e-6
 artificial_viscosity = 0.02
+# δ-SPH density diffusion with the hydrostatic correction: smooth pressure.
+density_diffusion = 0.1
 
 [solver]
 method = "bao2009"
@@ -642,6 +644,8 @@ dt = "{dt:e} s"
 iterations = 5
 relax_pressure = 0.5
 relax_velocity = 0.5
+# Also remove the accumulated density error each step: the water keeps its volume.
+density_error = 1.0
 
 [guard]
 # Impacts on the terrain compress the water by ~v/c; allow that, still catch blow-ups.
