@@ -1,5 +1,5 @@
 //! `cargo bench`: plain timing loops for the parts of a step (neighbour build, one correction
-//! iteration, wall sampling, a full step) on the built-in ~100k-particle block
+//! iteration, wall sampling, a full step, sampling 8 pressure and 4 level probes) on the built-in ~100k-particle block
 //! (`PCSPH_BENCH_SCENE` names another scene file, `PCSPH_BENCH_DX` overrides the spacing,
 //! `PCSPH_BENCH_REPS` the repetitions). Prints min and median per part.
 
@@ -105,4 +105,30 @@ fn main() {
             solver.step(dt).expect("step");
         }),
     );
+    report("12 probes (8 p, 4 level)", time(&mut || sample_probes(&solver)));
+}
+
+/// 8 pressure probes inside the water and 4 level gauges over it, as a SPHERIC Test 2 scene has.
+fn sample_probes(solver: &pcsph::sph::solver::Solver) {
+    use pcsph::probes::{sample::sample, Probe, ProbeKind};
+    let x = &solver.particles.x;
+    let (lo, hi) = x.iter().fold((x[0], x[0]), |(a, b), &p| (a.min(p), b.max(p)));
+    let up = solver.params.up_axis();
+    let probes = (0..12).map(|k| {
+        let f = (k % 4) as f32 / 4.0 + 0.125;
+        let mut point = lo + (hi - lo) * f;
+        let kind = if k < 8 {
+            ProbeKind::Pressure
+        } else {
+            point[up] = lo[up];
+            ProbeKind::Level
+        };
+        Probe {
+            name: format!("probe{k}"),
+            kind,
+            point,
+        }
+    });
+    let total: f64 = probes.map(|p| sample(&p, solver)).sum();
+    std::hint::black_box(total);
 }

@@ -170,7 +170,7 @@ pub struct Resumed {
 
 /// Continue the run in `out`: check that it was made from `setup` at its spacing, load
 /// `checkpoint.bin` into `solver`, and remove what was written after the checkpoint (frame
-/// files, their `run.json` records, `stats.csv` rows).
+/// files, their `run.json` records, `stats.csv` and `probes.csv` rows).
 pub fn resume(out: &Path, setup: &crate::scene::Setup, solver: &mut Solver) -> Result<Resumed> {
     let afresh = "start the run afresh without --resume";
     let manifest_path = out.join("run.json");
@@ -232,6 +232,9 @@ pub fn resume(out: &Path, setup: &crate::scene::Setup, solver: &mut Solver) -> R
     manifest.failure = None;
     remove_frames_after(out, h.frame)?;
     truncate_stats(&out.join("stats.csv"), h.steps)?;
+    if manifest.probes.is_some() {
+        crate::probes::table::keep_rows_until(&out.join(crate::probes::FILE), h.time)?;
+    }
     solver.restore(cp.particles, h);
     Ok(Resumed {
         manifest,

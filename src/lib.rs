@@ -21,6 +21,7 @@ pub mod export;
 pub mod geometry;
 pub mod interrupt;
 pub mod pipeline;
+pub mod probes;
 pub mod reexport;
 pub mod run_dir;
 pub mod scene;

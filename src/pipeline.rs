@@ -351,9 +351,15 @@ impl Progress {
 /// (∝ (c·δt/h)²): at the full run's dt a coarse preview would have a correction 10–20× weaker
 /// (measured: 2 % volume growth in 0.04 s on the wet-bed preview instead of < 0.1 %).
 pub fn preview_setup(setup: &Setup) -> Result<Setup> {
-    let mut s = setup.with_spacing(setup.preview_spacing)?;
+    scaled_setup(setup, setup.preview_spacing)
+}
+
+/// The scene at spacing `dx` with a fixed dt scaled by `dx` / the scene's spacing, which keeps
+/// c·δt/h and the correction's κ (as [`preview_setup`] does for the preview spacing).
+pub fn scaled_setup(setup: &Setup, dx: f32) -> Result<Setup> {
+    let mut s = setup.with_spacing(dx)?;
     if let crate::sph::params::TimeStep::Fixed { dt } = &mut s.params.time_step {
-        *dt *= (setup.preview_spacing / setup.params.spacing) as f64;
+        *dt *= (dx / setup.params.spacing) as f64;
     }
     Ok(s)
 }
@@ -427,6 +433,7 @@ pub fn run(setup: &Setup, opts: &RunOptions) -> Result<RunManifest> {
             (new_manifest(&setup, &solver, boundary_build), 0, 0.0)
         }
     };
+    let mut probes = ProbeSampler::open(&setup, &out, &solver, first_frame > 0)?;
     // Wall time counts on from where a resumed run left off.
     let started = started
         .checked_sub(std::time::Duration::from_secs_f64(wall_before))
@@ -468,6 +475,11 @@ pub fn run(setup: &Setup, opts: &RunOptions) -> Result<RunManifest> {
             }
             if (t_frame - solver.time).abs() < 1e-9 {
                 solver.time = t_frame;
+            }
+            if let Some(p) = probes.as_mut() {
+                let t = Instant::now();
+                p.after_step(&solver)?;
+                solver.stages.add("probes", t);
             }
         }
         let sum = solver.summary();
@@ -610,6 +622,58 @@ fn heightmap_surface(hm: &crate::terrain::heightmap::Heightmap) -> (Vec<[f32; 3]
     (v, t)
 }
 
+/// The scene's probes and their open `probes.csv`, with the time of the last step seen.
+struct ProbeSampler<'a> {
+    set: &'a crate::probes::ProbeSet,
+    writer: crate::probes::ProbeWriter,
+    t_prev: f64,
+}
+
+impl<'a> ProbeSampler<'a> {
+    /// None without probes. A fresh run writes the header and the state at t = 0; a resumed run
+    /// appends to the file its checkpoint left (the rows after it are already dropped).
+    fn open(setup: &'a Setup, out: &Path, solver: &Solver, resumed: bool) -> Result<Option<Self>> {
+        let set = &setup.probes;
+        if set.is_empty() {
+            return Ok(None);
+        }
+        let path = out.join(crate::probes::FILE);
+        let mut s = if resumed {
+            ProbeSampler {
+                set,
+                writer: crate::probes::ProbeWriter::append(&path)?,
+                t_prev: solver.time,
+            }
+        } else {
+            let names: Vec<&str> = set.probes.iter().map(|p| p.name.as_str()).collect();
+            ProbeSampler {
+                set,
+                writer: crate::probes::ProbeWriter::create(&path, &names)?,
+                t_prev: f64::NEG_INFINITY,
+            }
+        };
+        if !resumed {
+            s.write(solver)?;
+        }
+        Ok(Some(s))
+    }
+
+    fn write(&mut self, solver: &Solver) -> Result<()> {
+        self.t_prev = solver.time;
+        self.writer.row(solver.time, &self.set.sample(solver))
+    }
+
+    /// Sample after a step when the interval says so.
+    fn after_step(&mut self, solver: &Solver) -> Result<()> {
+        if self.set.due(self.t_prev, solver.time) {
+            self.write(solver)
+        } else {
+            self.t_prev = solver.time;
+            Ok(())
+        }
+    }
+}
+
 fn prepare_out_dir(out: &Path) -> Result<()> {
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
     for sub in ["vtk", "ply", "pov", "png"] {
@@ -625,6 +689,7 @@ fn prepare_out_dir(out: &Path) -> Result<()> {
         "terrain.vtp",
         "obstacles.vtp",
         "checkpoint.bin",
+        crate::probes::FILE,
     ] {
         let _ = std::fs::remove_file(out.join(f));
     }
@@ -669,6 +734,7 @@ fn new_manifest(setup: &Setup, solver: &Solver, boundary: Option<BoundaryBuild>)
         stages: Default::default(),
         wall_guard_hits: solver.wall_guard_hits,
         failure: None,
+        probes: (!setup.probes.is_empty()).then(|| setup.probes.manifest(p.dim)),
     }
 }
 

@@ -119,6 +119,16 @@ impl RunDir {
         check::read_frame(&self.path.join(file))
     }
 
+    /// The probe table (`probes.csv`: names, times, one column per probe), when the scene
+    /// had `[[probe]]` gauges; None otherwise.
+    pub fn probes(&self) -> Result<Option<crate::probes::ProbeTable>> {
+        self.manifest
+            .probes
+            .as_ref()
+            .map(|pm| crate::probes::ProbeTable::read(&self.path.join(&pm.file)))
+            .transpose()
+    }
+
     /// The checks of `pcsph check` (files, counts, times, NaN/inf, mass, domain, `.pvd`).
     pub fn check(&self) -> Result<CheckReport> {
         check::check_run(&self.path)

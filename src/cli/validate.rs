@@ -1,10 +1,10 @@
-//! `pcsph validate divergence|hydrostatic|dambreak|drop`.
+//! `pcsph validate divergence|hydrostatic|dambreak|drop|spheric2`.
 
 use std::path::PathBuf;
 
 use clap::{Args, Subcommand};
 
-use crate::validate::{dambreak, divergence, drop, hydrostatic, variants};
+use crate::validate::{dambreak, divergence, drop, hydrostatic, spheric2, variants};
 
 /// Arguments of `pcsph validate`.
 #[derive(Debug, Args)]
@@ -127,6 +127,22 @@ pub enum Case {
         /// Write the report as JSON.
         #[arg(long)]
         json: Option<PathBuf>,
+    },
+    /// SPHERIC Test 2: the 3D dam break against a box, water levels H1–H4 and pressures P1–P8
+    /// against the MARIN experiment.
+    Spheric2 {
+        /// Spacing (default the scene's 0.02 m; the time step scales with it).
+        #[arg(long)]
+        spacing: Option<f32>,
+        /// End time (default 6 s).
+        #[arg(long)]
+        until: Option<f64>,
+        /// Write the report as JSON.
+        #[arg(long)]
+        json: Option<PathBuf>,
+        /// Plot simulated against measured H1–H4, P1, P3, P5, P7 (PNG).
+        #[arg(long)]
+        png: Option<PathBuf>,
     },
 }
 
@@ -341,6 +357,49 @@ pub fn run(a: &ValidateArgs) -> crate::Result<()> {
                 "sphericity {:.4} (cube at t = 0: {:.4}); inside pressure {:.2} Pa vs 2σ/R = {:.2} Pa (rel. error {:+.3}); volume change {:+.3e}",
                 rep.sphericity, rep.sphericity_start, r.pressure.0, r.pressure.1, rep.laplace_rel_error, rep.volume_change
             );
+            write_json(json, rep)
+        }
+        Case::Spheric2 {
+            spacing,
+            until,
+            json,
+            png,
+        } => {
+            crate::cli::run::check_spacing(*spacing)?;
+            if let Some(t) = until {
+                if !(t.is_finite() && *t > 0.0) {
+                    return Err(crate::Error::input(
+                        "--until",
+                        "",
+                        format!("must be a positive time (got {t})"),
+                        "give the end time in s, e.g. --until 1.5",
+                    ));
+                }
+            }
+            let r = spheric2::run(*spacing, *until, false)?;
+            let rep = &r.report;
+            println!(
+                "SPHERIC Test 2: {} particles, dx {} m, {}, c = {} m/s, dt = {:.2e} s, {} steps to {} s, {} threads, {:.1} s wall, volume change {:+.2e}",
+                rep.particles, rep.spacing, rep.method, r.c, r.dt, r.steps, r.end,
+                rayon::current_num_threads(), rep.wall_s, rep.volume_change
+            );
+            println!("{:>5} {:>10} {:>12} {:>12}", "level", "rms m", "exp mean m", "sim mean m");
+            for (name, l) in &rep.levels {
+                println!("{name:>5} {:>10.4} {:>12.4} {:>12.4}", l.rms_m, l.exp_mean_m, l.sim_mean_m);
+            }
+            println!(
+                "{:>5} {:>10} {:>12} {:>12} {:>10} {:>10}",
+                "probe", "rms Pa", "exp peak Pa", "sim peak Pa", "exp t s", "sim t s"
+            );
+            for (name, p) in &rep.pressures {
+                println!(
+                    "{name:>5} {:>10.1} {:>12.1} {:>12.1} {:>10.4} {:>10.4}",
+                    p.rms_pa, p.exp_peak_pa, p.sim_peak_pa, p.exp_peak_t, p.sim_peak_t
+                );
+            }
+            if let Some(p) = png {
+                spheric2::write_png(p, &r)?;
+            }
             write_json(json, rep)
         }
     }

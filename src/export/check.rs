@@ -6,7 +6,9 @@
 //! manifest has a file for every frame; particle counts and times in the files agree with
 //! `run.json`; the manifest's fields are present; no NaN/inf; count × particle mass equals the
 //! recorded total mass, which is conserved unless particles left through open sides; particles
-//! lie inside the domain; `frames.pvd` lists exactly the `.vtu` frames with the right times.
+//! lie inside the domain; `frames.pvd` lists exactly the `.vtu` frames with the right times;
+//! `probes.csv`, when run.json lists it, has the listed columns, increasing times, finite
+//! values and the rows its interval calls for up to the run's time.
 //! Solids need the boundary, which this module does not know: [`check_run_with_solid`] takes a
 //! signed-distance closure.
 
@@ -47,6 +49,8 @@ pub struct CheckReport {
     /// With a solid: the deepest particle inside it over all frames (m, ≥ 0; 0 when none is
     /// inside), with the frame time.
     pub deepest_in_solid: Option<(f32, f64)>,
+    /// Rows of `probes.csv` (None: the run has no probes).
+    pub probe_rows: Option<usize>,
     /// Things worth knowing that are not errors (stray files, removed particles).
     pub warnings: Vec<String>,
 }
@@ -75,6 +79,9 @@ impl std::fmt::Display for CheckReport {
                 f,
                 "  deepest particle inside a solid: {d:.3e} m (t = {t} s)"
             )?;
+        }
+        if let Some(rows) = self.probe_rows {
+            writeln!(f, "  probes.csv: {rows} rows")?;
         }
         for w in &self.warnings {
             writeln!(f, "  warning: {w}")?;
@@ -455,6 +462,7 @@ fn check_impl(
     }
     check_pvd(&mut c);
     stray_frames(&mut c);
+    check_probes(&mut c);
     c.report.particles = (
         m.frames.first().map_or(0, |f| f.particles),
         m.frames.last().map_or(0, |f| f.particles),
@@ -475,6 +483,32 @@ fn check_impl(
             dir.display(),
             shown.join("\n  ")
         )))
+    }
+}
+
+/// `probes.csv`, when run.json lists one: its header, times and values, and its row count
+/// against the sampling interval and the run's time (`ProbeTable::problems`).
+fn check_probes(c: &mut Ctx) {
+    let Some(pm) = &c.m.probes else {
+        return;
+    };
+    let path = c.dir.join(&pm.file);
+    match crate::probes::ProbeTable::read(&path) {
+        Ok(table) => {
+            let failed = c.m.status == "unstable";
+            for p in table.problems(pm, c.m.time, c.m.steps, failed) {
+                c.problem(
+                    &path,
+                    "",
+                    p,
+                    "the probe file does not match run.json: re-run the simulation (or resume it from its checkpoint)",
+                );
+            }
+            c.report.files += 1;
+            c.report.bytes += std::fs::metadata(&path).map_or(0, |m| m.len());
+            c.report.probe_rows = Some(table.times.len());
+        }
+        Err(e) => c.problems.push(e.to_string()),
     }
 }
 

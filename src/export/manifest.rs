@@ -88,4 +88,7 @@ pub struct RunManifest {
     pub wall_guard_hits: u64,
     /// On failure: what stopped the run.
     pub failure: Option<Diagnostic>,
+    /// The scene's `[[probe]]` gauges and their file (absent without probes).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub probes: Option<crate::probes::ProbeManifest>,
 }

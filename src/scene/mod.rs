@@ -12,6 +12,7 @@ use glam::Vec3A;
 
 use crate::error::{Error, Result};
 use crate::export::spec::OutputSpec;
+use crate::probes::{Probe, ProbeKind, ProbeSet};
 use crate::sph::kernel::CubicSpline;
 use crate::sph::params::{Correction, Eos, GuardLimits, Method, SimParams, TimeStep};
 use crate::sph::stability::correction_kappa;
@@ -80,6 +81,8 @@ pub struct Setup {
     /// Which measures `pcsph sweep` applies: `[validate] kind`, or inferred (see
     /// [`Setup::validate_kind`]).
     pub validate: ValidateKind,
+    /// `[[probe]]` gauges (empty: no probes.csv).
+    pub probes: ProbeSet,
 }
 
 /// Read and validate a scene file.
@@ -199,6 +202,122 @@ impl Validator<'_> {
             }
         }
         Ok((lo, hi))
+    }
+
+    /// `[[probe]]` tables: names unique and usable as CSV columns, a known kind, a point of
+    /// the right length inside the domain, one sampling interval.
+    fn probes(&self, domain: (Vec3A, Vec3A)) -> Result<ProbeSet> {
+        let dim = self.raw.dim;
+        let up = dim - 1;
+        let mut set = ProbeSet::default();
+        let mut every: Option<(f64, String)> = None;
+        for (k, rp) in self.raw.probe.iter().enumerate() {
+            let Some(name) = rp.name.clone() else {
+                return Err(self.bad(
+                    &format!("probe[{k}]"),
+                    "has no name",
+                    "add name = \"P1\" (the column name in probes.csv)",
+                ));
+            };
+            let key = format!("probe[{k}] (\"{name}\")");
+            if name.is_empty()
+                || name == "time"
+                || name.contains([',', '"', '\n', '\r'])
+                || name.trim() != name
+            {
+                return Err(self.bad(
+                    &format!("{key}.name"),
+                    "is not usable as a probes.csv column (empty, 'time', or with a comma, quote, newline or surrounding space)",
+                    "use a short name such as \"P1\" or \"H_gauge_2\"",
+                ));
+            }
+            if set.probes.iter().any(|p: &Probe| p.name == name) {
+                return Err(self.bad(
+                    &format!("{key}.name"),
+                    "is used by an earlier probe",
+                    "give every probe its own name",
+                ));
+            }
+            let kind = match rp.kind.as_deref() {
+                Some("pressure") => ProbeKind::Pressure,
+                Some("level") => ProbeKind::Level,
+                other => {
+                    return Err(self.bad(
+                        &format!("{key}.kind"),
+                        match other {
+                            Some(o) => format!("unknown kind '{o}'"),
+                            None => "is missing".to_string(),
+                        },
+                        "use kind = \"pressure\" (Pa at a point) or kind = \"level\" (free-surface elevation above a point)",
+                    ))
+                }
+            };
+            let Some(point) = &rp.point else {
+                return Err(self.bad(
+                    &format!("{key}.point"),
+                    "is missing",
+                    match kind {
+                        ProbeKind::Pressure if dim == 2 => "add point = [x, y] (m)",
+                        ProbeKind::Pressure => "add point = [x, y, z] (m)",
+                        ProbeKind::Level if dim == 2 => "add point = [x] (m), optionally [x, bottom]",
+                        ProbeKind::Level => "add point = [x, y] (m), optionally [x, y, bottom]",
+                    },
+                ));
+            };
+            let pk = format!("{key}.point");
+            let point = match kind {
+                ProbeKind::Pressure => self.vector(&pk, point)?,
+                ProbeKind::Level if point.len() == up => {
+                    let mut full = point.clone();
+                    full.push(domain.0[up] as f64);
+                    self.vector(&pk, &full)?
+                }
+                ProbeKind::Level if point.len() == dim => self.vector(&pk, point)?,
+                ProbeKind::Level => {
+                    return Err(self.bad(
+                        &pk,
+                        format!("has {} components; a level gauge in {dim}D takes {up} (its horizontal position) or {dim} (and its bottom)", point.len()),
+                        if dim == 2 { "give point = [x] or [x, bottom]" } else { "give point = [x, y] or [x, y, bottom]" },
+                    ))
+                }
+            };
+            for a in 0..dim {
+                if !(domain.0[a]..=domain.1[a]).contains(&point[a]) {
+                    return Err(self.bad(
+                        &pk,
+                        format!(
+                            "lies outside the domain along axis {a} ({} vs [{}, {}])",
+                            point[a], domain.0[a], domain.1[a]
+                        ),
+                        "move the probe inside [domain]",
+                    ));
+                }
+            }
+            if let Some(q) = &rp.every {
+                let ek = format!("{key}.every");
+                let v = self.quantity(&ek, q, Kind::Time)?;
+                if !(v >= 0.0 && v.is_finite()) {
+                    return Err(self.bad(
+                        &ek,
+                        format!("must be 0 or positive (got {v})"),
+                        "give the sampling interval in s, e.g. every = \"1 ms\", or leave it out to sample every step",
+                    ));
+                }
+                match &every {
+                    Some((e, first)) if *e != v => {
+                        return Err(self.bad(
+                            &ek,
+                            format!("is {v} s but {first} samples every {e} s"),
+                            "give every probe the same interval (probes.csv has one time column), or set it on one probe only",
+                        ))
+                    }
+                    _ => every = Some((v, key.clone())),
+                }
+            }
+            set.probes.push(Probe { name, kind, point });
+        }
+        set.every = every.map_or(0.0, |(e, _)| e);
+        Ok(set)
     }
 
     fn setup(&self, text: &str) -> Result<Setup> {
@@ -560,6 +679,7 @@ impl Validator<'_> {
             correction,
             iisph,
             validate: ValidateKind::None,
+            probes: self.probes(domain)?,
         };
         let mut setup = setup;
         setup.validate = match r.validate {

@@ -40,6 +40,25 @@ pub struct RawScene {
     /// Output formats and fields.
     #[serde(default)]
     pub output: OutputSpec,
+    /// Pressure and water-level probes (`probes.csv`).
+    #[serde(default)]
+    pub probe: Vec<RawProbe>,
+}
+
+/// `[[probe]]`: a pressure or water-level gauge sampled into `probes.csv` (see
+/// [`crate::probes`]).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawProbe {
+    /// Column name in probes.csv (unique).
+    pub name: Option<String>,
+    /// `pressure` or `level`.
+    pub kind: Option<String>,
+    /// Pressure: the point (dim components, m). Level: the horizontal position (dim − 1
+    /// components), optionally followed by the gauge's bottom.
+    pub point: Option<Vec<f64>>,
+    /// Sampling interval (default: every step); the same for every probe of a scene.
+    pub every: Option<Quantity>,
 }
 
 /// `[domain]`.

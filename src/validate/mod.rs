@@ -6,5 +6,6 @@ pub mod drop;
 pub mod hydrostatic;
 pub mod measure;
 pub mod reference;
+pub mod spheric2;
 pub mod sweep;
 pub mod variants;
