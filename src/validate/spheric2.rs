@@ -199,7 +199,8 @@ pub fn run(spacing: Option<f32>, until: Option<f64>, quiet: bool) -> Result<Sphe
     }
     Ok(Spheric2Run {
         report: Spheric2Report {
-            spacing: dx as f64,
+            // As written (0.02, not the f32's 0.019999999552965164).
+            spacing: format!("{dx}").parse().unwrap_or(dx as f64),
             particles,
             method: setup.params.method.name().into(),
             levels,
