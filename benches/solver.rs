@@ -105,14 +105,19 @@ fn main() {
             solver.step(dt).expect("step");
         }),
     );
-    report("12 probes (8 p, 4 level)", time(&mut || sample_probes(&solver)));
+    report(
+        "12 probes (8 p, 4 level)",
+        time(&mut || sample_probes(&solver)),
+    );
 }
 
 /// 8 pressure probes inside the water and 4 level gauges over it, as a SPHERIC Test 2 scene has.
 fn sample_probes(solver: &pcsph::sph::solver::Solver) {
     use pcsph::probes::{sample::sample, Probe, ProbeKind};
     let x = &solver.particles.x;
-    let (lo, hi) = x.iter().fold((x[0], x[0]), |(a, b), &p| (a.min(p), b.max(p)));
+    let (lo, hi) = x
+        .iter()
+        .fold((x[0], x[0]), |(a, b), &p| (a.min(p), b.max(p)));
     let up = solver.params.up_axis();
     let probes = (0..12).map(|k| {
         let f = (k % 4) as f32 / 4.0 + 0.125;

@@ -87,7 +87,10 @@ fn a_tank_at_rest_reads_hydrostatic_pressure_and_its_depth() {
         let want = rho_g * depth;
         let (m, w) = (mean(c), worst(c, want));
         println!("{name}: mean {m:.1} Pa, worst |error| {w:.1} Pa, ρ0 g d = {want:.1} Pa");
-        assert!((m - want).abs() < tol_mean * want, "{name}: mean {m} vs {want}");
+        assert!(
+            (m - want).abs() < tol_mean * want,
+            "{name}: mean {m} vs {want}"
+        );
         assert!(w < tol_any * want, "{name}: a sample is {w} Pa off {want}");
     }
     // At rest on the lattice the colour crosses ½ at the block's top 0.5 m (0.50000054 m at
@@ -135,16 +138,35 @@ fn check_rejects_a_damaged_probe_file() {
     run(&setup, &opts(&out, 0.06, false)).unwrap();
     let csv = out.join("probes.csv");
     let good = std::fs::read_to_string(&csv).unwrap();
-    assert!(good.starts_with("time,p_mid,p_deep,level\n0.000000000,"), "{good}");
+    assert!(
+        good.starts_with("time,p_mid,p_deep,level\n0.000000000,"),
+        "{good}"
+    );
     RunDir::open(&out).unwrap().check().unwrap();
     let lines: Vec<&str> = good.lines().collect();
     assert_eq!(lines.len(), 8, "{good}"); // header, t = 0, 0.01 ... 0.06
     let damaged = [
         (good.replacen("p_deep", "p_deeper", 1), "header names"),
-        (good.replacen(lines[3], &format!("{},7", lines[3]), 1), "values, the header has"),
-        (good.replacen(&format!("{}\n", lines[7]), "", 1), "should have one at or after"),
-        (good.replacen(&format!("{}\n", lines[3]), &format!("{}\n{}\n", lines[4], lines[3]), 1), "do not increase"),
-        (good.replacen(lines[2], &format!("{},inf,0,0", &lines[2][..11]), 1), "non-finite"),
+        (
+            good.replacen(lines[3], &format!("{},7", lines[3]), 1),
+            "values, the header has",
+        ),
+        (
+            good.replacen(&format!("{}\n", lines[7]), "", 1),
+            "should have one at or after",
+        ),
+        (
+            good.replacen(
+                &format!("{}\n", lines[3]),
+                &format!("{}\n{}\n", lines[4], lines[3]),
+                1,
+            ),
+            "do not increase",
+        ),
+        (
+            good.replacen(lines[2], &format!("{},inf,0,0", &lines[2][..11]), 1),
+            "non-finite",
+        ),
         (good.replacen(lines[2], "0.01,abc,0,0", 1), "abc"),
     ];
     for (text, says) in damaged {
@@ -163,22 +185,47 @@ fn check_rejects_a_damaged_probe_file() {
 fn bad_probe_tables_are_input_errors_naming_the_probe_and_the_fix() {
     let (path, base) = tank("");
     for (probe, says) in [
-        ("name = \"a\"\nkind = \"pressure\"\npoint = [0.25, 1.5]", "outside the domain"),
-        ("name = \"a\"\nkind = \"velocity\"\npoint = [0.25, 0.25]", "unknown kind 'velocity'"),
-        ("name = \"p_mid\"\nkind = \"pressure\"\npoint = [0.1, 0.1]", "used by an earlier probe"),
+        (
+            "name = \"a\"\nkind = \"pressure\"\npoint = [0.25, 1.5]",
+            "outside the domain",
+        ),
+        (
+            "name = \"a\"\nkind = \"velocity\"\npoint = [0.25, 0.25]",
+            "unknown kind 'velocity'",
+        ),
+        (
+            "name = \"p_mid\"\nkind = \"pressure\"\npoint = [0.1, 0.1]",
+            "used by an earlier probe",
+        ),
         ("name = \"a\"\nkind = \"pressure\"", "point: is missing"),
-        ("name = \"a\"\nkind = \"level\"\npoint = [0.1, 0.2, 0.3]", "has 3 components"),
-        ("name = \"a,b\"\nkind = \"level\"\npoint = [0.1]", "not usable as a probes.csv column"),
-        ("name = \"a\"\nkind = \"level\"\npoint = [0.1]\nevery = \"1 ms\"", "same interval"),
+        (
+            "name = \"a\"\nkind = \"level\"\npoint = [0.1, 0.2, 0.3]",
+            "has 3 components",
+        ),
+        (
+            "name = \"a,b\"\nkind = \"level\"\npoint = [0.1]",
+            "not usable as a probes.csv column",
+        ),
+        (
+            "name = \"a\"\nkind = \"level\"\npoint = [0.1]\nevery = \"1 ms\"",
+            "same interval",
+        ),
     ] {
         let mut text = base.clone();
-        text = text.replacen("point = [0.25, 0.25]\n", "point = [0.25, 0.25]\nevery = \"2 ms\"\n", 1);
+        text = text.replacen(
+            "point = [0.25, 0.25]\n",
+            "point = [0.25, 0.25]\nevery = \"2 ms\"\n",
+            1,
+        );
         text.push_str(&format!("\n[[probe]]\n{probe}\n"));
         let e = scene::parse(&path, &text).unwrap_err();
         assert_eq!(e.exit_code(), 1);
         let e = e.to_string();
         assert!(
-            e.contains("hydrostatic2d.toml") && e.contains("probe[3]") && e.contains(says) && e.contains("Fix"),
+            e.contains("hydrostatic2d.toml")
+                && e.contains("probe[3]")
+                && e.contains(says)
+                && e.contains("Fix"),
             "{says}: {e}"
         );
     }

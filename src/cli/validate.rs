@@ -383,9 +383,15 @@ pub fn run(a: &ValidateArgs) -> crate::Result<()> {
                 rep.particles, rep.spacing, rep.method, r.c, r.dt, r.steps, r.end,
                 rayon::current_num_threads(), rep.wall_s, rep.volume_change
             );
-            println!("{:>5} {:>10} {:>12} {:>12}", "level", "rms m", "exp mean m", "sim mean m");
+            println!(
+                "{:>5} {:>10} {:>12} {:>12}",
+                "level", "rms m", "exp mean m", "sim mean m"
+            );
             for (name, l) in &rep.levels {
-                println!("{name:>5} {:>10.4} {:>12.4} {:>12.4}", l.rms_m, l.exp_mean_m, l.sim_mean_m);
+                println!(
+                    "{name:>5} {:>10.4} {:>12.4} {:>12.4}",
+                    l.rms_m, l.exp_mean_m, l.sim_mean_m
+                );
             }
             println!(
                 "{:>5} {:>10} {:>12} {:>12} {:>10} {:>10}",

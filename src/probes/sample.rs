@@ -25,7 +25,14 @@ pub fn sample(probe: &Probe, solver: &Solver) -> f64 {
                 mass: solver.params.mass,
                 rho: &ps.rho,
             };
-            level_at(probe.point, up, &ps.x, volumes, &solver.kernel, solver.params.spacing)
+            level_at(
+                probe.point,
+                up,
+                &ps.x,
+                volumes,
+                &solver.kernel,
+                solver.params.spacing,
+            )
         }
     }
 }
@@ -145,7 +152,13 @@ mod tests {
     fn lattice(dx: f32, depth: f32) -> Vec<Vec3A> {
         let (nx, ny) = ((1.0 / dx).round() as usize, (depth / dx).round() as usize);
         (0..nx * ny)
-            .map(|c| Vec3A::new(((c % nx) as f32 + 0.5) * dx, ((c / nx) as f32 + 0.5) * dx, 0.0))
+            .map(|c| {
+                Vec3A::new(
+                    ((c % nx) as f32 + 0.5) * dx,
+                    ((c / nx) as f32 + 0.5) * dx,
+                    0.0,
+                )
+            })
             .collect()
     }
 

@@ -64,13 +64,10 @@ pub fn keep_rows_until(path: &Path, time: f64) -> Result<()> {
             break; // a row cut short by a crash
         }
         let t = line.split(',').next().and_then(|s| s.parse::<f64>().ok());
-        if i == 0 {
-            kept.push_str(line);
-        } else if t.is_some_and(|t| t <= time + 5e-10) {
-            kept.push_str(line);
-        } else {
+        if i > 0 && !t.is_some_and(|t| t <= time + 5e-10) {
             break;
         }
+        kept.push_str(line);
     }
     crate::export::io::write_bytes_atomic(path, kept.as_bytes())?;
     Ok(())
@@ -170,7 +167,11 @@ impl ProbeTable {
                 self.times.first()
             ));
         }
-        if let Some(r) = self.times.windows(2).position(|w| !(w[1] > w[0])) {
+        if let Some(r) = self
+            .times
+            .windows(2)
+            .position(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
+        {
             out.push(format!(
                 "times do not increase at line {} ({} after {})",
                 r + 3,
@@ -203,7 +204,11 @@ impl ProbeTable {
                 ));
             }
         } else {
-            let idx: Vec<i64> = self.times.iter().map(|&t| interval_index(t, m.every)).collect();
+            let idx: Vec<i64> = self
+                .times
+                .iter()
+                .map(|&t| interval_index(t, m.every))
+                .collect();
             let expected_last = interval_index(run_time, m.every);
             if idx.windows(2).any(|w| w[1] <= w[0]) {
                 out.push(format!(
@@ -246,7 +251,10 @@ mod tests {
             w.row(k as f64 * 0.1, &[k as f64, -1.5]).unwrap();
         }
         drop(w);
-        let mut f = std::fs::OpenOptions::new().append(true).open(&path).unwrap();
+        let mut f = std::fs::OpenOptions::new()
+            .append(true)
+            .open(&path)
+            .unwrap();
         f.write_all(b"0.5000").unwrap();
         keep_rows_until(&path, 0.2).unwrap();
         let text = std::fs::read_to_string(&path).unwrap();

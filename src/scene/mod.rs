@@ -259,7 +259,9 @@ impl Validator<'_> {
                     match kind {
                         ProbeKind::Pressure if dim == 2 => "add point = [x, y] (m)",
                         ProbeKind::Pressure => "add point = [x, y, z] (m)",
-                        ProbeKind::Level if dim == 2 => "add point = [x] (m), optionally [x, bottom]",
+                        ProbeKind::Level if dim == 2 => {
+                            "add point = [x] (m), optionally [x, bottom]"
+                        }
                         ProbeKind::Level => "add point = [x, y] (m), optionally [x, y, bottom]",
                     },
                 ));

@@ -60,7 +60,10 @@ fn parse_series(text: &str) -> Series {
         t: Vec::new(),
     };
     for line in lines {
-        let v: Vec<f64> = line.split(',').filter_map(|x| x.trim().parse().ok()).collect();
+        let v: Vec<f64> = line
+            .split(',')
+            .filter_map(|x| x.trim().parse().ok())
+            .collect();
         if v.len() == s.names.len() + 1 {
             s.t.push(v[0]);
             for (c, x) in s.columns.iter_mut().zip(&v[1..]) {

@@ -154,12 +154,23 @@ pub fn run(spacing: Option<f32>, until: Option<f64>, quiet: bool) -> Result<Sphe
             }
             t_prev = s.time;
         },
-        |s, t| progress.frame((t * setup.fps).round() as usize, format!("t = {t:.3} s, step {}", s.steps)),
+        |s, t| {
+            progress.frame(
+                (t * setup.fps).round() as usize,
+                format!("t = {t:.3} s, step {}", s.steps),
+            )
+        },
     )
     .map_err(Error::Unstable)?;
     progress.finish();
     let volume_change = (solver.summary().total_volume - v0) / v0;
-    let kind_of = |name: &str| probes.probes.iter().find(|p| p.name == name).map(|p| p.kind);
+    let kind_of = |name: &str| {
+        probes
+            .probes
+            .iter()
+            .find(|p| p.name == name)
+            .map(|p| p.kind)
+    };
     let (exp_h, exp_p) = (spheric2_water_level(), spheric2_pressure());
     let mut levels = BTreeMap::new();
     let mut pressures = BTreeMap::new();
@@ -185,13 +196,13 @@ pub fn run(spacing: Option<f32>, until: Option<f64>, quiet: bool) -> Result<Sphe
             }
             ProbeKind::Pressure => {
                 pressures.insert(
-                name.clone(),
-                PressureScore {
-                    rms_pa: c.rms,
-                    exp_peak_pa: c.exp_peak.0,
-                    sim_peak_pa: c.sim_peak.0,
-                    exp_peak_t: c.exp_peak.1,
-                    sim_peak_t: c.sim_peak.1,
+                    name.clone(),
+                    PressureScore {
+                        rms_pa: c.rms,
+                        exp_peak_pa: c.exp_peak.0,
+                        sim_peak_pa: c.sim_peak.0,
+                        exp_peak_t: c.exp_peak.1,
+                        sim_peak_t: c.sim_peak.1,
                     },
                 );
             }
@@ -345,7 +356,11 @@ mod tests {
         for (name, _, _) in SENSORS {
             let p = setup.probes.probes.iter().find(|p| p.name == name).unwrap();
             let want = sensor_point(name, dx).unwrap();
-            assert!((p.point - want).length() < 1e-6, "{name}: {} vs {want}", p.point);
+            assert!(
+                (p.point - want).length() < 1e-6,
+                "{name}: {} vs {want}",
+                p.point
+            );
         }
         assert_eq!(setup.probes.every, 1e-3);
     }
