@@ -64,8 +64,8 @@ fn coarse_spheric2_hits_the_box_when_the_experiment_does() {
     // simulated P1 passes 1 kPa at 0.440 s, 0.046 s late (the box is 2.7 particles wide at
     // this spacing). Within 0.06 s of the experiment.
     let exp = spheric2_pressure();
-    let exp_onset = onset(&exp.t, exp.column("P1").unwrap(), 1000.0).unwrap();
-    let sim_onset = onset(&run.sim.t, run.sim.column("P1").unwrap(), 1000.0).unwrap();
+    let exp_onset = onset(&exp.times, exp.column("P1").unwrap(), 1000.0).unwrap();
+    let sim_onset = onset(&run.sim.times, run.sim.column("P1").unwrap(), 1000.0).unwrap();
     println!("P1 passes 1 kPa at {sim_onset:.4} s (measured {exp_onset:.4} s)");
     assert!((exp_onset - 0.394).abs() < 1e-3);
     assert!(
@@ -73,7 +73,7 @@ fn coarse_spheric2_hits_the_box_when_the_experiment_does() {
         "P1 onset {sim_onset} s vs {exp_onset} s"
     );
     // No pressure on the box before the water arrives (t < 0.3 s).
-    let before = run.sim.t.iter().position(|&t| t >= 0.3).unwrap();
+    let before = run.sim.times.iter().position(|&t| t >= 0.3).unwrap();
     assert!(run.sim.column("P1").unwrap()[..before]
         .iter()
         .all(|&p| p == 0.0));

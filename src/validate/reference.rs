@@ -9,24 +9,9 @@ pub fn martin_moyce_n2_2() -> (Vec<f64>, Vec<f64>) {
     ))
 }
 
-/// A measured time series with several columns.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Series {
-    /// Column names after the time (e.g. `P1`).
-    pub names: Vec<String>,
-    /// Times (s).
-    pub t: Vec<f64>,
-    /// `columns[k][r]`: column k at `t[r]`.
-    pub columns: Vec<Vec<f64>>,
-}
-
-impl Series {
-    /// The column named `name`.
-    pub fn column(&self, name: &str) -> Option<&[f64]> {
-        let k = self.names.iter().position(|n| n == name)?;
-        Some(&self.columns[k])
-    }
-}
+/// A measured time series with several columns (the probe table's shape: names, times,
+/// columns).
+pub type Series = crate::probes::ProbeTable;
 
 /// SPHERIC Test 2 (Kleefsman et al. 2005, MARIN; Issa & Violeau 2006): pressures P1–P8 (Pa)
 /// on the box.
@@ -57,7 +42,7 @@ fn parse_series(text: &str) -> Series {
     let mut s = Series {
         columns: vec![Vec::new(); names.len()],
         names,
-        t: Vec::new(),
+        times: Vec::new(),
     };
     for line in lines {
         let v: Vec<f64> = line
@@ -65,7 +50,7 @@ fn parse_series(text: &str) -> Series {
             .filter_map(|x| x.trim().parse().ok())
             .collect();
         if v.len() == s.names.len() + 1 {
-            s.t.push(v[0]);
+            s.times.push(v[0]);
             for (c, x) in s.columns.iter_mut().zip(&v[1..]) {
                 c.push(*x);
             }
@@ -100,10 +85,10 @@ mod tests {
     fn spheric2_series_have_every_row_and_column() {
         let p = super::spheric2_pressure();
         assert_eq!(p.names, ["P1", "P2", "P3", "P4", "P5", "P6", "P7", "P8"]);
-        assert_eq!(p.t.len(), 7395);
+        assert_eq!(p.times.len(), 7395);
         let h = super::spheric2_water_level();
         assert_eq!(h.names, ["H1", "H2", "H3", "H4"]);
-        assert_eq!(h.t.len(), 7395);
+        assert_eq!(h.times.len(), 7395);
         // The file header: "H4 reads 0.5467 m at t = 0".
         assert!((h.column("H4").unwrap()[0] - 0.5467).abs() < 1e-4);
     }

@@ -131,11 +131,11 @@ pub fn run(spacing: Option<f32>, until: Option<f64>, quiet: bool) -> Result<Sphe
     let probes = &setup.probes;
     let mut sim = Series {
         names: probes.probes.iter().map(|p| p.name.clone()).collect(),
-        t: Vec::new(),
+        times: Vec::new(),
         columns: vec![Vec::new(); probes.probes.len()],
     };
     let record = |s: &crate::sph::solver::Solver, sim: &mut Series| {
-        sim.t.push(s.time);
+        sim.times.push(s.time);
         for (c, v) in sim.columns.iter_mut().zip(probes.sample(s)) {
             c.push(v);
         }
@@ -182,7 +182,7 @@ pub fn run(spacing: Option<f32>, until: Option<f64>, quiet: bool) -> Result<Sphe
         let Some(measured) = exp.column(name) else {
             continue;
         };
-        let c = compare(&exp.t, measured, &sim.t, &sim.columns[k]);
+        let c = compare(&exp.times, measured, &sim.times, &sim.columns[k]);
         match kind {
             ProbeKind::Level => {
                 levels.insert(
@@ -302,7 +302,7 @@ pub fn write_png(path: &Path, run: &Spheric2Run) -> Result<u64> {
                 (&exp_p, 1e-3, "kPa")
             };
             let measured: Vec<(f64, f64)> = exp
-                .t
+                .times
                 .iter()
                 .zip(exp.column(name).unwrap_or(&[]))
                 .filter(|(&t, _)| t <= end)
@@ -310,7 +310,7 @@ pub fn write_png(path: &Path, run: &Spheric2Run) -> Result<u64> {
                 .collect();
             let simulated: Vec<(f64, f64)> = run
                 .sim
-                .t
+                .times
                 .iter()
                 .zip(run.sim.column(name).unwrap_or(&[]))
                 .map(|(&t, &v)| (t, v * scale))
