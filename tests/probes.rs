@@ -230,3 +230,27 @@ fn bad_probe_tables_are_input_errors_naming_the_probe_and_the_fix() {
         );
     }
 }
+
+#[test]
+fn samples_do_not_depend_on_the_thread_count() {
+    let (path, text) = tank("");
+    let setup = scene::parse(&path, &text).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let files: Vec<Vec<u8>> = [1, 2]
+        .iter()
+        .map(|&threads| {
+            let out = dir.path().join(format!("t{threads}"));
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| run(&setup, &opts(&out, 0.1, false)))
+                .unwrap();
+            std::fs::read(out.join("probes.csv")).unwrap()
+        })
+        .collect();
+    assert!(
+        files[0] == files[1],
+        "probes.csv differs between 1 and 2 threads"
+    );
+}
