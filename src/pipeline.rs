@@ -255,6 +255,7 @@ fn solver_with(setup: &Setup, boundary: Option<Boundary>) -> Result<Solver> {
         setup.verlet_skin,
     );
     solver.surface_tension = setup.surface_tension;
+    solver.surface_tension_model = setup.surface_tension_model;
     solver.open_sides = setup.open_sides;
     Ok(solver)
 }
@@ -355,6 +356,7 @@ pub fn preview_setup(setup: &Setup) -> Result<Setup> {
     if let crate::sph::params::TimeStep::Fixed { dt } = &mut s.params.time_step {
         *dt *= (setup.preview_spacing / setup.params.spacing) as f64;
     }
+    s.check_capillary_stability()?;
     Ok(s)
 }
 
@@ -639,6 +641,7 @@ fn new_manifest(setup: &Setup, solver: &Solver, boundary: Option<BoundaryBuild>)
     parameters["boundary_cell"] = setup.grid_cell().into();
     parameters["wall_model"] = "sdf_density_map".into();
     parameters["surface_tension"] = setup.surface_tension.into();
+    parameters["surface_tension_model"] = setup.surface_tension_model.name().into();
     parameters["verlet_skin"] = setup.verlet_skin.into();
     parameters["open_sides"] = serde_json::to_value(setup.open_sides).expect("bools serialise");
     if let Some(b) = boundary {

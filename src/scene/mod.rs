@@ -14,7 +14,8 @@ use crate::error::{Error, Result};
 use crate::export::spec::OutputSpec;
 use crate::sph::kernel::CubicSpline;
 use crate::sph::params::{Correction, Eos, GuardLimits, Method, SimParams, TimeStep};
-use crate::sph::stability::correction_kappa;
+use crate::sph::stability::{capillary_dt_bound, correction_kappa};
+use crate::sph::surface_tension::Model as SurfaceModel;
 use raw::RawScene;
 pub use raw::{BoundarySpec, ValidateKind};
 use units::{Kind, Quantity};
@@ -71,6 +72,8 @@ pub struct Setup {
     pub output: OutputSpec,
     /// Surface tension σ (N/m); 0 = off.
     pub surface_tension: f32,
+    /// The surface-tension force.
+    pub surface_tension_model: SurfaceModel,
     /// Open domain sides `[axis][0 = min, 1 = max]`.
     pub open_sides: [[bool; 2]; 3],
     /// `[solver.correction]` as given (restored by [`Setup::with_method`]).
@@ -314,6 +317,16 @@ impl Validator<'_> {
             }
             None => 0.0,
         };
+        let surface_tension_model = match &ph.surface_tension_model {
+            Some(name) => SurfaceModel::from_name(name).ok_or_else(|| {
+                self.bad(
+                    "physics.surface_tension_model",
+                    format!("is not a surface-tension model (got \"{name}\")"),
+                    "give \"pair_potential\" (a pairwise cohesion energy, the default) or \"colour_field\" (the paper's eqs 16-17)",
+                )
+            })?,
+            None => SurfaceModel::default(),
+        };
         let mut open_sides = [[false; 2]; 3];
         for o in &r.domain.open {
             let axes: &[&str] = if dim == 3 {
@@ -556,6 +569,7 @@ impl Validator<'_> {
             end,
             output: r.output.clone(),
             surface_tension,
+            surface_tension_model,
             open_sides,
             correction,
             iisph,
@@ -566,7 +580,7 @@ impl Validator<'_> {
             Some(v) => v.kind,
             None => setup.infer_validate_kind(),
         };
-        setup.check_correction_stability()?;
+        setup.check_stability()?;
         Ok(setup)
     }
 }
@@ -585,7 +599,7 @@ impl Setup {
         p.spacing = dx;
         p.h = self.smoothing_ratio * dx;
         p.mass = p.rest_density * dx.powi(p.dim as i32);
-        s.check_correction_stability()?;
+        s.check_stability()?;
         Ok(s)
     }
 
@@ -599,7 +613,7 @@ impl Setup {
         } else {
             self.correction
         };
-        s.check_correction_stability()?;
+        s.check_stability()?;
         Ok(s)
     }
 
@@ -664,6 +678,46 @@ impl Setup {
                 alpha * self.params.h as f64 / self.params.sound_speed as f64
             }
         }
+    }
+
+    /// Refuse a step the run cannot survive: [`Setup::check_correction_stability`] and
+    /// [`Setup::check_capillary_stability`].
+    pub fn check_stability(&self) -> Result<()> {
+        self.check_correction_stability()?;
+        self.check_capillary_stability()
+    }
+
+    /// Refuse a time step above the capillary bound of Brackbill et al. (1992)
+    /// ([`capillary_dt_bound`]): the shortest capillary waves the spacing carries would grow.
+    pub fn check_capillary_stability(&self) -> Result<()> {
+        let p = &self.params;
+        if self.surface_tension <= 0.0 {
+            return Ok(());
+        }
+        let bound = capillary_dt_bound(p.rest_density, p.spacing, self.surface_tension);
+        let dt = self.max_dt();
+        if dt <= bound {
+            return Ok(());
+        }
+        let (key, fix) = match p.time_step {
+            TimeStep::Fixed { .. } => (
+                "solver.dt",
+                format!("give dt = \"{bound:.3e} s\" or less (the largest step the surface force survives at this spacing)"),
+            ),
+            TimeStep::Adaptive { alpha, .. } => (
+                "solver.cfl",
+                format!("lower cfl to {:.3} or less (dt = {bound:.3e} s, the largest step the surface force survives at this spacing)", alpha * bound / dt),
+            ),
+        };
+        Err(Error::input(
+            &self.path,
+            key,
+            format!(
+                "the time step {dt:.3e} s is above the capillary bound √(ρ_avg dx³/(2πσ)) = {bound:.3e} s (Brackbill et al. 1992; ρ_avg = ρ0/2 at a free surface, dx = {}, σ = {} N/m): the shortest capillary waves would grow",
+                p.spacing, self.surface_tension
+            ),
+            fix,
+        ))
     }
 
     /// Refuse a correction loop that cannot converge (κ_max ≥ 2, see `sph::stability`).

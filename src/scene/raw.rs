@@ -124,10 +124,12 @@ pub struct RawPhysics {
     pub sound_speed: Quantity,
     /// Tait γ (default 7).
     pub tait_gamma: Option<f64>,
-    /// Surface tension σ (N/m) of the colour-field model (eqs 16–17); default off.
+    /// Surface tension σ (N/m); default off.
     pub surface_tension: Option<Quantity>,
     /// δ of the δ-SPH density diffusion with the hydrostatic correction (default 0 = off).
     pub density_diffusion: Option<f64>,
+    /// `pair_potential` (default: a pairwise cohesion energy) or `colour_field` (eqs 16–17).
+    pub surface_tension_model: Option<String>,
 }
 
 /// `[solver]`.

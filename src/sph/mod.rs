@@ -8,6 +8,7 @@ pub mod bao2009_correction;
 pub mod iisph;
 pub mod kernel;
 pub mod neighbors;
+pub mod pair_potential;
 pub mod params;
 pub mod solver;
 pub mod stability;

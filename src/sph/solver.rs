@@ -134,6 +134,8 @@ pub struct Solver {
     pub stages: StageTimes,
     /// Surface tension σ (N/m) of eqs 16–17; 0 = off (`sph::surface_tension`).
     pub surface_tension: f32,
+    /// Which surface-tension force ([`super::surface_tension::Model`]).
+    pub surface_tension_model: super::surface_tension::Model,
     /// Open domain sides `[axis][0 = min, 1 = max]`: particles leaving there are removed.
     pub open_sides: [[bool; 2]; 3],
     /// Particles removed through open sides so far.
@@ -241,6 +243,7 @@ impl Solver {
             wall_guard_hits: 0,
             stages: StageTimes::default(),
             surface_tension: 0.0,
+            surface_tension_model: Default::default(),
             open_sides: [[false; 2]; 3],
             removed_particles: 0,
             st: SurfaceScratch::default(),
@@ -450,12 +453,12 @@ impl Solver {
                 &mut self.acc,
             );
             if self.surface_tension > 0.0 {
-                let st = (self.surface_tension, Default::default(), Default::default());
-                super::surface_tension::add_acceleration(
+                super::surface_tension::add_model_acceleration(
+                    self.surface_tension_model,
+                    self.surface_tension,
                     &ctx,
                     rho,
                     &self.kernel,
-                    st,
                     &mut self.st,
                     &mut self.acc,
                 );

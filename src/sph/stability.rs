@@ -66,6 +66,16 @@ pub fn correction_kappa(
     relax_velocity as f64 * (c as f64 * dt).powi(2) * correction_eigen_bound(kernel, dx)
 }
 
+/// The capillary time-step bound of Brackbill, Kothe & Zemach (1992),
+/// `δt ≤ √(ρ_avg dx³ / (2π σ))` (s), for water of rest density `rest_density` against vacuum
+/// at spacing `dx` with surface tension `sigma`. Their ρ_avg is the mean of the two fluids'
+/// densities, (ρ1 + ρ2)/2: the capillary wave ω² = σk³/(ρ1 + ρ2) of the shortest resolved
+/// wavelength must be resolved in time. At a free surface ρ2 = 0, so ρ_avg = ρ0/2.
+pub fn capillary_dt_bound(rest_density: f32, dx: f32, sigma: f32) -> f64 {
+    let rho_avg = 0.5 * rest_density as f64;
+    (rho_avg * (dx as f64).powi(3) / (2.0 * std::f64::consts::PI * sigma as f64)).sqrt()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,5 +1,6 @@
-//! Surface tension: the colour-field (continuum surface force) model of Müller et al. (2003) /
-//! Morris (2000), as Bao et al. (2009) use it (eqs 16 and 17).
+//! Surface tension: the choice of model ([`Model`]) and the colour-field (continuum surface
+//! force) model of Müller et al. (2003) / Morris (2000), as Bao et al. (2009) use it (eqs 16
+//! and 17). The other model, a pairwise cohesion potential, is `sph::pair_potential`.
 //!
 //! Per particle, in three gathers over the neighbour list (W_ij is computed from r_ij on the
 //! fly where needed; the lists store j and F_ij with ∇_i W_ij = F_ij (x_i − x_j)):
@@ -39,8 +40,67 @@
 use glam::{DMat3, DVec3, Vec3A};
 use rayon::prelude::*;
 
+use serde::{Deserialize, Serialize};
+
 use super::kernel::CubicSpline;
+use super::pair_potential::PairPotential;
 use super::terms::PairCtx;
+
+/// Which surface-tension force a run uses (`[physics] surface_tension_model`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Model {
+    /// Eqs 16–17 of the paper: σ κ n from the colour field, smoothed, its net force and torque
+    /// removed. Not derived from an energy: on the plain-lattice cube drop at α = 0.02 it feeds
+    /// the l = 2 mode until the drop breaks up (docs/surface_tension.md).
+    ColourField,
+    /// The gradient of a pairwise cohesion energy ([`PairPotential`]): momentum- and
+    /// energy-consistent. The default (docs/surface_tension.md has the measurements).
+    #[default]
+    PairPotential,
+}
+
+impl Model {
+    /// The name used in scene files, `--model` and the JSON reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Model::ColourField => "colour_field",
+            Model::PairPotential => "pair_potential",
+        }
+    }
+
+    /// The model of `name` (as in [`Model::name`]).
+    pub fn from_name(name: &str) -> Option<Model> {
+        [Model::ColourField, Model::PairPotential]
+            .into_iter()
+            .find(|m| m.name() == name)
+    }
+}
+
+/// Add the surface-tension acceleration of `model` for coefficient `sigma` (N/m) to `acc`.
+pub fn add_model_acceleration(
+    model: Model,
+    sigma: f32,
+    ctx: &PairCtx,
+    rho: &[f32],
+    kernel: &CubicSpline,
+    s: &mut SurfaceScratch,
+    acc: &mut [Vec3A],
+) {
+    match model {
+        Model::ColourField => {
+            let form = (sigma, Curvature::default(), NormalScale::default());
+            add_acceleration(ctx, rho, kernel, form, s, acc);
+        }
+        Model::PairPotential => pair_potential(sigma, ctx, kernel).add_acceleration(ctx, acc),
+    }
+}
+
+/// The [`PairPotential`] of a run with surface tension `sigma` on `kernel`'s support.
+pub fn pair_potential(sigma: f32, ctx: &PairCtx, kernel: &CubicSpline) -> PairPotential {
+    let p = ctx.params;
+    PairPotential::new(sigma, p.mass, p.rest_density, kernel.support(), p.dim)
+}
 
 /// |n| h below which a particle is treated as interior (no surface force).
 pub const NORMAL_THRESHOLD: f32 = 0.1;
@@ -286,9 +346,111 @@ fn remove_net_force_and_torque(a: &mut [Vec3A], x: &[Vec3A]) {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::sph::neighbors::{CellGrid, NeighborList};
+    use crate::sph::params::SimParams;
+
+    /// A ball (3D) or disc (2D) of the drop scene's lattice at rest, R = `radius_dx` spacings.
+    pub(crate) struct LatticeBall {
+        pub x: Vec<Vec3A>,
+        pub nl: NeighborList,
+        pub rho: Vec<f32>,
+        pub params: SimParams,
+        pub kernel: CubicSpline,
+        /// Radius of the ball whose volume is the particles' volume.
+        pub r_eq: f64,
+    }
+
+    impl LatticeBall {
+        pub fn new(dim: usize, radius_dx: f32) -> Self {
+            let scene = if dim == 3 {
+                "scenes/drop.toml"
+            } else {
+                "scenes/drop2d.toml"
+            };
+            let setup = crate::scene::load(std::path::Path::new(scene)).unwrap();
+            let p = setup.params;
+            let dx = p.spacing;
+            let radius = radius_dx * dx;
+            let n = radius_dx.ceil() as i32 + 2;
+            let nz = if dim == 3 { n } else { 0 };
+            let mut x0 = Vec::new();
+            for i in -n..=n {
+                for j in -n..=n {
+                    for k in -nz..=nz {
+                        let q = Vec3A::new(i as f32, j as f32, k as f32) * dx;
+                        if q.length() < radius {
+                            x0.push(q);
+                        }
+                    }
+                }
+            }
+            // The lattice ball's volume is its particles' volume: its surface is a sphere of that.
+            let vol = x0.len() as f64 * (dx as f64).powi(dim as i32);
+            let r_eq = if dim == 3 {
+                (vol * 3.0 / (4.0 * std::f64::consts::PI)).cbrt()
+            } else {
+                (vol / std::f64::consts::PI).sqrt()
+            };
+            let kernel = CubicSpline::new(p.h, dim);
+            let mut lo = Vec3A::splat(-(n as f32 + 3.0) * dx);
+            if dim == 2 {
+                lo.z = 0.0;
+            }
+            let mut grid = CellGrid::new(lo, -lo, kernel.support(), dim);
+            let perm = grid.sort(&x0).to_vec();
+            let x: Vec<Vec3A> = perm.iter().map(|&k| x0[k as usize]).collect();
+            let nl = NeighborList::build(&x, &grid, &kernel);
+            let rho = vec![p.rest_density; x.len()];
+            LatticeBall {
+                x,
+                nl,
+                rho,
+                params: p,
+                kernel,
+                r_eq,
+            }
+        }
+
+        pub fn ctx(&self) -> PairCtx<'_> {
+            PairCtx {
+                x: &self.x,
+                nl: &self.nl,
+                walls: &[],
+                params: &self.params,
+            }
+        }
+
+        /// Δp = ∫ f·(−r̂) dr from the accelerations `acc`: each particle's inward force over its
+        /// own shell's area (4πr² in 3D, 2πr in 2D).
+        pub fn pressure_jump(&self, acc: &[Vec3A]) -> f64 {
+            let (x, m) = (&self.x, self.params.mass as f64);
+            (0..x.len())
+                .filter(|&i| x[i] != Vec3A::ZERO)
+                .map(|i| {
+                    let inward = -m * acc[i].dot(x[i].normalize()) as f64;
+                    let r = x[i].length() as f64;
+                    let shell = if self.params.dim == 3 { 2.0 * r * r } else { r };
+                    inward / (2.0 * std::f64::consts::PI * shell)
+                })
+                .sum::<f64>()
+        }
+
+        /// Laplace's jump for the ball: 2σ/R in 3D, σ/R in 2D.
+        pub fn laplace(&self, sigma: f64) -> f64 {
+            (self.params.dim as f64 - 1.0) * sigma / self.r_eq
+        }
+
+        /// The pressure jump that `model` holds on the ball.
+        pub fn model_jump(&self, model: Model, sigma: f32) -> f64 {
+            let mut acc = vec![Vec3A::ZERO; self.x.len()];
+            let mut s = SurfaceScratch::default();
+            let ctx = self.ctx();
+            add_model_acceleration(model, sigma, &ctx, &self.rho, &self.kernel, &mut s, &mut acc);
+            self.pressure_jump(&acc)
+        }
+    }
 
     /// The inward surface force on a ball of water at rest, integrated through its surface
     /// layer, is the Laplace jump 2σ/R: the pressure that must hold it. At
@@ -296,55 +458,16 @@ mod tests {
     /// gradient of eq 16 gives less than 80 % of it (measured 71 %).
     #[test]
     fn surface_force_on_a_ball_holds_the_laplace_jump() {
-        let setup = crate::scene::load(std::path::Path::new("scenes/drop_settle.toml"))
-            .unwrap()
-            .with_spacing(0.0002)
-            .unwrap();
-        let p = &setup.params;
-        let (dx, sigma) = (p.spacing, 0.0728f32);
-        let radius = 8.0 * dx;
-        let n = 10i32;
-        let mut x0 = Vec::new();
-        for i in -n..=n {
-            for j in -n..=n {
-                for k in -n..=n {
-                    let q = Vec3A::new(i as f32, j as f32, k as f32) * dx;
-                    if q.length() < radius {
-                        x0.push(q);
-                    }
-                }
-            }
-        }
-        // The lattice ball's volume is its particles' volume: its surface is a sphere of that.
-        let r_eq = (x0.len() as f32 * dx.powi(3) * 3.0 / (4.0 * std::f32::consts::PI)).cbrt();
-        let kernel = CubicSpline::new(p.h, 3);
-        let lo = Vec3A::splat(-(n as f32 + 3.0) * dx);
-        let mut grid = CellGrid::new(lo, -lo, kernel.support(), 3);
-        let perm = grid.sort(&x0).to_vec();
-        let x: Vec<Vec3A> = perm.iter().map(|&k| x0[k as usize]).collect();
-        let nl = NeighborList::build(&x, &grid, &kernel);
-        let rho = vec![p.rest_density; x.len()];
-        let ctx = PairCtx {
-            x: &x,
-            nl: &nl,
-            walls: &[],
-            params: p,
-        };
+        let ball = LatticeBall::new(3, 8.0);
+        let sigma = 0.0728f32;
         let laplace = |scale| {
-            let mut acc = vec![Vec3A::ZERO; x.len()];
+            let mut acc = vec![Vec3A::ZERO; ball.x.len()];
             let mut s = SurfaceScratch::default();
             let model = (sigma, Curvature::NormalDivergence, scale);
-            add_acceleration(&ctx, &rho, &kernel, model, &mut s, &mut acc);
-            // Δp = ∫ f·(−r̂) dr: each particle's inward force over its own shell's area.
-            (0..x.len())
-                .filter(|&i| x[i] != Vec3A::ZERO)
-                .map(|i| {
-                    let inward = -(p.mass * acc[i].dot(x[i].normalize())) as f64;
-                    inward / (4.0 * std::f64::consts::PI * x[i].length_squared() as f64)
-                })
-                .sum::<f64>()
+            add_acceleration(&ball.ctx(), &ball.rho, &ball.kernel, model, &mut s, &mut acc);
+            ball.pressure_jump(&acc)
         };
-        let exact = 2.0 * sigma as f64 / r_eq as f64;
+        let exact = ball.laplace(sigma as f64);
         let (shepard, plain) = (
             laplace(NormalScale::Shepard),
             laplace(NormalScale::Gradient),
@@ -357,5 +480,16 @@ mod tests {
             plain / exact < 0.8,
             "plain gradient: {plain:.2} Pa vs 2σ/R = {exact:.2} Pa"
         );
+    }
+
+    #[test]
+    fn pair_potential_ball_probe() {
+        for (dim, r) in [(3, 6.0), (3, 8.0), (3, 10.0), (2, 8.0), (2, 12.0), (2, 20.0)] {
+            let ball = LatticeBall::new(dim, r);
+            let exact = ball.laplace(0.0728);
+            let pp = ball.model_jump(Model::PairPotential, 0.0728);
+            let cf = ball.model_jump(Model::ColourField, 0.0728);
+            eprintln!("{dim}D R={r}dx n={} exact {exact:.2} pair {pp:.2} ({:+.3}) colour {cf:.2} ({:+.3})", ball.x.len(), pp/exact-1.0, cf/exact-1.0);
+        }
     }
 }
