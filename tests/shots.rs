@@ -339,3 +339,60 @@ fn validate_drop_json_reports_a_drop_that_rounds_off_and_settles() {
     assert_eq!(num("particles"), 1000.0);
     assert_eq!(num("particles_removed"), 0.0);
 }
+
+/// A step above the capillary bound √(ρ_avg dx³/(2πσ)) (Brackbill et al. 1992, ρ_avg = ρ0/2)
+/// is refused at load with exit 1, and the message gives the largest step that works: at
+/// dx = 0.2 mm, σ = 0.0728 N/m that is 9.351e-5 s.
+#[test]
+fn a_step_above_the_capillary_bound_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("drop2d.toml");
+    let text = std::fs::read_to_string("scenes/drop2d.toml").unwrap();
+    assert!(text.contains("dt = \"5e-5 s\""));
+    std::fs::write(&scene, text.replace("dt = \"5e-5 s\"", "dt = \"2e-4 s\"")).unwrap();
+    let out = dir.path().join("run");
+    let o = pcsph(&["run", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains("solver.dt") && e.contains("capillary") && e.contains("9.351e-5"),
+        "{e}"
+    );
+    assert!(!out.exists(), "nothing written");
+}
+
+/// `pcsph validate drop --dim 2`: the 2D square (scenes/drop2d.toml) at 0.5 mm (100
+/// particles) to 0.5 s, 10,000 steps, ~3-12 s. The JSON has the keys, Lamb's 2D periods are
+/// the formula's for R = 5 mm/√π, and the colour-field model's measured faults stay measured:
+/// l = 2 period 0.0195 s, 0.57× Lamb's 0.0450 s; 7.25e-5 J injected after 0.1 s, 44 % of
+/// the releasable σΔA = 1.66e-4 J (per metre of depth); no particle lost.
+#[test]
+fn validate_drop_in_2d_reports_period_energy_and_losses() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("drop2d.json");
+    let o = pcsph(&[
+        "validate", "drop", "--dim", "2", "--spacing", "0.0005", "--until", "0.5", "--json",
+        json.to_str().unwrap(),
+    ]);
+    ok(&o, "validate drop --dim 2");
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let num = |k: &str| {
+        j[k].as_f64()
+            .unwrap_or_else(|| panic!("key {k} missing or not a number: {j}"))
+    };
+    assert_eq!(j["model"], "colour_field");
+    assert_eq!(num("dim"), 2.0);
+    // ω² = (l³ − l) σ/(ρR³), R = 0.005/√π.
+    let r = 0.005 / std::f64::consts::PI.sqrt();
+    let lamb2 = 2.0 * std::f64::consts::PI / (6.0 * 0.0728 / (1000.0 * r.powi(3))).sqrt();
+    assert!((num("lamb_l2_period_s") / lamb2 - 1.0).abs() < 1e-4);
+    let err = num("l2_period_rel_error");
+    assert!((err - (num("l2_period_s") / lamb2 - 1.0)).abs() < 1e-3);
+    assert!((err + 0.568).abs() < 0.05, "l = 2 period error {err}");
+    let released = 0.0728 * (0.02 - 2.0 * std::f64::consts::PI * r);
+    assert!((num("releasable_surface_energy_j") / released - 1.0).abs() < 1e-4);
+    let injected = num("energy_injected_j") / released;
+    assert!(injected > 0.3 && injected < 0.6, "injected {injected} of σΔA");
+    assert_eq!(num("particles_lost"), 0.0);
+}

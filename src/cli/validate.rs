@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use clap::{Args, Subcommand};
 
+use crate::sph::surface_tension::Model;
 use crate::validate::{dambreak, divergence, drop, hydrostatic, variants};
 
 /// Arguments of `pcsph validate`.
@@ -124,6 +125,13 @@ pub enum Case {
         /// End time (default 0.1 s).
         #[arg(long)]
         until: Option<f64>,
+        /// Surface-tension model: surface_energy, colour_field (eqs 16-17) or pair_potential
+        /// (default: the scene's `[physics] surface_tension_model`).
+        #[arg(long)]
+        model: Option<String>,
+        /// 2: the 2D drop (scenes/drop2d.toml, a square becoming a circle); 3: the cube.
+        #[arg(long)]
+        dim: Option<usize>,
         /// Write the report as JSON.
         #[arg(long)]
         json: Option<PathBuf>,
@@ -306,8 +314,21 @@ pub fn run(a: &ValidateArgs) -> crate::Result<()> {
             scene,
             spacing,
             until,
+            model,
+            dim,
             json,
         } => {
+            let model = match model {
+                Some(name) => Some(Model::from_name(name).ok_or_else(|| {
+                    crate::Error::input(
+                        "--model",
+                        "",
+                        format!("is not a surface-tension model (got {name})"),
+                        "give surface_energy, colour_field or pair_potential",
+                    )
+                })?),
+                None => None,
+            };
             if let Some(dx) = spacing {
                 if dx.is_nan() || *dx <= 0.0 {
                     return Err(crate::Error::input(
@@ -318,11 +339,27 @@ pub fn run(a: &ValidateArgs) -> crate::Result<()> {
                     ));
                 }
             }
-            let r = drop::run(scene.as_deref(), *spacing, *until)?;
+            let opts = drop::DropOptions {
+                scene: scene.clone(),
+                spacing: *spacing,
+                until: *until,
+                model,
+                dim: *dim,
+            };
+            let r = drop::run(&opts)?;
             let rep = &r.report;
             println!(
-                "cube drop: {} particles ({} flew off), dx {} m, {} steps, {:.3e} s/step",
-                rep.particles, rep.particles_removed, r.spacing, r.steps, r.s_per_step
+                "{}D drop ({}): {} particles ({} lost), dx {} m, {} steps, {:.3e} s/step",
+                rep.dim, rep.model, rep.particles, rep.particles_lost, r.spacing, r.steps, r.s_per_step
+            );
+            println!(
+                "l = 2 period {:.5} s vs Lamb {:.5} s (rel. error {:+.3}); l = 4 period rel. error {:+.3}",
+                rep.l2_period_s, rep.lamb_l2_period_s, rep.l2_period_rel_error, rep.l4_period_rel_error
+            );
+            println!(
+                "energy injected {:.3e} J ({:.2} % of the releasable σΔA = {:.3e} J; surface energy from {}: {:.3e} -> {:.3e} J)",
+                rep.energy_injected_j, 100.0 * rep.energy_injected_j / rep.releasable_surface_energy_j,
+                rep.releasable_surface_energy_j, rep.surface_energy_source, rep.surface_energy_start_j, rep.surface_energy_end_j
             );
             println!(
                 "period (l = 4 cubic measure) {:.5} s vs Lamb l = 4 {:.5} s, l = 2 {:.5} s; extrema at {:?}",

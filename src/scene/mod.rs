@@ -322,7 +322,7 @@ impl Validator<'_> {
                 self.bad(
                     "physics.surface_tension_model",
                     format!("is not a surface-tension model (got \"{name}\")"),
-                    "give \"pair_potential\" (a pairwise cohesion energy, the default) or \"colour_field\" (the paper's eqs 16-17)",
+                    "give \"colour_field\" (the paper's eqs 16-17, the default), \"surface_energy\" or \"pair_potential\"",
                 )
             })?,
             None => SurfaceModel::default(),
@@ -683,8 +683,8 @@ impl Setup {
     /// Refuse a step the run cannot survive: [`Setup::check_correction_stability`] and
     /// [`Setup::check_capillary_stability`].
     pub fn check_stability(&self) -> Result<()> {
-        self.check_correction_stability()?;
-        self.check_capillary_stability()
+        self.check_capillary_stability()?;
+        self.check_correction_stability()
     }
 
     /// Refuse a time step above the capillary bound of Brackbill et al. (1992)

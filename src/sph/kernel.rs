@@ -82,6 +82,25 @@ impl CubicSpline {
     pub fn grad(&self, rij: Vec3A) -> Vec3A {
         rij * self.grad_factor(rij.length())
     }
+
+    /// The Hessian ∇∇W(x_ij) applied to `d`, for `rij = x_i − x_j` at distance `r`:
+    /// `F d + ((W'' − F)/r²)(x_ij·d) x_ij` with F = W'/r. Even in x_ij. Finite at r = 0.
+    #[inline(always)]
+    pub fn hessian_dot(&self, rij: Vec3A, r: f32, d: Vec3A) -> Vec3A {
+        let q = r * self.inv_h;
+        let s = self.sigma * self.inv_h * self.inv_h;
+        // (W'' − F)/r², per branch, written so that it stays finite as r → 0.
+        let (f, radial) = if q < 1.0 {
+            (s * (-3.0 + 2.25 * q), s * 2.25 * self.inv_h / r.max(1e-30))
+        } else if q < 2.0 {
+            let t = 2.0 - q;
+            let f = -s * 0.75 * t * t / q;
+            (f, (s * 1.5 * t - f) / (r * r))
+        } else {
+            return Vec3A::ZERO;
+        };
+        f * d + (radial * rij.dot(d)) * rij
+    }
 }
 
 #[cfg(test)]
@@ -131,6 +150,15 @@ mod tests {
                 "{fd} vs {}",
                 g.x
             );
+        }
+        // The Hessian against a central difference of the gradient.
+        for &(x, y, z) in &[(0.01, 0.003, -0.002), (0.03, -0.01, 0.02)] {
+            let r = Vec3A::new(x, y, z);
+            let d = Vec3A::new(0.3, -0.5, 0.8);
+            let e = 1e-5;
+            let fd = (k.grad(r + d * e) - k.grad(r - d * e)) / (2.0 * e);
+            let h = k.hessian_dot(r, r.length(), d);
+            assert!((fd - h).length() < 2e-3 * h.length(), "{fd} vs {h}");
         }
         assert_eq!(k.w(0.0521), 0.0);
         assert_eq!(k.grad_factor(0.0521), 0.0);

@@ -13,6 +13,7 @@ pub mod params;
 pub mod solver;
 pub mod stability;
 pub mod stages;
+pub mod surface_energy;
 pub mod surface_tension;
 pub mod terms;
 

@@ -80,6 +80,17 @@ pub fn capillary_dt_bound(rest_density: f32, dx: f32, sigma: f32) -> f64 {
 mod tests {
     use super::*;
 
+    /// The paper's drop: ρ0 = 1000, dx = 0.2 mm, σ = 0.0728: √(500 · 8e-12 / (2π · 0.0728))
+    /// = √(8.745e-9) = 9.351e-5 s, above its dt = 5e-5 s.
+    #[test]
+    fn capillary_bound_of_the_paper_drop() {
+        let b = capillary_dt_bound(1000.0, 0.0002, 0.0728);
+        assert!((b - 9.351e-5).abs() < 1e-8, "{b}");
+        // dt ∝ dx^(3/2): a coarser spacing allows a longer step.
+        let b2 = capillary_dt_bound(1000.0, 0.0008, 0.0728);
+        assert!((b2 / b - 8.0).abs() < 1e-6);
+    }
+
     #[test]
     fn bound_scales_with_inverse_h_squared() {
         let k1 = CubicSpline::new(0.026, 2);

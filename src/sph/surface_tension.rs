@@ -44,6 +44,7 @@ use serde::{Deserialize, Serialize};
 
 use super::kernel::CubicSpline;
 use super::pair_potential::PairPotential;
+use super::surface_energy::{EnergyScratch, SurfaceEnergy};
 use super::terms::PairCtx;
 
 /// Which surface-tension force a run uses (`[physics] surface_tension_model`).
@@ -52,12 +53,19 @@ use super::terms::PairCtx;
 pub enum Model {
     /// Eqs 16–17 of the paper: σ κ n from the colour field, smoothed, its net force and torque
     /// removed. Not derived from an energy: on the plain-lattice cube drop at α = 0.02 it feeds
-    /// the l = 2 mode until the drop breaks up (docs/surface_tension.md).
+    /// the l = 2 mode until the drop breaks up (docs/surface_tension.md). The default: the
+    /// best measured so far.
+    #[default]
     ColourField,
     /// The gradient of a pairwise cohesion energy ([`PairPotential`]): momentum- and
-    /// energy-consistent. The default (docs/surface_tension.md has the measurements).
-    #[default]
+    /// energy-consistent, but on the particle lattice its bulk virial is not zero and the
+    /// static ball holds 8–21× Laplace's jump (docs/surface_tension.md).
     PairPotential,
+    /// The gradient of the colour-gradient energy ([`SurfaceEnergy`]): momentum- and
+    /// energy-consistent, no bulk pressure; but the energy has no term that holds the
+    /// interface's width, and a drop lowers it by spreading its surface
+    /// (docs/surface_tension.md).
+    SurfaceEnergy,
 }
 
 impl Model {
@@ -66,12 +74,13 @@ impl Model {
         match self {
             Model::ColourField => "colour_field",
             Model::PairPotential => "pair_potential",
+            Model::SurfaceEnergy => "surface_energy",
         }
     }
 
     /// The model of `name` (as in [`Model::name`]).
     pub fn from_name(name: &str) -> Option<Model> {
-        [Model::ColourField, Model::PairPotential]
+        [Model::ColourField, Model::PairPotential, Model::SurfaceEnergy]
             .into_iter()
             .find(|m| m.name() == name)
     }
@@ -93,7 +102,17 @@ pub fn add_model_acceleration(
             add_acceleration(ctx, rho, kernel, form, s, acc);
         }
         Model::PairPotential => pair_potential(sigma, ctx, kernel).add_acceleration(ctx, acc),
+        Model::SurfaceEnergy => surface_energy(sigma, ctx, kernel).add_acceleration(
+            ctx,
+            &mut s.energy,
+            acc,
+        ),
     }
+}
+
+/// The [`SurfaceEnergy`] of a run with surface tension `sigma` on `kernel`.
+pub fn surface_energy(sigma: f32, ctx: &PairCtx, kernel: &CubicSpline) -> SurfaceEnergy {
+    SurfaceEnergy::new(sigma, *kernel, ctx.params.spacing)
 }
 
 /// The [`PairPotential`] of a run with surface tension `sigma` on `kernel`'s support.
@@ -116,6 +135,8 @@ pub struct SurfaceScratch {
     pub force: Vec<Vec3A>,
     /// Smoothed (eq 17) surface acceleration, net force and torque removed.
     pub accel: Vec<Vec3A>,
+    /// The sums of [`Model::SurfaceEnergy`].
+    pub energy: EnergyScratch,
 }
 
 impl SurfaceScratch {
@@ -126,6 +147,7 @@ impl SurfaceScratch {
             + vec_bytes(&self.normal)
             + vec_bytes(&self.force)
             + vec_bytes(&self.accel)
+            + self.energy.bytes()
     }
 }
 
@@ -482,14 +504,19 @@ pub(crate) mod tests {
         );
     }
 
+    /// The energy-based models on the same ball (R = 8 dx). Measured: the colour-gradient
+    /// energy holds 1.86× Laplace's jump (R = 6, 8, 10 dx: 1.97, 1.86, 1.78×; in 2D at 8, 12,
+    /// 20 dx: 1.60, 1.69, 1.58×), although its stiffness is summed exactly on the lattice's flat
+    /// face; the pair potential holds 11.6× (R = 6, 8, 10 dx: 9.0, 11.6, 14.2×), nearly the
+    /// same 1,000–1,100 Pa at every radius: the lattice's bulk virial, which the continuum
+    /// offset does not cancel (docs/surface_tension.md).
     #[test]
-    fn pair_potential_ball_probe() {
-        for (dim, r) in [(3, 6.0), (3, 8.0), (3, 10.0), (2, 8.0), (2, 12.0), (2, 20.0)] {
-            let ball = LatticeBall::new(dim, r);
-            let exact = ball.laplace(0.0728);
-            let pp = ball.model_jump(Model::PairPotential, 0.0728);
-            let cf = ball.model_jump(Model::ColourField, 0.0728);
-            eprintln!("{dim}D R={r}dx n={} exact {exact:.2} pair {pp:.2} ({:+.3}) colour {cf:.2} ({:+.3})", ball.x.len(), pp/exact-1.0, cf/exact-1.0);
-        }
+    fn energy_models_on_a_ball_measured() {
+        let ball = LatticeBall::new(3, 8.0);
+        let exact = ball.laplace(0.0728);
+        let energy = ball.model_jump(Model::SurfaceEnergy, 0.0728) / exact;
+        assert!(energy > 1.80 && energy < 1.92, "surface energy: {energy}× Laplace");
+        let pair = ball.model_jump(Model::PairPotential, 0.0728) / exact;
+        assert!(pair > 11.0 && pair < 12.2, "pair potential: {pair}× Laplace");
     }
 }

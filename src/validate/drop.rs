@@ -24,10 +24,37 @@ use serde::Serialize;
 use crate::error::{Error, Result};
 use crate::pipeline::build_solver;
 use crate::scene;
-use crate::sph::surface_tension::{colour_field, SurfaceScratch, NORMAL_THRESHOLD};
+use crate::sph::solver::{det_sum, Solver};
+use crate::sph::surface_tension::{
+    colour_field, pair_potential, surface_energy, Model, SurfaceScratch, NORMAL_THRESHOLD,
+};
 
 /// The shipped scene (embedded so the command works from any directory).
 pub const SCENE: &str = include_str!("../../scenes/drop.toml");
+/// Its 2D counterpart, a square becoming a circle.
+pub const SCENE_2D: &str = include_str!("../../scenes/drop2d.toml");
+
+/// What `pcsph validate drop` runs.
+#[derive(Debug, Clone, Default)]
+pub struct DropOptions {
+    /// A drop scene (default: the shipped scenes/drop.toml, or scenes/drop2d.toml in 2D).
+    pub scene: Option<std::path::PathBuf>,
+    /// Spacing (default: the scene's).
+    pub spacing: Option<f32>,
+    /// End time (default 0.1 s).
+    pub until: Option<f64>,
+    /// Surface-tension model (default: the scene's).
+    pub model: Option<Model>,
+    /// 2 or 3 (default 3; with a scene, the scene's and it must agree).
+    pub dim: Option<usize>,
+}
+
+/// Kinetic plus surface energy is sampled this often (s).
+const ENERGY_EVERY: f64 = 1e-3;
+/// `energy_injected_j` looks at rises over windows up to this long (s)...
+const ENERGY_WINDOW: f64 = 0.05;
+/// ...that start after this time (s), once the cube's first collapse is over.
+const ENERGY_FROM: f64 = 0.1;
 
 /// The JSON report (keys as documented).
 #[derive(Debug, Clone, Serialize)]
@@ -64,6 +91,31 @@ pub struct DropReport {
     pub particles: usize,
     /// Particles removed through the open domain sides (fragments that flew off).
     pub particles_removed: u64,
+    /// Particles at the start minus particles at the end.
+    pub particles_lost: u64,
+    /// The surface-tension model.
+    pub model: String,
+    /// Dimension (2: a square becoming a circle; 3: the cube).
+    pub dim: usize,
+    /// Period of the l = 2 measure (inertia anisotropy) (s); NaN if it has < 2 extrema.
+    pub l2_period_s: f64,
+    /// (l2_period_s − lamb_l2_period_s)/lamb_l2_period_s.
+    pub l2_period_rel_error: f64,
+    /// (period_s − lamb_l4_period_s)/lamb_l4_period_s (the l = 4 measure).
+    pub l4_period_rel_error: f64,
+    /// Largest rise of kinetic plus surface energy over any window of up to 0.05 s starting
+    /// after 0.1 s (J), 0 when it only falls; samples every 1 ms.
+    pub energy_injected_j: f64,
+    /// σ ΔA: the surface energy the block's shape can release by becoming round (J).
+    pub releasable_surface_energy_j: f64,
+    /// How the surface energy is measured: "model" (the model's own energy, for the
+    /// energy-based models) or "colour_gradient" (σ × the block's area × Σ V|∇c| over its
+    /// value at t = 0).
+    pub surface_energy_source: String,
+    /// Surface energy at the start and at the end (J), on that scale.
+    pub surface_energy_start_j: f64,
+    /// Surface energy at the end (J).
+    pub surface_energy_end_j: f64,
 }
 
 /// Everything measured (the JSON report plus details for the table).
@@ -87,10 +139,35 @@ pub struct DropRun {
     pub series: Vec<(f64, f64, f64)>,
 }
 
-/// Lamb's period of mode l for radius r.
+/// Lamb's period of mode l for radius r (3D drop).
 pub fn lamb_period(l: f64, sigma: f64, rho: f64, r: f64) -> f64 {
-    let w2 = l * (l - 1.0) * (l + 2.0) * sigma / (rho * r * r * r);
-    2.0 * std::f64::consts::PI / w2.sqrt()
+    lamb_period_in(3, l, sigma, rho, r)
+}
+
+/// Lamb's period of mode l for radius r in `dim` dimensions: `ω² = l(l−1)(l+2) σ/(ρR³)` for a
+/// drop, `ω² = (l³ − l) σ/(ρR³)` for a 2D (cylindrical) one.
+pub fn lamb_period_in(dim: usize, l: f64, sigma: f64, rho: f64, r: f64) -> f64 {
+    let modal = if dim == 3 {
+        l * (l - 1.0) * (l + 2.0)
+    } else {
+        l * l * l - l
+    };
+    2.0 * std::f64::consts::PI / (modal * sigma / (rho * r * r * r)).sqrt()
+}
+
+/// The largest rise `e[b] − e[a]` over `a < b` with `t[a] ≥ from` and `t[b] − t[a] ≤ window`;
+/// 0 when the series only falls there.
+pub fn largest_rise(t: &[f64], e: &[f64], from: f64, window: f64) -> f64 {
+    let mut best = 0.0f64;
+    for a in (0..t.len()).filter(|&a| t[a] >= from) {
+        for b in a + 1..t.len() {
+            if t[b] - t[a] > window + 1e-12 {
+                break;
+            }
+            best = best.max(e[b] - e[a]);
+        }
+    }
+    best
 }
 
 /// Eigenvalues of a symmetric 3×3 matrix (ascending), analytic.
@@ -122,7 +199,35 @@ fn sym_eigen(a: [[f64; 3]; 3]) -> [f64; 3] {
     e
 }
 
-/// (cubic, aniso) of a set of positions.
+/// (cubic, aniso) of a set of positions in `dim` dimensions. In 2D (z = 0) the l = 4 measure
+/// is `Σ(x⁴+y⁴)/Σr⁴ − 3/4` (0 for a circle) and the l = 2 one `(λ_max − λ_min)/λ_mean` of the
+/// second moments Σ d dᵀ (the 3D inertia tensor of a flat set is never isotropic).
+pub fn shape_measures_in(x: &[Vec3A], dim: usize) -> (f64, f64) {
+    if dim == 3 {
+        return shape_measures(x);
+    }
+    let n = x.len().max(1) as f64;
+    let c = x.iter().fold([0.0f64; 2], |s, p| [s[0] + p.x as f64, s[1] + p.y as f64]);
+    let c = [c[0] / n, c[1] / n];
+    let (mut s4, mut r4, mut xx, mut yy, mut xy) = (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    for p in x {
+        let (dx, dy) = (p.x as f64 - c[0], p.y as f64 - c[1]);
+        let r2 = dx * dx + dy * dy;
+        s4 += dx.powi(4) + dy.powi(4);
+        r4 += r2 * r2;
+        xx += dx * dx;
+        yy += dy * dy;
+        xy += dx * dy;
+    }
+    let mean = 0.5 * (xx + yy);
+    let spread = (0.25 * (xx - yy).powi(2) + xy * xy).sqrt();
+    (
+        s4 / r4.max(1e-300) - 0.75,
+        2.0 * spread / mean.max(1e-300),
+    )
+}
+
+/// (cubic, aniso) of a set of positions (3D).
 pub fn shape_measures(x: &[Vec3A]) -> (f64, f64) {
     let n = x.len().max(1) as f64;
     let c = x.iter().fold([0.0f64; 3], |s, p| {
@@ -197,17 +302,67 @@ fn period_from(ext: &[f64]) -> f64 {
     2.0 * (ext[ext.len() - 1] - ext[0]) / (ext.len() - 1) as f64
 }
 
-/// Run the drop of `scene` (default: the shipped `scenes/drop.toml`) at `spacing` (default: the
-/// scene's) until `until` (default 0.1 s).
-pub fn run(scene: Option<&Path>, spacing: Option<f32>, until: Option<f64>) -> Result<DropRun> {
-    let mut setup = match scene {
+/// The surface energy of the drop now (J), by `model`'s own energy where it has one, else σ ×
+/// the colour-gradient area estimate (`colour_area`: Σ V|∇c| at t = 0 and the block's area).
+fn surface_energy_now(s: &Solver, model: Model, colour_area: (f64, f64)) -> f64 {
+    let ctx = s.ctx();
+    let sigma = s.surface_tension;
+    match model {
+        Model::SurfaceEnergy => {
+            let e = surface_energy(sigma, &ctx, &s.kernel);
+            let mut sc = Default::default();
+            e.gather(&ctx, &mut sc);
+            e.energy(&sc, s.params.mass / s.params.rest_density)
+        }
+        Model::PairPotential => pair_potential(sigma, &ctx, &s.kernel).energy(&ctx),
+        Model::ColourField => {
+            let (s0, area0) = colour_area;
+            sigma as f64 * area0 * colour_gradient_integral(s) / s0
+        }
+    }
+}
+
+/// Σ V_i |∇c_i| with V = m/ρ: proportional to the surface's area.
+fn colour_gradient_integral(s: &Solver) -> f64 {
+    let mut sc = SurfaceScratch::default();
+    colour_field(&s.ctx(), &s.particles.rho, &s.kernel, &mut sc, false);
+    let (m, rho) = (s.params.mass as f64, &s.particles.rho);
+    det_sum(rho.len(), |i| m / rho[i] as f64 * sc.normal[i].length() as f64)
+}
+
+/// Run the drop (see [`DropOptions`]; the end time defaults to 0.1 s).
+pub fn run(opts: &DropOptions) -> Result<DropRun> {
+    let dim = opts.dim.unwrap_or(3);
+    if dim != 2 && dim != 3 {
+        return Err(Error::input(
+            "--dim",
+            "",
+            format!("must be 2 or 3 (got {dim})"),
+            "give --dim 2 (a square becoming a circle) or --dim 3 (the paper's cube)",
+        ));
+    }
+    let mut setup = match &opts.scene {
         Some(path) => scene::load(path)?,
+        None if dim == 2 => scene::parse(Path::new("scenes/drop2d.toml"), SCENE_2D)?,
         None => scene::parse(Path::new("scenes/drop.toml"), SCENE)?,
     };
-    if let Some(dx) = spacing {
+    if opts.dim.is_some_and(|d| d != setup.params.dim) {
+        return Err(Error::input(
+            &setup.path,
+            "dim",
+            format!("the scene is {}D, --dim asks for {dim}D", setup.params.dim),
+            "drop --dim, or give a scene of that dimension",
+        ));
+    }
+    let dim = setup.params.dim;
+    if let Some(dx) = opts.spacing {
         setup = setup.with_spacing(dx)?;
     }
-    let until = until.unwrap_or(0.1);
+    if let Some(m) = opts.model {
+        setup.surface_tension_model = m;
+    }
+    let model = setup.surface_tension_model;
+    let until = opts.until.unwrap_or(0.1);
     if !(until > 0.0 && until.is_finite()) {
         return Err(Error::input(
             "--until",
@@ -219,12 +374,24 @@ pub fn run(scene: Option<&Path>, spacing: Option<f32>, until: Option<f64>) -> Re
     let sigma = setup.surface_tension as f64;
     let rho0 = setup.params.rest_density as f64;
     let f = &setup.fluids[0];
-    let side = (f.max - f.min).x as f64;
-    let radius = (3.0 * side.powi(3) / (4.0 * std::f64::consts::PI)).cbrt();
+    let size = f.max - f.min;
+    let (side_x, side_y) = (size.x as f64, size.y as f64);
+    let pi = std::f64::consts::PI;
+    // The equivalent radius and the block's and the round shape's areas.
+    let (radius, block_area, round_area) = if dim == 3 {
+        let side_z = size.z as f64;
+        let r = (3.0 * side_x * side_y * side_z / (4.0 * pi)).cbrt();
+        let a = 2.0 * (side_x * side_y + side_y * side_z + side_z * side_x);
+        (r, a, 4.0 * pi * r * r)
+    } else {
+        let r = (side_x * side_y / pi).sqrt();
+        (r, 2.0 * (side_x + side_y), 2.0 * pi * r)
+    };
     let dt = setup.max_dt();
     let mut solver = build_solver(&setup)?;
+    let n0 = solver.particles.len() as u64;
     let v0 = solver.summary().total_volume;
-    let surface = |s: &crate::sph::solver::Solver| -> f64 {
+    let surface = |s: &Solver| -> f64 {
         let mut sc = SurfaceScratch::default();
         colour_field(&s.ctx(), &s.particles.rho, &s.kernel, &mut sc, false);
         let lim = NORMAL_THRESHOLD / s.params.h;
@@ -240,20 +407,37 @@ pub fn run(scene: Option<&Path>, spacing: Option<f32>, until: Option<f64>) -> Re
         1.0 - var.sqrt() / m.max(1e-300)
     };
     let sphericity_0 = surface(&solver);
+    let colour_area = (colour_gradient_integral(&solver), block_area);
+    let energy_source = match model {
+        Model::ColourField => "colour_gradient",
+        _ => "model",
+    };
     let mut series = vec![{
-        let (a, b) = shape_measures(&solver.particles.x);
+        let (a, b) = shape_measures_in(&solver.particles.x, dim);
         (0.0, a, b)
     }];
     let mut ke = vec![solver.kinetic_energy()];
+    let es0 = surface_energy_now(&solver, model, colour_area);
+    let (mut e_t, mut e_tot) = (vec![0.0], vec![ke[0] + es0]);
+    let mut es_end = es0;
     let nsteps = (until / dt).round().max(1.0) as u64;
+    let energy_every = ((ENERGY_EVERY / dt).round() as u64).max(1);
     let avg_from = (0.7 * nsteps as f64) as u64;
     let (mut p_sum, mut p_n) = (0.0f64, 0u64);
+    let mut surface_s = 0.0f64;
     let started = Instant::now();
     for k in 1..=nsteps {
         solver.step(dt).map_err(Error::Unstable)?;
-        let (a, b) = shape_measures(&solver.particles.x);
+        let (a, b) = shape_measures_in(&solver.particles.x, dim);
         series.push((k as f64 * dt, a, b));
         ke.push(solver.kinetic_energy());
+        if k % energy_every == 0 || k == nsteps {
+            let t0 = Instant::now();
+            es_end = surface_energy_now(&solver, model, colour_area);
+            surface_s += t0.elapsed().as_secs_f64();
+            e_t.push(k as f64 * dt);
+            e_tot.push(ke[ke.len() - 1] + es_end);
+        }
         if k >= avg_from {
             let x = &solver.particles.x;
             let c = x.iter().fold(Vec3A::ZERO, |s, &p| s + p) / x.len() as f32;
@@ -270,7 +454,8 @@ pub fn run(scene: Option<&Path>, spacing: Option<f32>, until: Option<f64>) -> Re
             }
         }
     }
-    let s_per_step = started.elapsed().as_secs_f64() / nsteps as f64;
+    // Time per step without the energy samples (a measurement, not the solver's work).
+    let s_per_step = (started.elapsed().as_secs_f64() - surface_s) / nsteps as f64;
     let ts: Vec<f64> = series.iter().map(|s| s.0).collect();
     let cubic: Vec<f64> = series.iter().map(|s| s.1).collect();
     let aniso: Vec<f64> = series.iter().map(|s| s.2).collect();
@@ -279,14 +464,19 @@ pub fn run(scene: Option<&Path>, spacing: Option<f32>, until: Option<f64>) -> Re
     let (_, settle_time_l2) = settling(&ts, &aniso, 0.1);
     let ext = before(extrema(&ts, &cubic, w), settle_time);
     let ext2 = before(extrema(&ts, &aniso, w), settle_time_l2);
-    let laplace = 2.0 * sigma / radius;
+    let laplace = (dim as f64 - 1.0) * sigma / radius;
     let p_in = p_sum / p_n.max(1) as f64;
     let v1 = solver.summary().total_volume;
+    let (lamb2, lamb4) = (
+        lamb_period_in(dim, 2.0, sigma, rho0, radius),
+        lamb_period_in(dim, 4.0, sigma, rho0, radius),
+    );
+    let (period4, period2) = (period_from(&ext), period_from(&ext2));
     Ok(DropRun {
         report: DropReport {
-            period_s: period_from(&ext),
-            lamb_l2_period_s: lamb_period(2.0, sigma, rho0, radius),
-            lamb_l4_period_s: lamb_period(4.0, sigma, rho0, radius),
+            period_s: period4,
+            lamb_l2_period_s: lamb2,
+            lamb_l4_period_s: lamb4,
             sphericity: surface(&solver),
             laplace_rel_error: (p_in - laplace) / laplace,
             volume_change: (v1 - v0) / v0,
@@ -299,11 +489,22 @@ pub fn run(scene: Option<&Path>, spacing: Option<f32>, until: Option<f64>) -> Re
             kinetic_energy_end_j: *ke.last().unwrap_or(&f64::NAN),
             particles: solver.particles.len(),
             particles_removed: solver.removed_particles,
+            particles_lost: n0 - solver.particles.len() as u64,
+            model: model.name().into(),
+            dim,
+            l2_period_s: period2,
+            l2_period_rel_error: (period2 - lamb2) / lamb2,
+            l4_period_rel_error: (period4 - lamb4) / lamb4,
+            energy_injected_j: largest_rise(&e_t, &e_tot, ENERGY_FROM, ENERGY_WINDOW),
+            releasable_surface_energy_j: sigma * (block_area - round_area),
+            surface_energy_source: energy_source.into(),
+            surface_energy_start_j: es0,
+            surface_energy_end_j: es_end,
         },
         spacing: solver.params.spacing as f64,
         steps: solver.steps,
         s_per_step,
-        period_l2_s: period_from(&ext2),
+        period_l2_s: period2,
         pressure: (p_in, laplace),
         extrema: ext,
         series,
