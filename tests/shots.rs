@@ -351,7 +351,12 @@ fn a_step_above_the_capillary_bound_is_refused() {
     assert!(text.contains("dt = \"5e-5 s\""));
     std::fs::write(&scene, text.replace("dt = \"5e-5 s\"", "dt = \"2e-4 s\"")).unwrap();
     let out = dir.path().join("run");
-    let o = pcsph(&["run", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let o = pcsph(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(1));
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(
@@ -371,7 +376,15 @@ fn validate_drop_in_2d_reports_period_energy_and_losses() {
     let dir = tempfile::tempdir().unwrap();
     let json = dir.path().join("drop2d.json");
     let o = pcsph(&[
-        "validate", "drop", "--dim", "2", "--spacing", "0.0005", "--until", "0.5", "--json",
+        "validate",
+        "drop",
+        "--dim",
+        "2",
+        "--spacing",
+        "0.0005",
+        "--until",
+        "0.5",
+        "--json",
         json.to_str().unwrap(),
     ]);
     ok(&o, "validate drop --dim 2");
@@ -393,6 +406,9 @@ fn validate_drop_in_2d_reports_period_energy_and_losses() {
     let released = 0.0728 * (0.02 - 2.0 * std::f64::consts::PI * r);
     assert!((num("releasable_surface_energy_j") / released - 1.0).abs() < 1e-4);
     let injected = num("energy_injected_j") / released;
-    assert!(injected > 0.3 && injected < 0.6, "injected {injected} of σΔA");
+    assert!(
+        injected > 0.3 && injected < 0.6,
+        "injected {injected} of σΔA"
+    );
     assert_eq!(num("particles_lost"), 0.0);
 }

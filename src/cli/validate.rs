@@ -350,7 +350,13 @@ pub fn run(a: &ValidateArgs) -> crate::Result<()> {
             let rep = &r.report;
             println!(
                 "{}D drop ({}): {} particles ({} lost), dx {} m, {} steps, {:.3e} s/step",
-                rep.dim, rep.model, rep.particles, rep.particles_lost, r.spacing, r.steps, r.s_per_step
+                rep.dim,
+                rep.model,
+                rep.particles,
+                rep.particles_lost,
+                r.spacing,
+                r.steps,
+                r.s_per_step
             );
             println!(
                 "l = 2 period {:.5} s vs Lamb {:.5} s (rel. error {:+.3}); l = 4 period rel. error {:+.3}",

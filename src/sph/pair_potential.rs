@@ -100,7 +100,8 @@ impl PairPotential {
         if u > 0.5 {
             return outer;
         }
-        let inner = 2.0 * (spline_integral(0.5) - spline_integral(u)) - self.offset as f64 * (0.5 - u);
+        let inner =
+            2.0 * (spline_integral(0.5) - spline_integral(u)) - self.offset as f64 * (0.5 - u);
         outer + inner
     }
 
@@ -160,13 +161,19 @@ mod tests {
                 virial += c * u.powi(dim as i32) / n as f64;
                 scale += c.abs() * u.powi(dim as i32) / n as f64;
             }
-            assert!(virial.abs() < 1e-4 * scale, "{dim}D virial {virial} of {scale}");
+            assert!(
+                virial.abs() < 1e-4 * scale,
+                "{dim}D virial {virial} of {scale}"
+            );
             // −dφ/dr = −A C: central difference of the potential.
             for r in [0.1e-3f32, 0.3e-3, 0.49e-3, 0.51e-3, 0.8e-3] {
                 let dr = 1e-7;
                 let slope = (p.potential(r + dr) - p.potential(r - dr)) / (2.0 * dr as f64);
                 let force = p.energy / 1e-3 * p.shape(r / 1e-3) as f64;
-                assert!((slope - force).abs() < 1e-3 * force.abs().max(1e-12), "{r}: {slope} {force}");
+                assert!(
+                    (slope - force).abs() < 1e-3 * force.abs().max(1e-12),
+                    "{r}: {slope} {force}"
+                );
             }
             assert_eq!(p.potential(1e-3), 0.0);
         }

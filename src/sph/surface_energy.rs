@@ -129,7 +129,11 @@ impl SurfaceEnergy {
             let g2 = g.length_squared();
             // Below the floor the volume 1/d̂ stops growing: E = |ĝ|²/floor³ there, whose
             // derivative has no d term (b = 0). Continuous in the positions.
-            let (d, bd) = if d > DENSITY_FLOOR { (d, 1.0) } else { (DENSITY_FLOOR, 0.0) };
+            let (d, bd) = if d > DENSITY_FLOOR {
+                (d, 1.0)
+            } else {
+                (DENSITY_FLOOR, 0.0)
+            };
             let d3 = d * d * d;
             *out = (g / d3, bd * 1.5 * g2 / (d3 * d), g2 / d3);
         });
@@ -204,7 +208,10 @@ mod tests {
                     let fd = -(energy_at(e) - energy_at(-e)) / (2.0 * e as f64);
                     let f = (m * acc[i][axis]) as f64;
                     let scale = (m * acc[i].length()) as f64;
-                    assert!((fd - f).abs() < 0.01 * scale, "{dim}D particle {i} axis {axis}: -dE/dx {fd:.4e} vs F {f:.4e}");
+                    assert!(
+                        (fd - f).abs() < 0.01 * scale,
+                        "{dim}D particle {i} axis {axis}: -dE/dx {fd:.4e} vs F {f:.4e}"
+                    );
                 }
             }
         }

@@ -80,9 +80,13 @@ impl Model {
 
     /// The model of `name` (as in [`Model::name`]).
     pub fn from_name(name: &str) -> Option<Model> {
-        [Model::ColourField, Model::PairPotential, Model::SurfaceEnergy]
-            .into_iter()
-            .find(|m| m.name() == name)
+        [
+            Model::ColourField,
+            Model::PairPotential,
+            Model::SurfaceEnergy,
+        ]
+        .into_iter()
+        .find(|m| m.name() == name)
     }
 }
 
@@ -102,11 +106,9 @@ pub fn add_model_acceleration(
             add_acceleration(ctx, rho, kernel, form, s, acc);
         }
         Model::PairPotential => pair_potential(sigma, ctx, kernel).add_acceleration(ctx, acc),
-        Model::SurfaceEnergy => surface_energy(sigma, ctx, kernel).add_acceleration(
-            ctx,
-            &mut s.energy,
-            acc,
-        ),
+        Model::SurfaceEnergy => {
+            surface_energy(sigma, ctx, kernel).add_acceleration(ctx, &mut s.energy, acc)
+        }
     }
 }
 
@@ -469,7 +471,15 @@ pub(crate) mod tests {
             let mut acc = vec![Vec3A::ZERO; self.x.len()];
             let mut s = SurfaceScratch::default();
             let ctx = self.ctx();
-            add_model_acceleration(model, sigma, &ctx, &self.rho, &self.kernel, &mut s, &mut acc);
+            add_model_acceleration(
+                model,
+                sigma,
+                &ctx,
+                &self.rho,
+                &self.kernel,
+                &mut s,
+                &mut acc,
+            );
             self.pressure_jump(&acc)
         }
     }
@@ -486,7 +496,14 @@ pub(crate) mod tests {
             let mut acc = vec![Vec3A::ZERO; ball.x.len()];
             let mut s = SurfaceScratch::default();
             let model = (sigma, Curvature::NormalDivergence, scale);
-            add_acceleration(&ball.ctx(), &ball.rho, &ball.kernel, model, &mut s, &mut acc);
+            add_acceleration(
+                &ball.ctx(),
+                &ball.rho,
+                &ball.kernel,
+                model,
+                &mut s,
+                &mut acc,
+            );
             ball.pressure_jump(&acc)
         };
         let exact = ball.laplace(sigma as f64);
@@ -515,8 +532,14 @@ pub(crate) mod tests {
         let ball = LatticeBall::new(3, 8.0);
         let exact = ball.laplace(0.0728);
         let energy = ball.model_jump(Model::SurfaceEnergy, 0.0728) / exact;
-        assert!(energy > 1.80 && energy < 1.92, "surface energy: {energy}× Laplace");
+        assert!(
+            energy > 1.80 && energy < 1.92,
+            "surface energy: {energy}× Laplace"
+        );
         let pair = ball.model_jump(Model::PairPotential, 0.0728) / exact;
-        assert!(pair > 11.0 && pair < 12.2, "pair potential: {pair}× Laplace");
+        assert!(
+            pair > 11.0 && pair < 12.2,
+            "pair potential: {pair}× Laplace"
+        );
     }
 }

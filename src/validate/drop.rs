@@ -207,7 +207,9 @@ pub fn shape_measures_in(x: &[Vec3A], dim: usize) -> (f64, f64) {
         return shape_measures(x);
     }
     let n = x.len().max(1) as f64;
-    let c = x.iter().fold([0.0f64; 2], |s, p| [s[0] + p.x as f64, s[1] + p.y as f64]);
+    let c = x
+        .iter()
+        .fold([0.0f64; 2], |s, p| [s[0] + p.x as f64, s[1] + p.y as f64]);
     let c = [c[0] / n, c[1] / n];
     let (mut s4, mut r4, mut xx, mut yy, mut xy) = (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
     for p in x {
@@ -221,10 +223,7 @@ pub fn shape_measures_in(x: &[Vec3A], dim: usize) -> (f64, f64) {
     }
     let mean = 0.5 * (xx + yy);
     let spread = (0.25 * (xx - yy).powi(2) + xy * xy).sqrt();
-    (
-        s4 / r4.max(1e-300) - 0.75,
-        2.0 * spread / mean.max(1e-300),
-    )
+    (s4 / r4.max(1e-300) - 0.75, 2.0 * spread / mean.max(1e-300))
 }
 
 /// (cubic, aniso) of a set of positions (3D).
@@ -327,7 +326,9 @@ fn colour_gradient_integral(s: &Solver) -> f64 {
     let mut sc = SurfaceScratch::default();
     colour_field(&s.ctx(), &s.particles.rho, &s.kernel, &mut sc, false);
     let (m, rho) = (s.params.mass as f64, &s.particles.rho);
-    det_sum(rho.len(), |i| m / rho[i] as f64 * sc.normal[i].length() as f64)
+    det_sum(rho.len(), |i| {
+        m / rho[i] as f64 * sc.normal[i].length() as f64
+    })
 }
 
 /// Run the drop (see [`DropOptions`]; the end time defaults to 0.1 s).
