@@ -312,7 +312,7 @@ fn validate_drop_json_reports_a_drop_that_rounds_off_and_settles() {
         json.to_str().unwrap(),
     ]);
     ok(&o, "validate drop");
-    assert!(String::from_utf8_lossy(&o.stdout).contains("1000 particles (0 flew off)"));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("1000 particles (0 lost)"));
     let j: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     let num = |k: &str| {
