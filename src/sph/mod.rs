@@ -8,10 +8,12 @@ pub mod bao2009_correction;
 pub mod iisph;
 pub mod kernel;
 pub mod neighbors;
+pub mod pair_potential;
 pub mod params;
 pub mod solver;
 pub mod stability;
 pub mod stages;
+pub mod surface_energy;
 pub mod surface_tension;
 pub mod terms;
 
