@@ -1,7 +1,7 @@
 //! The only place that wires scene → terrain/geometry → boundary → solver → sinks.
 
 use crate::boundary::grid::GridSpec;
-use std::io::{IsTerminal, Write};
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
@@ -157,6 +157,16 @@ pub fn seed_is_free(solid: Option<&dyn SignedDistance>, pos: Vec3A, dx: f32) -> 
     solid.is_none_or(|s| s.distance_bounded(pos, dx) >= crate::boundary::grid::SEED_CLEARANCE * dx)
 }
 
+/// Lattice points of fluid block `k` along x, y, z (1 beyond the scene's dimension).
+pub fn block_dims(setup: &Setup, k: usize) -> [usize; 3] {
+    let (p, f) = (&setup.params, &setup.fluids[k]);
+    let mut n = [1usize; 3];
+    for (a, na) in n.iter_mut().enumerate().take(p.dim) {
+        *na = ((f.max[a] - f.min[a]) / p.spacing).round() as usize;
+    }
+    n
+}
+
 /// The seed lattice of fluid block `k`: cell centres at the spacing, x fastest (an indexed
 /// parallel iterator, so that callers filter it with [`seed_is_free`] in parallel and keep
 /// the lattice order: on a mesh obstacle the exact queries are most of the seeding's time).
@@ -166,10 +176,7 @@ pub fn block_lattice(
 ) -> Result<impl IndexedParallelIterator<Item = Vec3A> + '_> {
     let (p, f) = (&setup.params, &setup.fluids[k]);
     let dx = p.spacing;
-    let mut n = [1usize; 3];
-    for (a, na) in n.iter_mut().enumerate().take(p.dim) {
-        *na = ((f.max[a] - f.min[a]) / dx).round() as usize;
-    }
+    let n = block_dims(setup, k);
     if n.iter().take(p.dim).any(|&c| c == 0) {
         return Err(Error::input(
             &setup.path,
@@ -372,11 +379,13 @@ pub fn run(setup: &Setup, opts: &RunOptions) -> Result<RunManifest> {
         .cache_dir
         .clone()
         .unwrap_or_else(crate::boundary::cache::default_dir);
+    crate::workflow::cost::check_memory(&setup)?;
     let (mut solver, boundary_build) = build_solver_cached(&setup, &cache_dir)?;
     let out = opts
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&setup.name));
+    let _lock = crate::run_lock::RunLock::acquire(&out)?;
     let resumed = if opts.resume {
         Some(crate::checkpoint::resume(&out, &setup, &mut solver)?)
     } else {
@@ -410,22 +419,10 @@ pub fn run(setup: &Setup, opts: &RunOptions) -> Result<RunManifest> {
     let nframes = (end * setup.fps + 1e-9).floor() as usize;
     let mut progress = Progress::new(nframes, opts.quiet);
     let stats_path = out.join("stats.csv");
-    let stats_file = std::fs::OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(&stats_path)
-        .map_err(|e| Error::io(&stats_path, e))?;
-    let mut stats = std::io::BufWriter::new(stats_file);
+    let mut stats = crate::stats_csv::StatsCsv::open(&stats_path, resumed.is_none())?;
     let (mut manifest, first_frame, wall_before) = match resumed {
         Some(r) => (r.manifest, r.next_frame, r.wall_s),
-        None => {
-            writeln!(
-                stats,
-                "step,time,dt,particles,max_density_error,max_speed,iterations,first_max_dp,last_max_dp"
-            )
-            .map_err(|e| Error::io(&stats_path, e))?;
-            (new_manifest(&setup, &solver, boundary_build), 0, 0.0)
-        }
+        None => (new_manifest(&setup, &solver, boundary_build), 0, 0.0),
     };
     // Wall time counts on from where a resumed run left off.
     let started = started
@@ -447,19 +444,10 @@ pub fn run(setup: &Setup, opts: &RunOptions) -> Result<RunManifest> {
             let dt = solver.preferred_dt().min(t_frame - solver.time);
             match solver.step(dt) {
                 Ok(rep) => {
-                    let (it, a, b) = rep
-                        .correction
-                        .map(|c| (c.iterations, c.first_max_dp, c.last_max_dp))
-                        .unwrap_or((0, 0.0, 0.0));
-                    let (de, vmax) = solver.extremes();
-                    let _ = writeln!(
-                        stats,
-                        "{},{:.9},{:.6e},{},{de:.6e},{vmax:.6e},{it},{a:.6e},{b:.6e}",
-                        solver.steps,
-                        solver.time,
-                        dt,
-                        solver.particles.len()
-                    );
+                    if let Err(e) = stats.row(&solver, dt, &rep) {
+                        result = Err(e);
+                        break 'frames;
+                    }
                 }
                 Err(d) => {
                     result = Err(Error::Unstable(d));
@@ -469,6 +457,11 @@ pub fn run(setup: &Setup, opts: &RunOptions) -> Result<RunManifest> {
             if (t_frame - solver.time).abs() < 1e-9 {
                 solver.time = t_frame;
             }
+        }
+        // The rows of the frame's steps reach the disk before the frame is recorded.
+        if let Err(e) = stats.flush() {
+            result = Err(e);
+            break 'frames;
         }
         let sum = solver.summary();
         let t = Instant::now();
@@ -507,7 +500,9 @@ pub fn run(setup: &Setup, opts: &RunOptions) -> Result<RunManifest> {
         progress.frame(k, format!("t = {t_frame:.3} s, step {}", solver.steps));
     }
     progress.finish();
-    let _ = stats.flush();
+    if let (Err(e), Ok(())) = (stats.flush(), &result) {
+        result = Err(e);
+    }
     for s in sinks.iter_mut() {
         s.finish()?;
     }
@@ -518,10 +513,13 @@ pub fn run(setup: &Setup, opts: &RunOptions) -> Result<RunManifest> {
             manifest.status = "unstable".into();
             manifest.failure = Some((**d).clone());
         }
-        Err(_) => manifest.status = "interrupted".into(),
+        Err(Error::Interrupted { .. }) => manifest.status = "interrupted".into(),
+        Err(_) => manifest.status = "failed".into(),
     }
-    write_manifest(&out, &manifest)?;
+    // The error that stopped the run comes first (on a full disk run.json may fail too).
+    let written = write_manifest(&out, &manifest);
     result?;
+    written?;
     Ok(manifest)
 }
 

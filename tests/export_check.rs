@@ -240,15 +240,3 @@ fn particles_inside_a_solid_are_reported() {
     let none = |_: Vec3A| 1.0;
     pcsph::export::check::check_run_with_solid(dir.path(), &none, 0.0).unwrap();
 }
-
-#[test]
-fn early_stop_leaves_only_whole_frames_and_a_valid_pvd() {
-    let dir = tempfile::tempdir().unwrap();
-    write_run(dir.path(), 2);
-    let names: Vec<String> = std::fs::read_dir(dir.path().join("vtk"))
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    assert_eq!(names.len(), 2, "no temporary files left: {names:?}");
-    assert_eq!(read_pvd(&dir.path().join("frames.pvd")).unwrap().len(), 2);
-}

@@ -4,7 +4,7 @@
 //! that was never stopped.
 
 use std::path::Path;
-use std::process::{Command, Stdio};
+use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 fn bin() -> Command {
@@ -19,20 +19,19 @@ fn frames_written(run: &Path) -> usize {
         .unwrap_or(0)
 }
 
-#[test]
-fn sigint_stops_the_run_cleanly_with_complete_frames() {
-    let dir = tempfile::tempdir().unwrap();
-    let run = dir.path().join("run");
+/// The 2D dam break (0.9 s, 46 frames, ~20 s on 2 threads) started into `run`, once it has
+/// written `frames` frames.
+fn dambreak_running(run: &Path, frames: usize) -> Child {
     let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/dambreak2d.toml");
     let mut child = bin()
         .args(["run", "-q", "--threads", "2", "--out"])
-        .arg(&run)
+        .arg(run)
         .arg(&scene)
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
     let t0 = Instant::now();
-    while frames_written(&run) < 3 {
+    while frames_written(run) < frames {
         assert!(
             t0.elapsed() < Duration::from_secs(120),
             "no frames after 2 minutes"
@@ -43,11 +42,24 @@ fn sigint_stops_the_run_cleanly_with_complete_frames() {
         );
         std::thread::sleep(Duration::from_millis(20));
     }
+    child
+}
+
+fn signal(child: &Child, sig: &str) {
     let kill = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
+        .args([sig, &child.id().to_string()])
         .status()
         .unwrap();
     assert!(kill.success());
+}
+
+#[test]
+fn sigint_stops_the_run_cleanly_with_complete_frames() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/dambreak2d.toml");
+    let child = dambreak_running(&run, 3);
+    signal(&child, "-INT");
     let out = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(130), "{err}");
@@ -198,4 +210,116 @@ fn resume_refuses_another_scene_spacing_or_a_missing_run_with_exit_1() {
             .arg(&scene),
     );
     assert_eq!(manifest_of(&run)["frames"].as_array().unwrap().len(), 4);
+}
+
+fn check(run: &Path) -> (Option<i32>, String) {
+    let o = bin().arg("check").arg(run).output().unwrap();
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    (o.status.code(), text)
+}
+
+#[test]
+fn a_second_run_or_resume_into_a_live_run_directory_is_refused_naming_its_pid() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/dambreak2d.toml");
+    let mut child = dambreak_running(&run, 1);
+    let pid = child.id();
+    let (code, text) = check(&run);
+    assert_eq!(code, Some(0), "{text}");
+    assert!(text.contains(&format!("ok (running, pid {pid}")), "{text}");
+    for extra in [&["--preview", "--until", "0.04"][..], &["--resume"][..]] {
+        let o = bin()
+            .args(["run", "-q", "--out"])
+            .arg(&run)
+            .args(extra)
+            .arg(&scene)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{extra:?}: {err}");
+        for want in [
+            &format!("pid {pid}"),
+            "another pcsph run",
+            "run.lock",
+            "Fix:",
+        ] {
+            assert!(err.contains(want), "{extra:?}: {want:?} not in {err}");
+        }
+    }
+    assert!(child.try_wait().unwrap().is_none(), "the first run goes on");
+    signal(&child, "-KILL");
+    child.wait().unwrap();
+    // The lock died with its process: a new run into the directory starts afresh.
+    run_ok(
+        bin()
+            .args(["run", "-q", "--preview", "--until", "0.04", "--out"])
+            .arg(&run)
+            .arg(&scene),
+    );
+    let (code, text) = check(&run);
+    assert_eq!(code, Some(0), "{text}");
+    assert!(text.contains("ok (completed)"), "{text}");
+    assert_eq!(frames_written(&run), 3);
+}
+
+#[test]
+fn early_stop_leaves_only_whole_frames_and_a_valid_pvd() {
+    // A run killed outright (SIGKILL: no handler runs, run.json stays "running").
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    let mut child = dambreak_running(&run, 3);
+    signal(&child, "-KILL");
+    child.wait().unwrap();
+    let m = manifest_of(&run);
+    assert_eq!(m["status"], "running");
+    let frames = m["frames"].as_array().unwrap();
+    let last = frames.len() - 1;
+    assert!(
+        frames.len() >= 3 && frames.len() < 46,
+        "{} frames",
+        frames.len()
+    );
+    let (code, text) = check(&run);
+    assert_eq!(code, Some(0), "{text}");
+    assert!(!text.contains(": ok ("), "{text}");
+    let t_last = frames[last]["time"].as_f64().unwrap();
+    for want in [
+        "incomplete".to_string(),
+        "killed or crashed".into(),
+        format!("last whole frame: {last} at t = {t_last} s"),
+        "--resume".into(),
+    ] {
+        assert!(text.contains(&want), "{want:?} not in {text}");
+    }
+    // Every listed frame reads back whole (the check read each .vtu and .ply); frames.pvd lists
+    // them, plus at most the one being written when the process died.
+    let pvd = pcsph::export::pvd::read_pvd(&run.join("frames.pvd")).unwrap();
+    assert!(
+        pvd.len() == frames.len() || pvd.len() == frames.len() + 1,
+        "{} datasets, {} frames",
+        pvd.len(),
+        frames.len()
+    );
+    for (e, f) in pvd.iter().zip(frames) {
+        assert_eq!(e.time, f["time"].as_f64().unwrap());
+        let files = f["files"].as_array().unwrap();
+        assert!(files.iter().any(|x| x == e.file.as_str()), "{}", e.file);
+    }
+    // The dead run's directory takes a resume, which completes it.
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/dambreak2d.toml");
+    run_ok(
+        bin()
+            .args(["run", "-q", "--resume", "--until", "0.2", "--out"])
+            .arg(&run)
+            .arg(&scene),
+    );
+    let (code, text) = check(&run);
+    assert_eq!(code, Some(0), "{text}");
+    assert!(text.contains("ok (completed)"), "{text}");
+    assert_eq!(frames_written(&run), 11);
 }

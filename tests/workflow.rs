@@ -220,3 +220,50 @@ fn dem_shot_end_to_end_with_cost_estimate() {
     assert_eq!(f.positions.len(), m.frames[0].particles);
     assert!(f.field("velocity").is_some());
 }
+
+#[test]
+fn a_spacing_too_fine_for_the_memory_is_refused_before_anything_is_written() {
+    // The 2D dam break (adaptive dt, so that the correction's stability check passes at any
+    // spacing) at 10 µm: 2·10¹⁰ particles, ~8 TB at the ~400 B/particle its solver holds.
+    let dir = tempfile::tempdir().unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(root.join("scenes/dambreak2d.toml")).unwrap();
+    let text: String = text
+        .lines()
+        .filter(|l| !l.starts_with("dt = "))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let scene = dir.path().join("fine.toml");
+    std::fs::write(&scene, text).unwrap();
+    let out = dir.path().join("run");
+    let o = bin()
+        .args(["run", "-q", "--spacing", "0.00001", "--out"])
+        .arg(&out)
+        .arg(&scene)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    for want in [
+        "fine.toml",
+        "solver.spacing",
+        "2.000e10 particles",
+        "GB",
+        "available",
+        "Fix:",
+        "--spacing",
+        "--preview",
+        "[domain]",
+    ] {
+        assert!(err.contains(want), "{want:?} not in {err}");
+    }
+    assert!(!out.exists(), "nothing written to --out");
+    // The figure: particles × bytes per particle as the coarse probe measures them (400 ± 50 B).
+    let gb: f64 = err
+        .split("needs ~")
+        .nth(1)
+        .and_then(|s| s.split(" GB").next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("no figure in {err}"));
+    assert!((7000.0..10000.0).contains(&gb), "{gb} GB");
+}

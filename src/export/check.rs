@@ -44,6 +44,11 @@ pub struct CheckReport {
     pub mass_drift: f64,
     /// `run.json` status.
     pub status: String,
+    /// The process writing the run, when `run.json` says `running` and one holds `run.lock`.
+    pub live: Option<crate::run_lock::Holder>,
+    /// `run.json` says `running` but no process holds `run.lock`: the run was killed or
+    /// crashed. Its frames up to the last one listed are whole.
+    pub died: bool,
     /// With a solid: the deepest particle inside it over all frames (m, ≥ 0; 0 when none is
     /// inside), with the frame time.
     pub deepest_in_solid: Option<(f32, f64)>,
@@ -53,7 +58,28 @@ pub struct CheckReport {
 
 impl std::fmt::Display for CheckReport {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        writeln!(f, "{}: ok ({})", self.dir.display(), self.status)?;
+        let dir = self.dir.display();
+        match &self.live {
+            _ if self.died => {
+                writeln!(
+                    f,
+                    "{dir}: incomplete (run.json says running, but no process holds {}: the run \
+                     was killed or crashed)",
+                    crate::run_lock::LOCK_FILE
+                )?;
+                match self.frames.checked_sub(1) {
+                    Some(k) => writeln!(
+                        f,
+                        "  last whole frame: {k} at t = {} s; `pcsph run SCENE --out {dir} \
+                         --resume` goes on from it",
+                        self.last_time
+                    )?,
+                    None => writeln!(f, "  no whole frame")?,
+                }
+            }
+            Some(holder) => writeln!(f, "{dir}: ok (running, {holder})")?,
+            None => writeln!(f, "{dir}: ok ({})", self.status)?,
+        }
         writeln!(
             f,
             "  {} frames up to t = {} s, formats {}",
@@ -347,6 +373,10 @@ fn check_impl(
             ..CheckReport::default()
         },
     };
+    if m.status == "running" {
+        c.report.live = crate::run_lock::live_holder(dir)?;
+        c.report.died = c.report.live.is_none();
+    }
     if !(m.fps.is_finite() && m.fps > 0.0) {
         return Err(Error::input(
             &run_json,
@@ -498,6 +528,21 @@ fn check_pvd(c: &mut Ctx) {
                     .map(|f| (r.time, f.clone()))
             })
             .collect();
+    let died_writing_a_frame = c.report.died
+        && entries.len() == want.len() + 1
+        && entries
+            .iter()
+            .zip(&want)
+            .all(|(e, (t, f))| e.time == *t && e.file == *f);
+    if died_writing_a_frame {
+        let e = &entries[want.len()];
+        c.report.warnings.push(format!(
+            "frames.pvd lists {} (t = {} s), which the run wrote as it died and run.json does \
+             not list: `--resume` rewrites frames.pvd",
+            e.file, e.time
+        ));
+        return;
+    }
     if entries.len() != want.len() {
         c.problem(
             &path,

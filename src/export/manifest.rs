@@ -72,7 +72,9 @@ pub struct RunManifest {
     pub formats: Vec<String>,
     /// The frame table.
     pub frames: Vec<FrameRecord>,
-    /// `running`, `completed`, `unstable` or `interrupted` (Ctrl-C / SIGTERM).
+    /// `running`, `completed`, `unstable`, `interrupted` (Ctrl-C / SIGTERM) or `failed` (an
+    /// I/O error stopped it, e.g. a full disk). A run killed outright stays `running`: `pcsph
+    /// check` tells it from a live one by the lock on `run.lock` ([`crate::run_lock`]).
     pub status: String,
     /// Steps taken.
     pub steps: u64,

@@ -171,7 +171,7 @@ pub fn boundary_nodes(setup: &Setup) -> usize {
     let pad = 2.0 * p.h + cell;
     (0..p.dim)
         .map(|a| (((setup.domain.1[a] - setup.domain.0[a] + 2.0 * pad) / cell).ceil() as usize) + 1)
-        .product()
+        .fold(1, usize::saturating_mul)
 }
 
 /// Steps from 0 to `end`, landing exactly on every frame.
@@ -284,6 +284,140 @@ pub fn warnings(setup: &Setup, end: f64) -> Result<Vec<String>> {
     Ok(w)
 }
 
+/// What `solver` holds per particle (state, neighbour rows, Verlet candidates, wall samples,
+/// scratch, cell grid) and in its boundary grid, in bytes.
+fn held_bytes(solver: &crate::sph::solver::Solver) -> (f64, f64) {
+    let parts = solver.memory_parts();
+    let grid = parts
+        .iter()
+        .find(|(name, _)| *name == "boundary_grid")
+        .map_or(0, |part| part.1) as f64;
+    let total = parts.iter().map(|part| part.1).sum::<usize>() as f64;
+    ((total - grid) / solver.particles.len().max(1) as f64, grid)
+}
+
+/// Particles in the memory probe of [`memory_need`].
+const MEMORY_PROBE_PARTICLES: f64 = 4000.0;
+
+/// What a run of a scene will hold in memory, estimated before anything is allocated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MemoryNeed {
+    /// Lattice points of the fluid blocks: the particles, or a few more (points inside or
+    /// against a solid are left out when seeding, which this count does not test).
+    pub particles: f64,
+    /// Bytes held per particle, measured on the probe.
+    pub bytes_per_particle: f64,
+    /// The boundary grid's bytes, scaled from the probe's grid.
+    pub grid_bytes: f64,
+    /// The probe's spacing (m): the scene's own, or coarser to keep the probe small.
+    pub probe_spacing: f32,
+}
+
+impl MemoryNeed {
+    /// The estimated total (bytes).
+    pub fn bytes(&self) -> f64 {
+        self.particles * self.bytes_per_particle + self.grid_bytes
+    }
+}
+
+/// Lattice points of the scene's fluid blocks (f64: a mistyped spacing can ask for more than
+/// a `usize` counts).
+pub fn lattice_points(setup: &Setup) -> f64 {
+    (0..setup.fluids.len())
+        .map(|k| {
+            pipeline::block_dims(setup, k)
+                .iter()
+                .map(|&n| n as f64)
+                .product::<f64>()
+        })
+        .sum()
+}
+
+/// Estimate the memory a run of `setup` holds, without building it: the solver is built on
+/// the scene coarsened to about [`MEMORY_PROBE_PARTICLES`] particles (or on the scene itself
+/// when it is that small). Its bytes per particle carry over (the neighbour count follows
+/// h/dx, which the coarsening keeps); its boundary grid is scaled by (probe/scene spacing)^(dim−1),
+/// as the baked band around the walls is a surface layer a few kernel supports thick.
+pub fn memory_need(setup: &Setup) -> Result<MemoryNeed> {
+    memory_need_with(setup, MEMORY_PROBE_PARTICLES)
+}
+
+fn memory_need_with(setup: &Setup, probe_particles: f64) -> Result<MemoryNeed> {
+    let particles = lattice_points(setup);
+    let dim = setup.params.dim as i32;
+    let ratio = (particles / probe_particles)
+        .powf(1.0 / dim as f64)
+        .max(1.0);
+    let probe_spacing = setup.params.spacing * ratio as f32;
+    let probe = setup.with_spacing(probe_spacing)?;
+    let (bytes_per_particle, grid) = held_bytes(&pipeline::build_solver(&probe)?);
+    Ok(MemoryNeed {
+        particles,
+        bytes_per_particle,
+        grid_bytes: grid * ratio.powi(dim - 1),
+        probe_spacing,
+    })
+}
+
+/// Bytes the system can still give this process (`MemAvailable` of `/proc/meminfo`; `None`
+/// where that file does not exist).
+pub fn available_memory() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let kb: u64 = text
+        .lines()
+        .find_map(|l| l.strip_prefix("MemAvailable:"))?
+        .trim()
+        .trim_end_matches("kB")
+        .trim()
+        .parse()
+        .ok()?;
+    Some(kb * 1024)
+}
+
+/// Bytes per particle that no scene reaches (measured: 444 B in 2D, 716 B in 3D at preview
+/// spacing, `pcsph scene cost`): below this figure times the lattice points, plus every node
+/// of the domain, a scene fits without a probe.
+const GENEROUS_BYTES_PER_PARTICLE: f64 = 4096.0;
+
+/// Refuse (input error, before anything is allocated or written) a scene whose run would not
+/// fit in the memory available, naming the estimate and the fixes.
+pub fn check_memory(setup: &Setup) -> Result<()> {
+    let Some(available) = available_memory() else {
+        return Ok(());
+    };
+    let available = available as f64;
+    let dense_grid =
+        boundary_nodes(setup) as f64 * std::mem::size_of::<crate::boundary::grid::Node>() as f64;
+    if lattice_points(setup) * GENEROUS_BYTES_PER_PARTICLE + dense_grid <= 0.5 * available {
+        return Ok(());
+    }
+    let need = memory_need(setup)?;
+    if need.bytes() <= available {
+        return Ok(());
+    }
+    let p = &setup.params;
+    // Particles scale as dx^-dim: the spacing at which the run would take half of what is free.
+    let fits = p.spacing as f64 * (need.bytes() / (0.5 * available)).powf(1.0 / p.dim as f64);
+    Err(crate::Error::input(
+        &setup.path,
+        format!("solver.spacing = {} m", p.spacing),
+        format!(
+            "the run needs ~{} ({:.3e} particles × {:.0} B + boundary grid {}) but only {} of \
+             memory is available (MemAvailable, /proc/meminfo)",
+            human_bytes(need.bytes() as u64),
+            need.particles,
+            need.bytes_per_particle,
+            human_bytes(need.grid_bytes as u64),
+            human_bytes(available as u64)
+        ),
+        format!(
+            "use a coarser spacing (--spacing {:.2e} would take about half of it), --preview \
+             ({} m), or a smaller [domain] and [[fluid]] blocks",
+            fits, setup.preview_spacing
+        ),
+    ))
+}
+
 /// Estimate the cost of running `setup` (at its own spacing) on this machine.
 pub fn estimate(setup: &Setup, opts: &CostOptions) -> Result<CostEstimate> {
     let end = opts.until.unwrap_or(setup.end);
@@ -371,13 +505,7 @@ pub fn estimate(setup: &Setup, opts: &CostOptions) -> Result<CostEstimate> {
         build_s * node_ratio.max(scale)
     };
     // Memory as the probe's solver holds it, after its steps (the lists at their working size).
-    let parts = solver.memory_parts();
-    let probe_grid = parts
-        .iter()
-        .find(|(name, _)| *name == "boundary_grid")
-        .map_or(0, |part| part.1) as f64;
-    let probe_total = parts.iter().map(|part| part.1).sum::<usize>() as f64;
-    let bytes_per_particle = (probe_total - probe_grid) / np as f64;
+    let (bytes_per_particle, probe_grid) = held_bytes(&solver);
     // A sub-block probe bakes its own smaller domain: bound the scene's grid by every node.
     let grid_is_bound = !probe_full && probe_grid > 0.0;
     let grid_bytes = if grid_is_bound {
@@ -411,4 +539,42 @@ pub fn estimate(setup: &Setup, opts: &CostOptions) -> Result<CostEstimate> {
         total_seconds,
         warnings: warnings(setup, end)?,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scene(name: &str) -> Setup {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("scenes")
+            .join(format!("{name}.toml"));
+        crate::scene::load(&path).unwrap()
+    }
+
+    #[test]
+    fn the_memory_estimate_predicts_the_solver_from_a_coarse_probe() {
+        // Measured (2026-12-17, on 1 and 2 threads alike): estimate/held = 0.907 in 2D (5,000
+        // particles, probe at 3.2 dx), 1.007 in 3D (3,456 particles, probe at 2 dx).
+        for (name, dx, probe, measured) in [
+            ("dambreak2d", 0.02, 500.0, 0.907),
+            ("dambreak3d_small", 0.01667, 432.0, 1.007),
+        ] {
+            let setup = scene(name).with_spacing(dx).unwrap();
+            let need = memory_need_with(&setup, probe).unwrap();
+            let solver = pipeline::build_solver(&setup).unwrap();
+            let (per_particle, grid) = held_bytes(&solver);
+            let held = per_particle * solver.particles.len() as f64 + grid;
+            eprintln!(
+                "{name}: estimate {:.0} B ({} lattice points × {:.0} B + grid {:.0} B, probe at {} m), held {held:.0} B ({} particles × {per_particle:.0} B + grid {grid:.0} B): ratio {:.3}",
+                need.bytes(), need.particles, need.bytes_per_particle, need.grid_bytes, need.probe_spacing, solver.particles.len(), need.bytes() / held
+            );
+            assert!(
+                (need.bytes() / held - measured).abs() < 0.01,
+                "{name}: estimate/held {} (measured {measured})",
+                need.bytes() / held
+            );
+            assert_eq!(need.particles, solver.particles.len() as f64, "{name}");
+        }
+    }
 }
