@@ -28,7 +28,7 @@ fn scene(name: &str, spacing: Option<f32>) -> Setup {
 struct Measured {
     particles: usize,
     steps: u64,
-    /// Smallest φ/dx over particles, sampled from the boundary at every frame.
+    /// Smallest φ/dx over particles at every frame, φ the exact solid's signed distance.
     deepest_dx: f32,
     wall_guard_hits: u64,
     /// Kinetic energy at the end (J).
@@ -55,12 +55,13 @@ fn run(setup: &Setup, until: f64, at_rest: Option<(f64, f64)>) -> Measured {
         .fold(f32::MAX, f32::min) as f64;
     let mut deepest = f32::MAX;
     let frames = (until * setup.fps).round() as usize;
+    // The exact solid, not the solver's grid of it (the grid rounds edges and corners).
+    let solid = pcsph::pipeline::build_solid(setup).unwrap().unwrap();
     let sample = |s: &Solver| {
-        let b = s.boundary.as_ref().unwrap();
         s.particles
             .x
             .iter()
-            .map(|&x| b.sample(x).phi)
+            .map(|&x| solid.distance(x))
             .fold(f32::MAX, f32::min)
             / dx
     };
@@ -116,15 +117,17 @@ fn water_at_rest_in_mesh_tank_and_terrain_bowl() {
     assert!(e < 0.04 && b.abs() < 0.01, "bowl {bowl:?}");
     let mass = (bowl.particles as f32 * setup.params.mass) as f64;
     assert!(bowl.kinetic_energy / mass < 1e-4, "bowl {bowl:?}");
-    // No particle enters either solid.
-    for m in [&tank, &bowl] {
-        assert!(m.deepest_dx > 0.0, "{m:?}");
-    }
+    // No particle comes closer to the exact solids than measured (2026-12-17, exact signed
+    // distance at every frame): 0.206 dx in the tank, 0.2497 dx in the bowl.
+    assert!(tank.deepest_dx > 0.20, "{tank:?}");
+    assert!(bowl.deepest_dx > 0.24, "{bowl:?}");
 }
 
 /// Dam breaks at preview spacing (0.05 m) over the DEM, around Spot, and over the DEM around
-/// Spot (one scene naming a DEM and a mesh): no particle ends a frame deeper than the guard
-/// allows (the solver projects dips below φ < 0 back and fails below −1 dx).
+/// Spot (one scene naming a DEM and a mesh): no particle ends a frame inside the exact solid.
+/// Measured (2026-12-17, closest approach at any frame to 0.6 s): +0.0078 dx over the slope,
+/// 0.0000 dx around Spot, +0.0078 dx over both; checked against −0.01 dx (the solver's guard
+/// projects dips below φ < 0 back and fails below −1 dx, which a −0.5 dx bound did not catch).
 #[test]
 fn dam_breaks_over_terrain_and_around_spot_stay_out_of_the_solid() {
     for name in ["dambreak_slope", "dambreak_spot", "dambreak_terrain_spot"] {
@@ -132,11 +135,11 @@ fn dam_breaks_over_terrain_and_around_spot_stay_out_of_the_solid() {
         let n0 = pcsph::pipeline::build_solver(&s).unwrap().particles.len();
         let m = run(&s, 0.6, None);
         println!(
-            "{name}: {} steps, deepest φ {:.4} dx, {} wall guard hits",
+            "{name}: {} steps, deepest φ {:.6} dx, {} wall guard hits",
             m.steps, m.deepest_dx, m.wall_guard_hits
         );
         assert_eq!(m.particles, n0, "{name}: particles lost");
-        assert!(m.deepest_dx > -0.5, "{name}: {m:?}");
+        assert!(m.deepest_dx > -0.01, "{name}: {m:?}");
     }
 }
 

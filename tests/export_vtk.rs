@@ -187,3 +187,93 @@ fn vtp_surface_reads_back_with_vtkio() {
     assert_eq!(verts, vec![3, 0, 1, 2, 3, 1, 3, 2]);
     assert!(write_vtp_surface(&path, &v, &[[0, 1, 9]]).is_err());
 }
+
+/// Read `path` with VTK 9's own reader (python3 with `import vtk`): its point count, cell count,
+/// and the positions, pressure and id as VTK decodes them. `None` when VTK is missing here
+/// (in CI, `CI=true`, that fails the test: .ci/run installs python3-vtk9).
+fn read_with_vtk9(path: &std::path::Path) -> Option<(usize, usize, Vec<f32>, Vec<f32>, Vec<u32>)> {
+    const SCRIPT: &str = r#"
+import array, sys, vtk
+r = vtk.vtkXMLUnstructuredGridReader()
+r.SetFileName(sys.argv[1])
+r.Update()
+g = r.GetOutput()
+pts = g.GetPoints()
+n = g.GetNumberOfPoints()
+xyz = array.array('f', [c for i in range(n) for c in pts.GetPoint(i)])
+pd = g.GetPointData()
+p = pd.GetArray("pressure")
+ids = pd.GetArray("id")
+pv = array.array('f', [p.GetValue(i) for i in range(p.GetNumberOfTuples())])
+iv = array.array('I', [ids.GetValue(i) for i in range(ids.GetNumberOfTuples())])
+with open(sys.argv[2], "wb") as f:
+    for a in (xyz, pv, iv):
+        f.write(array.array('Q', [len(a)]).tobytes())
+        f.write(a.tobytes())
+print(n, g.GetNumberOfCells())
+"#;
+    // Debian's python3-vtk9 serves the system interpreter, which a python3 first on PATH
+    // (pyenv, a virtualenv) may not be.
+    let python = ["python3", "/usr/bin/python3"].into_iter().find(|py| {
+        std::process::Command::new(py)
+            .args(["-c", "import vtk"])
+            .output()
+            .is_ok_and(|o| o.status.success())
+    });
+    let Some(python) = python else {
+        assert!(
+            std::env::var("CI").as_deref() != Ok("true"),
+            "CI must have VTK 9 for python3 (apt-get install python3-vtk9)"
+        );
+        eprintln!("skipped: python3 cannot import vtk (apt-get install python3-vtk9)");
+        return None;
+    };
+    let blob = path.with_extension("bin");
+    let o = std::process::Command::new(python)
+        .args(["-c", SCRIPT])
+        .arg(path)
+        .arg(&blob)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let counts: Vec<usize> = String::from_utf8_lossy(&o.stdout)
+        .split_whitespace()
+        .map(|w| w.parse().unwrap())
+        .collect();
+    let bytes = std::fs::read(&blob).unwrap();
+    let mut at = 0;
+    let mut next = || {
+        let n = u64::from_le_bytes(bytes[at..at + 8].try_into().unwrap()) as usize;
+        let words: Vec<u32> = bytes[at + 8..at + 8 + 4 * n]
+            .chunks_exact(4)
+            .map(|c| u32::from_le_bytes(c.try_into().unwrap()))
+            .collect();
+        at += 8 + 4 * n;
+        words
+    };
+    let (xyz, p, id) = (next(), next(), next());
+    let float = |w: Vec<u32>| w.into_iter().map(f32::from_bits).collect();
+    Some((counts[0], counts[1], float(xyz), float(p), id))
+}
+
+#[test]
+fn vtk9_reads_raw_and_zlib_vtu_bit_exact() {
+    let dir = tempfile::tempdir().unwrap();
+    // More than one zlib block (ZLIB_BLOCK = 256 KiB) for the positions.
+    let s = synthetic(30_000, 3, 4);
+    for f in all_formats() {
+        let path = dir
+            .path()
+            .join(format!("f_{:?}_{:?}.vtu", f.encoding, f.compression));
+        write_vtu(&path, &s.view(0, 0.0, &FIELDS), f).unwrap();
+        let Some((points, cells, xyz, pressure, id)) = read_with_vtk9(&path) else {
+            return;
+        };
+        let what = format!("{f:?}");
+        assert_eq!((points, cells), (30_000, 30_000), "{what}");
+        let want: Vec<f32> = s.positions.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
+        assert_eq!(bits(&xyz), bits(&want), "{what}: positions");
+        assert_eq!(bits(&pressure), bits(&s.pressure), "{what}: pressure");
+        assert_eq!(id, s.id, "{what}: id");
+    }
+}

@@ -59,6 +59,12 @@ fn shot(scene: &str, until: &str, vol_tol: f64, pen_tol_dx: f32) -> RunManifest 
     let per_particle =
         |f: &pcsph::export::manifest::FrameRecord| f.total_volume / f.particles as f64;
     let v0 = per_particle(&m.frames[0]);
+    let largest = m
+        .frames
+        .iter()
+        .map(|f| (per_particle(f) / v0 - 1.0).abs())
+        .fold(0.0, f64::max);
+    eprintln!("{scene}: largest |volume change per particle| {largest:.5}");
     for f in &m.frames {
         let dv = per_particle(f) / v0 - 1.0;
         assert!(
@@ -324,9 +330,11 @@ fn validate_drop_json_reports_a_drop_that_rounds_off_and_settles() {
         (l2 - 0.045).abs() < 1e-3 && (l4 - 0.015).abs() < 5e-4,
         "{l2} {l4}"
     );
+    // Measured 2026-12-17 (deterministic on 1 and 2 threads): period 1.422× Lamb's l = 4,
+    // kinetic energy down 172.7× from its peak; checked within ±3 % and above 150×.
     let period = num("period_s");
     assert!(
-        period > l4 && period < 1.6 * l4,
+        period > 1.38 * l4 && period < 1.47 * l4,
         "period {period} vs Lamb l = 4 {l4}"
     );
     let laplace = num("laplace_rel_error");
@@ -334,7 +342,11 @@ fn validate_drop_json_reports_a_drop_that_rounds_off_and_settles() {
     assert!(num("volume_change").abs() < 0.01);
     assert!(num("sphericity") > num("sphericity_start") + 0.03);
     assert!(num("cubic_end").abs() < 0.25 * num("cubic_start").abs());
-    assert!(num("kinetic_energy_end_j") < num("kinetic_energy_max_j") / 20.0);
+    assert!(
+        num("kinetic_energy_end_j") < num("kinetic_energy_max_j") / 150.0,
+        "kinetic energy down only {}×",
+        num("kinetic_energy_max_j") / num("kinetic_energy_end_j")
+    );
     assert!(num("settle_time_s") < 0.32);
     assert_eq!(num("particles"), 1000.0);
     assert_eq!(num("particles_removed"), 0.0);

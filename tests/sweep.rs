@@ -2,6 +2,7 @@
 
 use std::path::Path;
 
+use pcsph::export::sweep_png::{status_colour, PALETTE};
 use pcsph::scene::{self, ValidateKind};
 use pcsph::sph::params::{Eos, Method};
 use pcsph::validate::hydrostatic::{run_method, HydrostaticSetup};
@@ -62,15 +63,24 @@ fn tiny_spec(jobs: usize) -> SweepSpec {
     }
 }
 
-fn png_ok(path: &std::path::Path) {
-    let b = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    assert!(
-        b.len() > 2000,
-        "{} is only {} bytes",
-        path.display(),
-        b.len()
-    );
-    assert_eq!(&b[..8], b"\x89PNG\r\n\x1a\n", "{}", path.display());
+/// Decode the PNG at `path`, check its size and count its pixels of each colour (exact RGB).
+fn png_colour_counts(
+    path: &std::path::Path,
+    size: (u32, u32),
+    colours: &[plotters::style::RGBColor],
+) -> Vec<usize> {
+    let img = image::open(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .to_rgb8();
+    assert_eq!(img.dimensions(), size, "{}", path.display());
+    colours
+        .iter()
+        .map(|c| {
+            img.pixels()
+                .filter(|p| p.0 == [c.0, c.1, c.2])
+                .count()
+        })
+        .collect()
 }
 
 /// The sweep writes the documented CSV and the charts; a failing configuration is recorded
@@ -121,13 +131,36 @@ fn sweep_writes_csv_and_charts_and_survives_failures() {
         assert!(r.hydrostatic_error.unwrap().is_finite() && r.front_error.is_none());
         assert!(r.max_density_error.unwrap() < 0.1);
     }
-    for f in [
-        "pareto.png",
-        "stability_wcsph.png",
-        "stability_bao2009.png",
-        "stability_iisph.png",
-    ] {
-        png_ok(&dir.path().join(f));
+    // The charts, decoded: the cost/error chart has the dots of each method's colour (series
+    // sorted by name: bao2009, iisph, wcsph; measured 124, 162 and 135 pixels, a filled dot of
+    // radius 5 is ~80); each stability map fills one cell per configuration in its status's
+    // colour (measured ~22,400 pixels a cell; 5 grey pixels of the axes where no cell is grey).
+    let counts = png_colour_counts(&dir.path().join("pareto.png"), (1000, 700), &PALETTE[..3]);
+    eprintln!("pareto.png: pixels of bao2009, iisph, wcsph colours {counts:?}");
+    for (m, n) in ["bao2009", "iisph", "wcsph"].iter().zip(&counts) {
+        assert!(*n >= 100, "pareto.png: {n} pixels of {m}'s colour");
+    }
+    for m in [Method::Wcsph, Method::Bao2009, Method::Iisph] {
+        let path = dir.path().join(format!("stability_{}.png", m.name()));
+        let statuses = ["completed", "failed", "rejected"];
+        let colours: Vec<_> = statuses.iter().map(|s| status_colour(s)).collect();
+        let counts = png_colour_counts(&path, (420, 340), &colours);
+        eprintln!("{}: pixels per status {counts:?}", path.display());
+        for (status, n) in statuses.iter().zip(counts) {
+            let cells = rows
+                .iter()
+                .filter(|r| r.config.method == m && r.status == *status)
+                .count();
+            assert!(
+                if cells == 0 {
+                    n < 50
+                } else {
+                    n >= 20_000 * cells
+                },
+                "{}: {n} pixels of {status} for {cells} cells",
+                path.display()
+            );
+        }
     }
     // One worker gives the same measures.
     let serial = sweep::run(&setup, &tiny_spec(1), |_, _, _| {}).unwrap();

@@ -44,7 +44,8 @@ pub fn pareto_front(points: &[CostPoint]) -> Vec<usize> {
     front
 }
 
-const PALETTE: [RGBColor; 6] = [
+/// The series colours of the cost/error chart, in the order of the sorted series names.
+pub const PALETTE: [RGBColor; 6] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
@@ -180,6 +181,16 @@ pub struct MapPanel {
     pub cells: Vec<MapCell>,
 }
 
+/// The fill of a stability-map cell: green for `completed`, red for `failed`, grey otherwise
+/// (`rejected`).
+pub fn status_colour(status: &str) -> RGBColor {
+    match status {
+        "completed" => RGBColor(120, 200, 120),
+        "failed" => RGBColor(230, 110, 100),
+        _ => RGBColor(180, 180, 180),
+    }
+}
+
 /// Panels side by side (wrapping after three), cells green (completed), red (failed) or grey
 /// (rejected at load), with their text.
 pub fn write_stability_png(path: &Path, title: &str, panels: &[MapPanel]) -> Result<u64> {
@@ -234,11 +245,7 @@ pub fn write_stability_png(path: &Path, title: &str, panels: &[MapPanel]) -> Res
                 .draw()
                 .map_err(|e| e.to_string())?;
             for c in &panel.cells {
-                let col = match c.status.as_str() {
-                    "completed" => RGBColor(120, 200, 120),
-                    "failed" => RGBColor(230, 110, 100),
-                    _ => RGBColor(180, 180, 180),
-                };
+                let col = status_colour(&c.status);
                 let (x, y) = (c.col as f64, c.row as f64);
                 chart
                     .draw_series(std::iter::once(Rectangle::new(

@@ -1,5 +1,6 @@
-//! Build time, memory and sample cost of the boundary for a 10 m × 10 m terrain
-//! (`cargo test --test bench_boundary -- --ignored --nocapture`). No timed assertions.
+//! `cargo bench --bench boundary`: build time, memory and sample cost of the boundary grid for
+//! a 10 m × 10 m terrain at dx 0.04, with nodes at dx and dx/2, and its largest |φ| error in
+//! the band against the exact distance. Prints the figures; asserts nothing.
 
 use pcsph::boundary::grid::GridSpec;
 use std::path::Path;
@@ -10,9 +11,7 @@ use pcsph::boundary::grid::BoundaryGrid;
 use pcsph::sph::kernel::CubicSpline;
 use pcsph::terrain::{solid::HeightmapSolid, Fit, TerrainSpec};
 
-#[test]
-#[ignore]
-fn terrain_10m_at_dx_004() {
+fn main() {
     let dx = 0.04f32;
     let mut s = TerrainSpec::new("gz_dem_squared_float32.tif");
     s.fit = Some(Fit {
