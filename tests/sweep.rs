@@ -75,11 +75,7 @@ fn png_colour_counts(
     assert_eq!(img.dimensions(), size, "{}", path.display());
     colours
         .iter()
-        .map(|c| {
-            img.pixels()
-                .filter(|p| p.0 == [c.0, c.1, c.2])
-                .count()
-        })
+        .map(|c| img.pixels().filter(|p| p.0 == [c.0, c.1, c.2]).count())
         .collect()
 }
 

@@ -186,11 +186,12 @@ fn dem_shot_end_to_end_with_cost_estimate() {
         "seeded particle count"
     );
     assert_eq!(est.steps, m.steps, "step count");
-    // Two wall times taken a minute apart on a shared machine: 1.5× held on a quiet CI box but
-    // failed at 2.8× while other runs shared the cores. A factor of 5 still catches the
-    // mistakes this guards against (a unit slip, per-step vs total, a missing set-up term).
+    // Two wall times taken a minute apart on a shared machine: measured 1.03 and 0.93
+    // (2026-12-17, 2 cores shared with other builds), 1.5 on a quiet CI box, 2.8 once while
+    // other runs shared the cores. A factor of 3 holds that noise and catches a unit slip,
+    // per-step vs total or a missing set-up term (each ≥ 4×: the set-up is half the estimate).
     assert!(
-        (1.0 / 5.0..=5.0).contains(&ratio),
+        (1.0 / 3.0..=3.0).contains(&ratio),
         "estimate {:.2} s vs measured {:.2} s",
         est.total_seconds,
         m.wall_s
