@@ -188,10 +188,13 @@ fn vtp_surface_reads_back_with_vtkio() {
     assert!(write_vtp_surface(&path, &v, &[[0, 1, 9]]).is_err());
 }
 
+/// What VTK 9 read: points, cells, positions (x, y, z), pressure, id.
+struct Vtk9Read(usize, usize, Vec<f32>, Vec<f32>, Vec<u32>);
+
 /// Read `path` with VTK 9's own reader (python3 with `import vtk`): its point count, cell count,
 /// and the positions, pressure and id as VTK decodes them. `None` when VTK is missing here
 /// (in CI, `CI=true`, that fails the test: .ci/run installs python3-vtk9).
-fn read_with_vtk9(path: &std::path::Path) -> Option<(usize, usize, Vec<f32>, Vec<f32>, Vec<u32>)> {
+fn read_with_vtk9(path: &std::path::Path) -> Option<Vtk9Read> {
     const SCRIPT: &str = r#"
 import array, sys, vtk
 r = vtk.vtkXMLUnstructuredGridReader()
@@ -253,7 +256,7 @@ print(n, g.GetNumberOfCells())
     };
     let (xyz, p, id) = (next(), next(), next());
     let float = |w: Vec<u32>| w.into_iter().map(f32::from_bits).collect();
-    Some((counts[0], counts[1], float(xyz), float(p), id))
+    Some(Vtk9Read(counts[0], counts[1], float(xyz), float(p), id))
 }
 
 #[test]
@@ -266,7 +269,7 @@ fn vtk9_reads_raw_and_zlib_vtu_bit_exact() {
             .path()
             .join(format!("f_{:?}_{:?}.vtu", f.encoding, f.compression));
         write_vtu(&path, &s.view(0, 0.0, &FIELDS), f).unwrap();
-        let Some((points, cells, xyz, pressure, id)) = read_with_vtk9(&path) else {
+        let Some(Vtk9Read(points, cells, xyz, pressure, id)) = read_with_vtk9(&path) else {
             return;
         };
         let what = format!("{f:?}");
