@@ -186,11 +186,12 @@ fn dem_shot_end_to_end_with_cost_estimate() {
         "seeded particle count"
     );
     assert_eq!(est.steps, m.steps, "step count");
-    // Two wall times taken a minute apart on a shared machine: 1.5× held on a quiet CI box but
-    // failed at 2.8× while other runs shared the cores. A factor of 5 still catches the
-    // mistakes this guards against (a unit slip, per-step vs total, a missing set-up term).
+    // Two wall times taken a minute apart on a shared machine: measured 1.03 and 0.93
+    // (2026-12-17, 2 cores shared with other builds), 1.5 on a quiet CI box, 2.8 once while
+    // other runs shared the cores. A factor of 3 holds that noise and catches a unit slip,
+    // per-step vs total or a missing set-up term (each ≥ 4×: the set-up is half the estimate).
     assert!(
-        (1.0 / 5.0..=5.0).contains(&ratio),
+        (1.0 / 3.0..=3.0).contains(&ratio),
         "estimate {:.2} s vs measured {:.2} s",
         est.total_seconds,
         m.wall_s
@@ -219,4 +220,51 @@ fn dem_shot_end_to_end_with_cost_estimate() {
     let f = run.frame(run.len() - 1).unwrap();
     assert_eq!(f.positions.len(), m.frames[0].particles);
     assert!(f.field("velocity").is_some());
+}
+
+#[test]
+fn a_spacing_too_fine_for_the_memory_is_refused_before_anything_is_written() {
+    // The 2D dam break (adaptive dt, so that the correction's stability check passes at any
+    // spacing) at 10 µm: 2·10¹⁰ particles, ~8 TB at the ~400 B/particle its solver holds.
+    let dir = tempfile::tempdir().unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(root.join("scenes/dambreak2d.toml")).unwrap();
+    let text: String = text
+        .lines()
+        .filter(|l| !l.starts_with("dt = "))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let scene = dir.path().join("fine.toml");
+    std::fs::write(&scene, text).unwrap();
+    let out = dir.path().join("run");
+    let o = bin()
+        .args(["run", "-q", "--spacing", "0.00001", "--out"])
+        .arg(&out)
+        .arg(&scene)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    for want in [
+        "fine.toml",
+        "solver.spacing",
+        "2.000e10 particles",
+        "GB",
+        "available",
+        "Fix:",
+        "--spacing",
+        "--preview",
+        "[domain]",
+    ] {
+        assert!(err.contains(want), "{want:?} not in {err}");
+    }
+    assert!(!out.exists(), "nothing written to --out");
+    // The figure: particles × bytes per particle as the coarse probe measures them (400 ± 50 B).
+    let gb: f64 = err
+        .split("needs ~")
+        .nth(1)
+        .and_then(|s| s.split(" GB").next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("no figure in {err}"));
+    assert!((7000.0..10000.0).contains(&gb), "{gb} GB");
 }
