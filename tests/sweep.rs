@@ -81,8 +81,8 @@ fn sweep_writes_csv_and_charts_and_survives_failures() {
     let setup = scene::parse(Path::new("tiny_tank.toml"), TINY_TANK).unwrap();
     assert_eq!(setup.validate, ValidateKind::Hydrostatic, "inferred kind");
     let dir = tempfile::tempdir().unwrap();
-    let rows = sweep::run(&setup, &tiny_spec(2), |_, _, _| {}).unwrap();
-    sweep::write(dir.path(), &setup, &rows).unwrap();
+    let rows = sweep::run(&setup, &tiny_spec(2), |_, _, _, _| {}).unwrap();
+    sweep::write(dir.path(), &setup.name, setup.validate, &rows).unwrap();
     let text = std::fs::read_to_string(dir.path().join("sweep.csv")).unwrap();
     let lines: Vec<&str> = text.lines().collect();
     assert!(lines[0].starts_with(
@@ -130,7 +130,7 @@ fn sweep_writes_csv_and_charts_and_survives_failures() {
         png_ok(&dir.path().join(f));
     }
     // One worker gives the same measures.
-    let serial = sweep::run(&setup, &tiny_spec(1), |_, _, _| {}).unwrap();
+    let serial = sweep::run(&setup, &tiny_spec(1), |_, _, _, _| {}).unwrap();
     for (a, b) in rows.iter().zip(&serial) {
         assert_eq!(
             (

@@ -88,6 +88,10 @@ pub struct CostArgs {
     /// Simulated time (default: the scene's end).
     #[arg(long)]
     pub until: Option<f64>,
+    /// Print the estimate as JSON (the field names of `CostEstimate`; seconds for the
+    /// `pcsph --threads N` given, default all cores).
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Arguments of `pcsph scene preview`.
@@ -134,7 +138,14 @@ pub fn run(a: &SceneArgs) -> Result<()> {
                     ..Default::default()
                 },
             )?;
-            print!("{e}");
+            if a.json {
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&e).expect("an estimate serialises")
+                );
+            } else {
+                print!("{e}");
+            }
             Ok(())
         }
         SceneCmd::Preview(a) => {

@@ -1,4 +1,5 @@
-//! `pcsph sweep SCENE`: speed against accuracy over a grid of methods and settings.
+//! `pcsph sweep SCENE`: speed against accuracy over a grid of methods and settings, in one
+//! process or as independent cells (`--plan`, `--cell K`, `--merge`) for a workflow engine.
 
 use std::path::PathBuf;
 
@@ -6,12 +7,14 @@ use clap::Args;
 
 use crate::sph::params::{Eos, Method};
 use crate::validate::sweep::{self, SweepSpec};
+use crate::validate::sweep_cells;
 
 /// Arguments of `pcsph sweep`.
 #[derive(Debug, Args)]
 pub struct SweepArgs {
-    /// Scene file.
-    pub scene: PathBuf,
+    /// Scene file (not with --merge).
+    #[arg(required_unless_present = "merge", conflicts_with = "merge")]
+    pub scene: Option<PathBuf>,
     /// Methods, comma separated (wcsph, bao2009, iisph).
     #[arg(long, value_delimiter = ',', default_values = ["wcsph", "bao2009", "iisph"])]
     pub methods: Vec<String>,
@@ -39,6 +42,20 @@ pub struct SweepArgs {
     /// Runs in parallel (default: the number of cores); each run uses one thread.
     #[arg(long)]
     pub jobs: Option<usize>,
+    /// Print the list of cells (index, configuration, steps) instead of running; with --out
+    /// also write it to DIR/plan.json.
+    #[arg(long, conflicts_with_all = ["cell", "merge"])]
+    pub plan: bool,
+    /// With --plan: print the plan as JSON.
+    #[arg(long, requires = "plan")]
+    pub json: bool,
+    /// Run only cell K of the plan and write DIR/cells/cell_K.json (needs --out).
+    #[arg(long, value_name = "K", requires = "out", conflicts_with = "merge")]
+    pub cell: Option<usize>,
+    /// Merge the cells in these sweep directories (or cell files) into --out's sweep.csv and
+    /// charts.
+    #[arg(long, value_name = "DIR", num_args = 1.., requires = "out")]
+    pub merge: Vec<PathBuf>,
 }
 
 fn bad(flag: &str, v: &str, fix: &str) -> crate::Error {
@@ -101,23 +118,90 @@ pub fn spec(a: &SweepArgs) -> crate::Result<SweepSpec> {
     })
 }
 
-/// Run the sweep and write its CSV and charts.
+fn print_row(k: usize, n: usize, r: &sweep::SweepRow) {
+    eprintln!(
+        "[{k}/{n}] {:<34} {:<9} {}",
+        r.config.label(),
+        r.status,
+        r.failed_check.clone().unwrap_or_default()
+    );
+}
+
+fn print_plan(plan: &sweep_cells::Plan, json: bool, out: Option<&PathBuf>) -> crate::Result<()> {
+    let text = serde_json::to_string_pretty(plan).expect("a plan serialises") + "\n";
+    if let Some(dir) = out {
+        std::fs::create_dir_all(dir).map_err(|e| crate::Error::io(dir, e))?;
+        let p = dir.join("plan.json");
+        std::fs::write(&p, &text).map_err(|e| crate::Error::io(&p, e))?;
+    }
+    if json {
+        print!("{text}");
+        return Ok(());
+    }
+    println!(
+        "{}: {} cells, {} particles at {} m, to {} s",
+        plan.scene,
+        plan.cells.len(),
+        plan.particles,
+        plan.spacing,
+        plan.until
+    );
+    for c in &plan.cells {
+        println!("  {:>4}  {:<34} {:>8} steps", c.index, c.label, c.steps);
+    }
+    Ok(())
+}
+
+/// Run the sweep (or its plan, one cell, or the merge) and write its CSV and charts.
 pub fn run(a: &SweepArgs) -> crate::Result<()> {
-    let setup = crate::scene::load(&a.scene)?;
+    if !a.merge.is_empty() {
+        let out = a.out.as_ref().expect("clap requires --out");
+        let m = sweep_cells::merge(&a.merge, out)?;
+        println!("{} cells merged -> {}", m.rows.len(), out.display());
+        return Ok(());
+    }
+    let scene = a.scene.as_ref().expect("clap requires SCENE");
+    let setup = crate::scene::load(scene)?;
     let spec = spec(a)?;
+    if a.plan {
+        return print_plan(&sweep_cells::plan(&setup, &spec)?, a.json, a.out.as_ref());
+    }
     let out = a
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out/sweep").join(&setup.name));
-    let rows = sweep::run(&setup, &spec, |k, n, r| {
-        eprintln!(
-            "[{k}/{n}] {:<34} {:<9} {}",
-            r.config.label(),
-            r.status,
-            r.failed_check.clone().unwrap_or_default()
+    if let Some(k) = a.cell {
+        let cfgs = sweep::configs(&spec);
+        let Some(cfg) = cfgs.get(k).copied() else {
+            return Err(crate::Error::input(
+                "--cell",
+                "",
+                format!("cell {k} is not in the plan (0..{})", cfgs.len()),
+                "give an index listed by `pcsph sweep SCENE ... --plan`",
+            ));
+        };
+        let base = sweep::sweep_setup(&setup, &spec)?;
+        let row = sweep::run_cell(&base, cfg, spec.until);
+        print_row(k, cfgs.len(), &row);
+        sweep_cells::write_cell(&out, &setup, &spec, k, &row)?;
+        println!(
+            "cell {k} -> {}",
+            out.join(sweep_cells::cell_file(k)).display()
         );
+        return Ok(());
+    }
+    sweep_cells::clear_cells(&out)?;
+    let written = std::sync::Mutex::new(Ok(()));
+    sweep::run(&setup, &spec, |d, n, k, r| {
+        print_row(d, n, r);
+        let res = sweep_cells::write_cell(&out, &setup, &spec, k, r);
+        let mut w = written.lock().expect("no worker panicked");
+        if w.is_ok() {
+            *w = res;
+        }
     })?;
-    sweep::write(&out, &setup, &rows)?;
+    written.into_inner().expect("no worker panicked")?;
+    let rows = sweep_cells::merge(std::slice::from_ref(&out), &out)?.rows;
     println!(
         "{} runs ({} completed, {} failed, {} rejected) -> {}",
         rows.len(),

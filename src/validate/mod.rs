@@ -7,4 +7,5 @@ pub mod hydrostatic;
 pub mod measure;
 pub mod reference;
 pub mod sweep;
+pub mod sweep_cells;
 pub mod variants;

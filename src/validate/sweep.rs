@@ -30,6 +30,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;
 
+use serde::{Deserialize, Serialize};
+
 use super::dambreak::FrontProbe;
 use super::measure::PressureAverage;
 use super::measure::{pressure_noise, run_frames};
@@ -53,8 +55,9 @@ pub fn thread_cpu_seconds() -> Option<f64> {
     Some(ticks / 100.0)
 }
 
-/// The grid to run.
-#[derive(Debug, Clone)]
+/// The grid to run. Serialised (without `jobs`) into every cell file, so that a merge only
+/// joins cells of one grid.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SweepSpec {
     /// Methods.
     pub methods: Vec<Method>,
@@ -71,11 +74,16 @@ pub struct SweepSpec {
     /// End time override.
     pub until: Option<f64>,
     /// Parallel runs.
+    #[serde(skip, default = "one_job")]
     pub jobs: usize,
 }
 
+fn one_job() -> usize {
+    1
+}
+
 /// One configuration (None: does not apply to the method).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Config {
     /// Method.
     pub method: Method,
@@ -90,7 +98,7 @@ pub struct Config {
 }
 
 /// One row of `sweep.csv`.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SweepRow {
     /// The configuration.
     pub config: Config,
@@ -127,7 +135,8 @@ pub struct SweepRow {
     pub mean_iterations: Option<f64>,
 }
 
-fn eos_name(e: Eos) -> &'static str {
+/// The CSV name of an equation of state.
+pub fn eos_name(e: Eos) -> &'static str {
     match e {
         Eos::IdealGas => "ideal_gas",
         Eos::Tait => "tait",
@@ -342,24 +351,40 @@ fn measure(s: &Setup, cfg: Config, until: Option<f64>) -> Result<SweepRow> {
     Ok(row)
 }
 
-/// Run the whole grid on `spec.jobs` workers (rows in [`configs`] order). `progress` is called
-/// after each run with (done, total, row).
-pub fn run(
-    setup: &Setup,
-    spec: &SweepSpec,
-    progress: impl Fn(usize, usize, &SweepRow) + Sync,
-) -> Result<Vec<SweepRow>> {
-    let setup = match spec.spacing {
+/// The scene as every configuration of the grid starts from: the spacing override applied.
+pub fn sweep_setup(setup: &Setup, spec: &SweepSpec) -> Result<Setup> {
+    match spec.spacing {
         Some(dx) => {
             let mut s = setup.clone();
             // The κ check is per configuration; only the spacing changes here.
             s.params.method = Method::Wcsph;
             let mut s = s.with_spacing(dx)?;
             s.params.method = setup.params.method;
-            s
+            Ok(s)
         }
-        None => setup.clone(),
-    };
+        None => Ok(setup.clone()),
+    }
+}
+
+/// Run one configuration of `setup` (from [`sweep_setup`]) on its own one-thread pool, as
+/// every cell of a sweep runs: its CPU time is then the calling thread's, and its results do
+/// not depend on how many cells run beside it or where.
+pub fn run_cell(setup: &Setup, cfg: Config, until: Option<f64>) -> SweepRow {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("a one-thread pool");
+    pool.install(|| run_config(setup, cfg, until))
+}
+
+/// Run the whole grid on `spec.jobs` workers (rows in [`configs`] order). `progress` is called
+/// after each run with (done, total, cell index, row).
+pub fn run(
+    setup: &Setup,
+    spec: &SweepSpec,
+    progress: impl Fn(usize, usize, usize, &SweepRow) + Sync,
+) -> Result<Vec<SweepRow>> {
+    let setup = sweep_setup(setup, spec)?;
     let cfgs = configs(spec);
     let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
@@ -367,21 +392,15 @@ pub fn run(
     let jobs = spec.jobs.clamp(1, cfgs.len().max(1));
     std::thread::scope(|scope| {
         for _ in 0..jobs {
-            scope.spawn(|| {
-                let pool = rayon::ThreadPoolBuilder::new()
-                    .num_threads(1)
-                    .build()
-                    .expect("a one-thread pool");
-                loop {
-                    let k = next.fetch_add(1, Ordering::SeqCst);
-                    if k >= cfgs.len() {
-                        break;
-                    }
-                    let row = pool.install(|| run_config(&setup, cfgs[k], spec.until));
-                    let d = done.fetch_add(1, Ordering::SeqCst) + 1;
-                    progress(d, cfgs.len(), &row);
-                    rows.lock().expect("no worker panicked")[k] = Some(row);
+            scope.spawn(|| loop {
+                let k = next.fetch_add(1, Ordering::SeqCst);
+                if k >= cfgs.len() {
+                    break;
                 }
+                let row = run_cell(&setup, cfgs[k], spec.until);
+                let d = done.fetch_add(1, Ordering::SeqCst) + 1;
+                progress(d, cfgs.len(), k, &row);
+                rows.lock().expect("no worker panicked")[k] = Some(row);
             });
         }
     });
@@ -468,13 +487,37 @@ pub fn error_measures(
     v
 }
 
+/// The chart of the `k`-th error measure: `pareto.png` for the primary one.
+fn pareto_file(k: usize, col: &str) -> String {
+    match k {
+        0 => "pareto.png".to_string(),
+        _ => format!("pareto_{col}.png"),
+    }
+}
+
+/// The files [`write`] writes for a scene kind and the methods of a grid.
+pub fn output_files(kind: ValidateKind, methods: &[Method]) -> Vec<String> {
+    let mut files = vec!["sweep.csv".to_string()];
+    for (k, (col, _, _)) in error_measures(kind).into_iter().enumerate() {
+        files.push(pareto_file(k, col));
+    }
+    let mut seen: Vec<Method> = Vec::new();
+    for m in methods {
+        if !seen.contains(m) {
+            seen.push(*m);
+            files.push(format!("stability_{}.png", m.name()));
+        }
+    }
+    files
+}
+
 /// Write `sweep.csv`, `pareto.png` (primary error measure), `pareto_<measure>.png` (the
-/// others) and `stability_<method>.png` into `dir`.
-pub fn write(dir: &Path, setup: &Setup, rows: &[SweepRow]) -> Result<()> {
+/// others) and `stability_<method>.png` into `dir`; `name` and `kind` are the scene's.
+pub fn write(dir: &Path, name: &str, kind: ValidateKind, rows: &[SweepRow]) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let p = dir.join("sweep.csv");
     std::fs::write(&p, csv(rows)).map_err(|e| Error::io(&p, e))?;
-    for (k, (col, label, get)) in error_measures(setup.validate).into_iter().enumerate() {
+    for (k, (col, label, get)) in error_measures(kind).into_iter().enumerate() {
         let pts: Vec<CostPoint> = rows
             .iter()
             .filter(|r| r.status == "completed")
@@ -487,14 +530,9 @@ pub fn write(dir: &Path, setup: &Setup, rows: &[SweepRow]) -> Result<()> {
                 })
             })
             .collect();
-        let name = if k == 0 {
-            "pareto.png".to_string()
-        } else {
-            format!("pareto_{col}.png")
-        };
         sweep_png::write_pareto_png(
-            &dir.join(name),
-            &format!("{}: cost against {col}", setup.name),
+            &dir.join(pareto_file(k, col)),
+            &format!("{name}: cost against {col}"),
             "cost: CPU seconds (one thread) per simulated second",
             label,
             &pts,
@@ -560,7 +598,7 @@ pub fn write(dir: &Path, setup: &Setup, rows: &[SweepRow]) -> Result<()> {
             .collect();
         sweep_png::write_stability_png(
             &dir.join(format!("stability_{}.png", m.name())),
-            &format!("{}: {} stability over (c, dt)", setup.name, m.name()),
+            &format!("{name}: {} stability over (c, dt)", m.name()),
             &panels,
         )?;
     }

@@ -42,9 +42,11 @@ impl Default for CostOptions {
     }
 }
 
-/// The estimate.
-#[derive(Debug, Clone, PartialEq)]
+/// The estimate (`pcsph scene cost --json` prints it with these names).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct CostEstimate {
+    /// Worker threads the probe ran on (`pcsph --threads N`): the seconds are for this many.
+    pub threads: usize,
     /// Particle spacing (m).
     pub spacing: f64,
     /// Particles the scene will seed.
@@ -63,6 +65,10 @@ pub struct CostEstimate {
     /// Whether [`Self::grid_bytes`] is the dense upper bound (the band the baking keeps is
     /// only known once the whole scene is baked).
     pub grid_is_bound: bool,
+    /// Simulated end time (s).
+    pub end: f64,
+    /// Frames per simulated second.
+    pub fps: f64,
     /// Steps to the end time.
     pub steps: u64,
     /// Frames written (including frame 0).
@@ -393,6 +399,7 @@ pub fn estimate(setup: &Setup, opts: &CostOptions) -> Result<CostEstimate> {
         setup_seconds + steps as f64 * seconds_per_step + frames as f64 * export_seconds_per_frame;
     let p = &setup.params;
     Ok(CostEstimate {
+        threads: rayon::current_num_threads(),
         spacing: p.spacing as f64,
         particles,
         boundary_nodes: nodes,
@@ -400,6 +407,8 @@ pub fn estimate(setup: &Setup, opts: &CostOptions) -> Result<CostEstimate> {
         bytes_per_particle,
         grid_bytes: grid_bytes as u64,
         grid_is_bound,
+        end,
+        fps: setup.fps,
         steps,
         frames,
         probe_particles: np,

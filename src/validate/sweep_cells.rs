@@ -1,0 +1,279 @@
+//! A sweep as independent cells: the plan (the list of cells), one cell file per finished
+//! configuration, and the merge of cell files into `sweep.csv` and the charts.
+//!
+//! `pcsph sweep` in one process and a workflow engine that runs `pcsph sweep --cell K` as
+//! separate jobs share this path: every finished cell is written to
+//! `DIR/cells/cell_K.json` by [`write_cell`], and the results are always written by
+//! [`merge`] from those files. The row is stored with every value exact (`serde_json`'s
+//! round-trip floats), so a merge of the same cells writes the same bytes wherever they ran.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::sweep::{self, configs, Config, SweepRow, SweepSpec};
+use crate::error::{Error, Result};
+use crate::scene::{Setup, ValidateKind};
+use crate::sph::params::TimeStep;
+
+/// The `format` of a cell file.
+pub const CELL_FORMAT: &str = "pcsph-sweep-cell";
+
+/// One cell of a plan.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlanCell {
+    /// Position in `sweep.csv` (0-based), the `K` of `--cell K`.
+    pub index: usize,
+    /// The configuration (method, eos, c, dt, iterations; null where it does not apply).
+    #[serde(flatten)]
+    pub config: Config,
+    /// Short label, as in the sweep's progress lines and charts.
+    pub label: String,
+    /// Steps to the end time (fixed dt, landing on every frame).
+    pub steps: u64,
+    /// The cell file `--cell K --out DIR` writes, relative to DIR.
+    pub file: String,
+}
+
+/// What `pcsph sweep SCENE ... --plan --json` prints.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Plan {
+    /// The scene's name (charts' titles, default output directory).
+    pub scene: String,
+    /// The scene kind, which chooses the error measures.
+    pub validate: ValidateKind,
+    /// Particle spacing of every cell (m).
+    pub spacing: f32,
+    /// Simulated time of every cell (s).
+    pub until: f64,
+    /// Particles of every cell (the seeding does not depend on the configuration).
+    pub particles: usize,
+    /// The grid.
+    pub grid: SweepSpec,
+    /// The cells, in CSV order.
+    pub cells: Vec<PlanCell>,
+    /// The files the merge writes, relative to its `--out`.
+    pub files: Vec<String>,
+}
+
+/// A cell file: one finished configuration, with what the merge needs to place and chart it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CellFile {
+    /// Always [`CELL_FORMAT`].
+    pub format: String,
+    /// The scene's name.
+    pub scene: String,
+    /// The scene kind.
+    pub validate: ValidateKind,
+    /// The grid the cell belongs to.
+    pub grid: SweepSpec,
+    /// Cells in the grid.
+    pub cells: usize,
+    /// This cell's index.
+    pub index: usize,
+    /// The measured row.
+    pub row: SweepRow,
+}
+
+/// The cell file name of cell `k`, relative to a sweep's directory.
+pub fn cell_file(k: usize) -> String {
+    format!("cells/cell_{k}.json")
+}
+
+/// The plan of `spec` over `setup` (the scene as loaded; the spacing override is applied).
+pub fn plan(setup: &Setup, spec: &SweepSpec) -> Result<Plan> {
+    let base = sweep::sweep_setup(setup, spec)?;
+    let until = spec.until.unwrap_or(base.end);
+    let cfgs = configs(spec);
+    let cells = cfgs
+        .iter()
+        .enumerate()
+        .map(|(index, &config)| {
+            let mut s = base.clone();
+            s.params.time_step = TimeStep::Fixed { dt: config.dt };
+            PlanCell {
+                index,
+                config,
+                label: config.label(),
+                steps: crate::workflow::cost::step_count(&s, until),
+                file: cell_file(index),
+            }
+        })
+        .collect();
+    let methods: Vec<_> = cfgs.iter().map(|c| c.method).collect();
+    Ok(Plan {
+        scene: base.name.clone(),
+        validate: base.validate,
+        spacing: base.params.spacing,
+        until,
+        particles: crate::workflow::cost::count_particles(&base)?,
+        grid: spec.clone(),
+        cells,
+        files: sweep::output_files(base.validate, &methods),
+    })
+}
+
+/// Write cell `k`'s row to `dir/cells/cell_K.json` (temp file and rename: a killed job leaves
+/// no half-written cell).
+pub fn write_cell(
+    dir: &Path,
+    setup: &Setup,
+    spec: &SweepSpec,
+    k: usize,
+    row: &SweepRow,
+) -> Result<()> {
+    let cell = CellFile {
+        format: CELL_FORMAT.into(),
+        scene: setup.name.clone(),
+        validate: setup.validate,
+        grid: spec.clone(),
+        cells: configs(spec).len(),
+        index: k,
+        row: row.clone(),
+    };
+    let path = dir.join(cell_file(k));
+    let parent = path.parent().expect("a cell file has a directory");
+    std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;
+    let tmp = path.with_extension("json.tmp");
+    let text = serde_json::to_string_pretty(&cell).expect("a cell serialises");
+    std::fs::write(&tmp, text + "\n").map_err(|e| Error::io(&tmp, e))?;
+    std::fs::rename(&tmp, &path).map_err(|e| Error::io(&path, e))
+}
+
+/// Remove the cell files of an earlier sweep in `dir` (before an in-process sweep writes its
+/// own).
+pub fn clear_cells(dir: &Path) -> Result<()> {
+    let cells = dir.join("cells");
+    if cells.exists() {
+        std::fs::remove_dir_all(&cells).map_err(|e| Error::io(&cells, e))?;
+    }
+    Ok(())
+}
+
+fn cell_paths(dir: &Path) -> Result<Vec<PathBuf>> {
+    if dir.is_file() {
+        return Ok(vec![dir.to_path_buf()]);
+    }
+    let sub = dir.join("cells");
+    let at = if sub.is_dir() { sub } else { dir.to_path_buf() };
+    let entries = std::fs::read_dir(&at).map_err(|e| Error::io(&at, e))?;
+    let mut out = Vec::new();
+    for e in entries {
+        let p = e.map_err(|e| Error::io(&at, e))?.path();
+        let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
+        if name.starts_with("cell_") && name.ends_with(".json") {
+            out.push(p);
+        }
+    }
+    Ok(out)
+}
+
+fn read_cell(path: &Path) -> Result<CellFile> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let cell: CellFile = serde_json::from_str(&text).map_err(|e| {
+        Error::input(
+            path,
+            "",
+            format!("not a sweep cell file: {e}"),
+            "give directories written by `pcsph sweep --cell K --out DIR`",
+        )
+    })?;
+    if cell.format != CELL_FORMAT {
+        return Err(Error::input(
+            path,
+            "format",
+            format!("'{}' is not {CELL_FORMAT}", cell.format),
+            "give directories written by `pcsph sweep --cell K --out DIR`",
+        ));
+    }
+    Ok(cell)
+}
+
+/// The merged sweep: scene name, kind and the rows in CSV order.
+#[derive(Debug, Clone)]
+pub struct Merged {
+    /// The scene's name.
+    pub scene: String,
+    /// The scene kind.
+    pub validate: ValidateKind,
+    /// Every cell's row, in CSV order.
+    pub rows: Vec<SweepRow>,
+}
+
+/// Read the cell files in `dirs` (each a sweep directory with `cells/`, a directory of cell
+/// files, or a cell file): every cell of one grid, each exactly once.
+pub fn read_cells(dirs: &[PathBuf]) -> Result<Merged> {
+    let mut cells: Vec<(PathBuf, CellFile)> = Vec::new();
+    for d in dirs {
+        for p in cell_paths(d)? {
+            let c = read_cell(&p)?;
+            cells.push((p, c));
+        }
+    }
+    let Some((first_path, first)) = cells.first().cloned() else {
+        return Err(Error::input(
+            dirs.first().map_or(Path::new(""), |d| d.as_path()),
+            "",
+            "no cell files (cells/cell_K.json) found",
+            "run `pcsph sweep SCENE ... --cell K --out DIR` for every cell of the plan first",
+        ));
+    };
+    let mut rows: Vec<Option<SweepRow>> = vec![None; first.cells];
+    for (p, c) in cells {
+        if c.scene != first.scene || c.grid != first.grid || c.cells != first.cells {
+            return Err(Error::input(
+                &p,
+                "grid",
+                format!(
+                    "belongs to another sweep than {} (scene '{}', {} cells)",
+                    first_path.display(),
+                    first.scene,
+                    first.cells
+                ),
+                "merge the cells of one grid only: remove the other sweep's cells/ directory",
+            ));
+        }
+        let slot = rows.get_mut(c.index).ok_or_else(|| {
+            Error::input(
+                &p,
+                "index",
+                format!("cell {} of {}", c.index, c.cells),
+                "remove this file",
+            )
+        })?;
+        if slot.is_some() {
+            return Err(Error::input(
+                &p,
+                "index",
+                format!("cell {} is given twice", c.index),
+                "give each sweep directory once",
+            ));
+        }
+        *slot = Some(c.row);
+    }
+    let missing: Vec<usize> = (0..rows.len()).filter(|&k| rows[k].is_none()).collect();
+    if !missing.is_empty() {
+        return Err(Error::input(
+            &first_path,
+            "cells",
+            format!(
+                "{} of {} cells are missing: {missing:?}",
+                missing.len(),
+                rows.len()
+            ),
+            "run `pcsph sweep SCENE ... --cell K --out DIR` for each missing K, then merge again",
+        ));
+    }
+    Ok(Merged {
+        scene: first.scene,
+        validate: first.validate,
+        rows: rows.into_iter().flatten().collect(),
+    })
+}
+
+/// Merge the cells in `dirs` and write `sweep.csv` and the charts into `out`.
+pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged> {
+    let m = read_cells(dirs)?;
+    sweep::write(out, &m.scene, m.validate, &m.rows)?;
+    Ok(m)
+}
