@@ -280,10 +280,14 @@ fn workflow_shot_resumes_renders_and_sizes_slurm_jobs() {
         &sm,
         d,
         &slurm,
+        // A dry run caps each job's threads at --cores (default 1 there, unlimited when the
+        // Slurm executor really submits): give it the largest node's cores.
         &[
             "--profile",
             profile.to_str().unwrap(),
             "--dry-run",
+            "--cores",
+            "64",
             "--forcerun",
             "bake",
         ],
