@@ -148,3 +148,119 @@ fn sweep_writes_csv_and_charts_and_survives_failures() {
         );
     }
 }
+
+fn pcsph(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_pcsph"))
+        .args(args)
+        .output()
+        .expect("pcsph runs")
+}
+
+/// The cell path of `pcsph sweep`: the plan lists the cells in CSV order; the in-process
+/// sweep's own cell files merge into the same bytes (CSV and every chart); a merge with a
+/// missing cell or cells of two grids is refused with exit 1 and the fix.
+#[test]
+fn sweep_plan_cells_and_merge_reproduce_the_in_process_sweep() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = |s: &str| dir.path().join(s).to_str().unwrap().to_string();
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/hydrostatic2d.toml");
+    let grid = [
+        "--methods",
+        "wcsph,iisph",
+        "--c",
+        "30",
+        "--dt",
+        "4e-4",
+        "--spacing",
+        "0.05",
+        "--until",
+        "0.06",
+    ];
+    let plan = pcsph(&[&["sweep", scene][..], &grid, &["--plan", "--json"]].concat());
+    assert!(plan.status.success());
+    let plan: serde_json::Value = serde_json::from_slice(&plan.stdout).unwrap();
+    let cells = plan["cells"].as_array().unwrap();
+    assert_eq!(cells.len(), 2);
+    assert_eq!(
+        (
+            &cells[0]["method"],
+            &cells[0]["c"],
+            &cells[1]["method"],
+            &cells[1]["c"]
+        ),
+        (
+            &"wcsph".into(),
+            &30.0.into(),
+            &"iisph".into(),
+            &serde_json::Value::Null
+        )
+    );
+    // 0.06 s at 50 fps: 3 frame intervals of 0.02 s / 4e-4 s = 50 steps each.
+    assert_eq!(cells[1]["steps"], 150);
+    assert_eq!(plan["particles"], 100);
+    let direct = d("direct");
+    let out = pcsph(&[&["sweep", scene][..], &grid, &["--out", &direct]].concat());
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let merged = d("merged");
+    assert!(pcsph(&["sweep", "--merge", &direct, "--out", &merged])
+        .status
+        .success());
+    let files = plan["files"].as_array().unwrap();
+    assert!(files.len() >= 4, "{files:?}");
+    for f in files {
+        let f = f.as_str().unwrap();
+        let a = std::fs::read(dir.path().join("direct").join(f)).unwrap();
+        let b = std::fs::read(dir.path().join("merged").join(f)).unwrap();
+        assert!(a == b, "{f} differs after the merge");
+    }
+    // One cell only: the merge names the missing one.
+    let partial = d("partial");
+    assert!(pcsph(
+        &[
+            &["sweep", scene][..],
+            &grid,
+            &["--cell", "1", "--out", &partial]
+        ]
+        .concat()
+    )
+    .status
+    .success());
+    let e = pcsph(&["sweep", "--merge", &partial, "--out", &d("m2")]);
+    let err = String::from_utf8_lossy(&e.stderr);
+    assert_eq!(e.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("1 of 2 cells are missing: [0]") && err.contains("Fix:"),
+        "{err}"
+    );
+    // A cell of another grid (another c) beside the direct sweep's cells.
+    let other = d("other");
+    assert!(pcsph(&[
+        "sweep",
+        scene,
+        "--methods",
+        "wcsph",
+        "--c",
+        "20",
+        "--dt",
+        "4e-4",
+        "--spacing",
+        "0.05",
+        "--until",
+        "0.06",
+        "--cell",
+        "0",
+        "--out",
+        &other
+    ])
+    .status
+    .success());
+    let e = pcsph(&["sweep", "--merge", &direct, &other, "--out", &d("m3")]);
+    let err = String::from_utf8_lossy(&e.stderr);
+    assert_eq!(e.status.code(), Some(1), "{err}");
+    assert!(err.contains("belongs to another sweep"), "{err}");
+    assert!(!dir.path().join("m3/sweep.csv").exists());
+}
