@@ -144,33 +144,6 @@ fn workflow_sweep_gives_the_rows_of_pcsph_sweep() {
     }
 }
 
-const SHOT: &str = r#"
-name = "wf_shot"
-dim = 3
-[domain]
-min = [0.0, 0.0, 0.0]
-max = [0.6, 0.2, 0.4]
-[[fluid]]
-min = [0.0, 0.0, 0.0]
-max = [0.2, 0.2, 0.2]
-[[boundary]]
-type = "tank"
-min = [0.0, 0.0, 0.0]
-max = [0.6, 0.2, 0.4]
-open_top = true
-[physics]
-sound_speed = "20 m/s"
-artificial_viscosity = 0.02
-[solver]
-spacing = "0.04 m"
-dt = "4e-4 s"
-[frames]
-fps = 50
-end = "0.06 s"
-[output]
-formats = ["ply", "pov"]
-"#;
-
 fn files(dir: &Path) -> Vec<String> {
     let mut v: Vec<String> = std::fs::read_dir(dir)
         .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
@@ -214,10 +187,11 @@ fn workflow_shot_resumes_renders_and_sizes_slurm_jobs() {
     let Some(sm) = snakemake() else { return };
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    std::fs::write(d.join("shot.toml"), SHOT).unwrap();
+    let scene = repo().join("scenes/tank3d_tiny.toml");
     let base = format!(
-        "pcsph: {}\nresults: res\ncache_dir: res/cache\nshots:\n  s:\n    scene: shot.toml\n    threads: 2\n    links: 3\n    render: true\nrender: {{width: 64, height: 36, chunk: 2, threads: 1, seconds_per_frame: 5}}\n",
-        env!("CARGO_BIN_EXE_pcsph")
+        "pcsph: {}\nresults: res\ncache_dir: res/cache\nshots:\n  s:\n    scene: {}\n    until: 0.06\n    threads: 2\n    links: 3\n    render: true\nrender: {{width: 64, height: 36, chunk: 2, threads: 1, seconds_per_frame: 5}}\n",
+        env!("CARGO_BIN_EXE_pcsph"),
+        scene.display()
     );
     workflow(&sm, d, &base, &["-j", "2"]);
     let run = d.join("res/shots/s/run");
@@ -240,9 +214,10 @@ fn workflow_shot_resumes_renders_and_sizes_slurm_jobs() {
     run_ok(
         pcsph()
             .current_dir(d)
-            .args(["--threads", "2", "run", "shot.toml", "--out"])
-            .arg(&reference)
-            .arg("-q"),
+            .args(["--threads", "2", "run"])
+            .arg(&scene)
+            .args(["--until", "0.06", "-q", "--out"])
+            .arg(&reference),
     );
     for sub in ["ply", "pov"] {
         let names = files(&reference.join(sub));

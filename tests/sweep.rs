@@ -238,26 +238,15 @@ fn sweep_plan_cells_and_merge_reproduce_the_in_process_sweep() {
     );
     // A cell of another grid (another c) beside the direct sweep's cells.
     let other = d("other");
-    assert!(pcsph(&[
-        "sweep",
-        scene,
-        "--methods",
-        "wcsph",
-        "--c",
-        "20",
-        "--dt",
-        "4e-4",
-        "--spacing",
-        "0.05",
-        "--until",
-        "0.06",
-        "--cell",
-        "0",
-        "--out",
-        &other
-    ])
-    .status
-    .success());
+    let mut other_grid = grid;
+    other_grid[3] = "20";
+    let cell = [
+        &["sweep", scene][..],
+        &other_grid,
+        &["--cell", "0", "--out", &other],
+    ]
+    .concat();
+    assert!(pcsph(&cell).status.success());
     let e = pcsph(&["sweep", "--merge", &direct, &other, "--out", &d("m3")]);
     let err = String::from_utf8_lossy(&e.stderr);
     assert_eq!(e.status.code(), Some(1), "{err}");

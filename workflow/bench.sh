@@ -46,40 +46,12 @@ in2=$(seconds "$PCSPH" sweep "$SCENE" $GRID --jobs 2 --out direct)
 rm -rf res .snakemake; wf1=$(seconds wf -j 1); n=$(jobs_run)
 rm -rf res .snakemake; wf2=$(seconds wf -j 2)
 
-cat > shot.toml <<'TOML'
-name = "bench_shot"
-dim = 3
-[domain]
-min = [0.0, 0.0, 0.0]
-max = [0.6, 0.2, 0.4]
-[[fluid]]
-min = [0.0, 0.0, 0.0]
-max = [0.2, 0.2, 0.2]
-[[boundary]]
-type = "tank"
-min = [0.0, 0.0, 0.0]
-max = [0.6, 0.2, 0.4]
-open_top = true
-[physics]
-sound_speed = "20 m/s"
-artificial_viscosity = 0.02
-[solver]
-spacing = "0.04 m"
-dt = "4e-4 s"
-[frames]
-fps = 50
-end = "0.38 s"
-[guard]
-max_density_error = 0.2
-[output]
-formats = ["pov"]
-TOML
 cat > config.yaml <<CFG
 pcsph: $PCSPH
 results: res
 shots:
   s:
-    scene: shot.toml
+    scene: $REPO/scenes/tank3d_tiny.toml
     threads: 1
     links: 2
     render: true
