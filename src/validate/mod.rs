@@ -8,4 +8,5 @@ pub mod measure;
 pub mod reference;
 pub mod spheric2;
 pub mod sweep;
+pub mod sweep_cells;
 pub mod variants;
