@@ -30,7 +30,7 @@ pub struct Variant {
 }
 
 /// The compared variants, in table order.
-pub const VARIANTS: [Variant; 8] = [
+pub const VARIANTS: [Variant; 7] = [
     Variant {
         name: "bao2009 (paper)",
         method: Method::Bao2009,
@@ -53,12 +53,6 @@ pub const VARIANTS: [Variant; 8] = [
         name: "bao2009 + density term + diffusion",
         method: Method::Bao2009,
         density_error: 1.0,
-        density_diffusion: 0.1,
-    },
-    Variant {
-        name: "bao2009 + density term (β = 0.5) + diffusion",
-        method: Method::Bao2009,
-        density_error: 0.5,
         density_diffusion: 0.1,
     },
     Variant {
