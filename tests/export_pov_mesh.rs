@@ -55,9 +55,15 @@ fn mesh_include_is_a_closed_surface_around_the_particles() {
 
     let dir = tempfile::tempdir().unwrap();
     let info = common::run_info_3d(dir.path(), DX, "pov_mesh_test");
+    // splashsurf's reconstruction alone: the post-processing has its own tests
+    // (tests/surface_mesh.rs).
     let spec = OutputSpec {
         formats: vec!["pov".into()],
         pov_fluid: PovFluid::Mesh,
+        mesh_smoothing_iters: 0,
+        mesh_normal_smoothing_iters: 0,
+        mesh_cleanup: false,
+        mesh_droplets: 0,
         ..OutputSpec::default()
     };
     let inc = common::write_pov_frame(&info, &spec, &pos);

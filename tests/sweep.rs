@@ -2,6 +2,7 @@
 
 use std::path::Path;
 
+use pcsph::export::sweep_png::{status_colour, PALETTE};
 use pcsph::scene::{self, ValidateKind};
 use pcsph::sph::params::{Eos, Method};
 use pcsph::validate::hydrostatic::{run_method, HydrostaticSetup};
@@ -62,15 +63,20 @@ fn tiny_spec(jobs: usize) -> SweepSpec {
     }
 }
 
-fn png_ok(path: &std::path::Path) {
-    let b = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    assert!(
-        b.len() > 2000,
-        "{} is only {} bytes",
-        path.display(),
-        b.len()
-    );
-    assert_eq!(&b[..8], b"\x89PNG\r\n\x1a\n", "{}", path.display());
+/// Decode the PNG at `path`, check its size and count its pixels of each colour (exact RGB).
+fn png_colour_counts(
+    path: &std::path::Path,
+    size: (u32, u32),
+    colours: &[plotters::style::RGBColor],
+) -> Vec<usize> {
+    let img = image::open(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .to_rgb8();
+    assert_eq!(img.dimensions(), size, "{}", path.display());
+    colours
+        .iter()
+        .map(|c| img.pixels().filter(|p| p.0 == [c.0, c.1, c.2]).count())
+        .collect()
 }
 
 /// The sweep writes the documented CSV and the charts; a failing configuration is recorded
@@ -81,8 +87,8 @@ fn sweep_writes_csv_and_charts_and_survives_failures() {
     let setup = scene::parse(Path::new("tiny_tank.toml"), TINY_TANK).unwrap();
     assert_eq!(setup.validate, ValidateKind::Hydrostatic, "inferred kind");
     let dir = tempfile::tempdir().unwrap();
-    let rows = sweep::run(&setup, &tiny_spec(2), |_, _, _| {}).unwrap();
-    sweep::write(dir.path(), &setup, &rows).unwrap();
+    let rows = sweep::run(&setup, &tiny_spec(2), |_, _, _, _| {}).unwrap();
+    sweep::write(dir.path(), &setup.name, setup.validate, &rows).unwrap();
     let text = std::fs::read_to_string(dir.path().join("sweep.csv")).unwrap();
     let lines: Vec<&str> = text.lines().collect();
     assert!(lines[0].starts_with(
@@ -121,16 +127,39 @@ fn sweep_writes_csv_and_charts_and_survives_failures() {
         assert!(r.hydrostatic_error.unwrap().is_finite() && r.front_error.is_none());
         assert!(r.max_density_error.unwrap() < 0.1);
     }
-    for f in [
-        "pareto.png",
-        "stability_wcsph.png",
-        "stability_bao2009.png",
-        "stability_iisph.png",
-    ] {
-        png_ok(&dir.path().join(f));
+    // The charts, decoded: the cost/error chart has the dots of each method's colour (series
+    // sorted by name: bao2009, iisph, wcsph; measured 124, 162 and 135 pixels, a filled dot of
+    // radius 5 is ~80); each stability map fills one cell per configuration in its status's
+    // colour (measured ~22,400 pixels a cell; 5 grey pixels of the axes where no cell is grey).
+    let counts = png_colour_counts(&dir.path().join("pareto.png"), (1000, 700), &PALETTE[..3]);
+    eprintln!("pareto.png: pixels of bao2009, iisph, wcsph colours {counts:?}");
+    for (m, n) in ["bao2009", "iisph", "wcsph"].iter().zip(&counts) {
+        assert!(*n >= 100, "pareto.png: {n} pixels of {m}'s colour");
+    }
+    for m in [Method::Wcsph, Method::Bao2009, Method::Iisph] {
+        let path = dir.path().join(format!("stability_{}.png", m.name()));
+        let statuses = ["completed", "failed", "rejected"];
+        let colours: Vec<_> = statuses.iter().map(|s| status_colour(s)).collect();
+        let counts = png_colour_counts(&path, (420, 340), &colours);
+        eprintln!("{}: pixels per status {counts:?}", path.display());
+        for (status, n) in statuses.iter().zip(counts) {
+            let cells = rows
+                .iter()
+                .filter(|r| r.config.method == m && r.status == *status)
+                .count();
+            assert!(
+                if cells == 0 {
+                    n < 50
+                } else {
+                    n >= 20_000 * cells
+                },
+                "{}: {n} pixels of {status} for {cells} cells",
+                path.display()
+            );
+        }
     }
     // One worker gives the same measures.
-    let serial = sweep::run(&setup, &tiny_spec(1), |_, _, _| {}).unwrap();
+    let serial = sweep::run(&setup, &tiny_spec(1), |_, _, _, _| {}).unwrap();
     for (a, b) in rows.iter().zip(&serial) {
         assert_eq!(
             (
@@ -147,4 +176,109 @@ fn sweep_writes_csv_and_charts_and_survives_failures() {
             )
         );
     }
+}
+
+fn pcsph(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_pcsph"))
+        .args(args)
+        .output()
+        .expect("pcsph runs")
+}
+
+/// The cell path of `pcsph sweep`: the plan lists the cells in CSV order; the in-process
+/// sweep's own cell files merge into the same bytes (CSV and every chart); a merge with a
+/// missing cell or cells of two grids is refused with exit 1 and the fix.
+#[test]
+fn sweep_plan_cells_and_merge_reproduce_the_in_process_sweep() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = |s: &str| dir.path().join(s).to_str().unwrap().to_string();
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/hydrostatic2d.toml");
+    let grid = [
+        "--methods",
+        "wcsph,iisph",
+        "--c",
+        "30",
+        "--dt",
+        "4e-4",
+        "--spacing",
+        "0.05",
+        "--until",
+        "0.06",
+    ];
+    let plan = pcsph(&[&["sweep", scene][..], &grid, &["--plan", "--json"]].concat());
+    assert!(plan.status.success());
+    let plan: serde_json::Value = serde_json::from_slice(&plan.stdout).unwrap();
+    let cells = plan["cells"].as_array().unwrap();
+    assert_eq!(cells.len(), 2);
+    assert_eq!(
+        (
+            &cells[0]["method"],
+            &cells[0]["c"],
+            &cells[1]["method"],
+            &cells[1]["c"]
+        ),
+        (
+            &"wcsph".into(),
+            &30.0.into(),
+            &"iisph".into(),
+            &serde_json::Value::Null
+        )
+    );
+    // 0.06 s at 50 fps: 3 frame intervals of 0.02 s / 4e-4 s = 50 steps each.
+    assert_eq!(cells[1]["steps"], 150);
+    assert_eq!(plan["particles"], 100);
+    let direct = d("direct");
+    let out = pcsph(&[&["sweep", scene][..], &grid, &["--out", &direct]].concat());
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let merged = d("merged");
+    assert!(pcsph(&["sweep", "--merge", &direct, "--out", &merged])
+        .status
+        .success());
+    let files = plan["files"].as_array().unwrap();
+    assert!(files.len() >= 4, "{files:?}");
+    for f in files {
+        let f = f.as_str().unwrap();
+        let a = std::fs::read(dir.path().join("direct").join(f)).unwrap();
+        let b = std::fs::read(dir.path().join("merged").join(f)).unwrap();
+        assert!(a == b, "{f} differs after the merge");
+    }
+    // One cell only: the merge names the missing one.
+    let partial = d("partial");
+    assert!(pcsph(
+        &[
+            &["sweep", scene][..],
+            &grid,
+            &["--cell", "1", "--out", &partial]
+        ]
+        .concat()
+    )
+    .status
+    .success());
+    let e = pcsph(&["sweep", "--merge", &partial, "--out", &d("m2")]);
+    let err = String::from_utf8_lossy(&e.stderr);
+    assert_eq!(e.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("1 of 2 cells are missing: [0]") && err.contains("Fix:"),
+        "{err}"
+    );
+    // A cell of another grid (another c) beside the direct sweep's cells.
+    let other = d("other");
+    let mut other_grid = grid;
+    other_grid[3] = "20";
+    let cell = [
+        &["sweep", scene][..],
+        &other_grid,
+        &["--cell", "0", "--out", &other],
+    ]
+    .concat();
+    assert!(pcsph(&cell).status.success());
+    let e = pcsph(&["sweep", "--merge", &direct, &other, "--out", &d("m3")]);
+    let err = String::from_utf8_lossy(&e.stderr);
+    assert_eq!(e.status.code(), Some(1), "{err}");
+    assert!(err.contains("belongs to another sweep"), "{err}");
+    assert!(!dir.path().join("m3/sweep.csv").exists());
 }

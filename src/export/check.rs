@@ -6,7 +6,9 @@
 //! manifest has a file for every frame; particle counts and times in the files agree with
 //! `run.json`; the manifest's fields are present; no NaN/inf; count × particle mass equals the
 //! recorded total mass, which is conserved unless particles left through open sides; particles
-//! lie inside the domain; `frames.pvd` lists exactly the `.vtu` frames with the right times.
+//! lie inside the domain; `frames.pvd` lists exactly the `.vtu` frames with the right times;
+//! `probes.csv`, when run.json lists it, has the listed columns, increasing times, finite
+//! values and the rows its interval calls for up to the run's time.
 //! Solids need the boundary, which this module does not know: [`check_run_with_solid`] takes a
 //! signed-distance closure.
 
@@ -42,18 +44,49 @@ pub struct CheckReport {
     pub last_time: f64,
     /// Largest relative deviation of a frame's total mass from frame 0's.
     pub mass_drift: f64,
+    /// Volume per particle Σ(m/ρ)/N against frame 0's, from `run.json`: (the largest
+    /// deviation, signed, its frame time, the last frame's); None without frames.
+    pub volume_per_particle: Option<(f64, f64, f64)>,
     /// `run.json` status.
     pub status: String,
+    /// The process writing the run, when `run.json` says `running` and one holds `run.lock`.
+    pub live: Option<crate::run_lock::Holder>,
+    /// `run.json` says `running` but no process holds `run.lock`: the run was killed or
+    /// crashed. Its frames up to the last one listed are whole.
+    pub died: bool,
     /// With a solid: the deepest particle inside it over all frames (m, ≥ 0; 0 when none is
     /// inside), with the frame time.
     pub deepest_in_solid: Option<(f32, f64)>,
+    /// Rows of `probes.csv` (None: the run has no probes).
+    pub probe_rows: Option<usize>,
     /// Things worth knowing that are not errors (stray files, removed particles).
     pub warnings: Vec<String>,
 }
 
 impl std::fmt::Display for CheckReport {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        writeln!(f, "{}: ok ({})", self.dir.display(), self.status)?;
+        let dir = self.dir.display();
+        match &self.live {
+            _ if self.died => {
+                writeln!(
+                    f,
+                    "{dir}: incomplete (run.json says running, but no process holds {}: the run \
+                     was killed or crashed)",
+                    crate::run_lock::LOCK_FILE
+                )?;
+                match self.frames.checked_sub(1) {
+                    Some(k) => writeln!(
+                        f,
+                        "  last whole frame: {k} at t = {} s; `pcsph run SCENE --out {dir} \
+                         --resume` goes on from it",
+                        self.last_time
+                    )?,
+                    None => writeln!(f, "  no whole frame")?,
+                }
+            }
+            Some(holder) => writeln!(f, "{dir}: ok (running, {holder})")?,
+            None => writeln!(f, "{dir}: ok ({})", self.status)?,
+        }
         writeln!(
             f,
             "  {} frames up to t = {} s, formats {}",
@@ -70,11 +103,22 @@ impl std::fmt::Display for CheckReport {
             self.particles.1,
             self.mass_drift
         )?;
+        if let Some((peak, t, end)) = self.volume_per_particle {
+            writeln!(
+                f,
+                "  volume per particle: peak {:+.2} % (t = {t} s), end {:+.2} %",
+                100.0 * peak,
+                100.0 * end
+            )?;
+        }
         if let Some((d, t)) = self.deepest_in_solid {
             writeln!(
                 f,
                 "  deepest particle inside a solid: {d:.3e} m (t = {t} s)"
             )?;
+        }
+        if let Some(rows) = self.probe_rows {
+            writeln!(f, "  probes.csv: {rows} rows")?;
         }
         for w in &self.warnings {
             writeln!(f, "  warning: {w}")?;
@@ -353,6 +397,23 @@ impl Ctx<'_> {
     }
 }
 
+/// (peak signed deviation, its time, last deviation) of Σ(m/ρ)/N against the first frame.
+fn volume_per_particle(frames: &[FrameRecord]) -> Option<(f64, f64, f64)> {
+    let per = |f: &FrameRecord| f.total_volume / f.particles.max(1) as f64;
+    let v0 = per(frames.first()?);
+    let dev = |f: &FrameRecord| per(f) / v0 - 1.0;
+    let peak = frames
+        .iter()
+        .fold((0.0, 0.0), |(p, t), f| {
+            if dev(f).abs() > f64::abs(p) {
+                (dev(f), f.time)
+            } else {
+                (p, t)
+            }
+        });
+    Some((peak.0, peak.1, dev(frames.last()?)))
+}
+
 fn check_impl(
     dir: &Path,
     solid: Option<(&(dyn Fn(Vec3A) -> f32 + Sync), f32)>,
@@ -368,9 +429,14 @@ fn check_impl(
             frames: m.frames.len(),
             formats: m.formats.clone(),
             status: m.status.clone(),
+            volume_per_particle: volume_per_particle(&m.frames),
             ..CheckReport::default()
         },
     };
+    if m.status == "running" {
+        c.report.live = crate::run_lock::live_holder(dir)?;
+        c.report.died = c.report.live.is_none();
+    }
     if !(m.fps.is_finite() && m.fps > 0.0) {
         return Err(Error::input(
             &run_json,
@@ -484,6 +550,7 @@ fn check_impl(
     }
     check_pvd(&mut c);
     stray_frames(&mut c);
+    check_probes(&mut c);
     c.report.particles = (
         m.frames.first().map_or(0, |f| f.particles),
         m.frames.last().map_or(0, |f| f.particles),
@@ -507,6 +574,32 @@ fn check_impl(
     }
 }
 
+/// `probes.csv`, when run.json lists one: its header, times and values, and its row count
+/// against the sampling interval and the run's time (`ProbeTable::problems`).
+fn check_probes(c: &mut Ctx) {
+    let Some(pm) = &c.m.probes else {
+        return;
+    };
+    let path = c.dir.join(&pm.file);
+    match crate::probes::ProbeTable::read(&path) {
+        Ok(table) => {
+            let failed = c.m.status == "unstable";
+            for p in table.problems(pm, c.m.time, c.m.steps, failed) {
+                c.problem(
+                    &path,
+                    "",
+                    p,
+                    "the probe file does not match run.json: re-run the simulation (or resume it from its checkpoint)",
+                );
+            }
+            c.report.files += 1;
+            c.report.bytes += std::fs::metadata(&path).map_or(0, |m| m.len());
+            c.report.probe_rows = Some(table.times.len());
+        }
+        Err(e) => c.problems.push(e.to_string()),
+    }
+}
+
 /// `frames.pvd` must list exactly the `.vtu` files of the frames, with their times.
 fn check_pvd(c: &mut Ctx) {
     if !c.m.formats.iter().any(|f| f == "vtu") {
@@ -527,6 +620,21 @@ fn check_pvd(c: &mut Ctx) {
                     .map(|f| (r.time, f.clone()))
             })
             .collect();
+    let died_writing_a_frame = c.report.died
+        && entries.len() == want.len() + 1
+        && entries
+            .iter()
+            .zip(&want)
+            .all(|(e, (t, f))| e.time == *t && e.file == *f);
+    if died_writing_a_frame {
+        let e = &entries[want.len()];
+        c.report.warnings.push(format!(
+            "frames.pvd lists {} (t = {} s), which the run wrote as it died and run.json does \
+             not list: `--resume` rewrites frames.pvd",
+            e.file, e.time
+        ));
+        return;
+    }
     if entries.len() != want.len() {
         c.problem(
             &path,

@@ -72,7 +72,9 @@ pub struct RunManifest {
     pub formats: Vec<String>,
     /// The frame table.
     pub frames: Vec<FrameRecord>,
-    /// `running`, `completed`, `unstable` or `interrupted` (Ctrl-C / SIGTERM).
+    /// `running`, `completed`, `unstable`, `interrupted` (Ctrl-C / SIGTERM) or `failed` (an
+    /// I/O error stopped it, e.g. a full disk). A run killed outright stays `running`: `pcsph
+    /// check` tells it from a live one by the lock on `run.lock` ([`crate::run_lock`]).
     pub status: String,
     /// Steps taken.
     pub steps: u64,
@@ -88,4 +90,7 @@ pub struct RunManifest {
     pub wall_guard_hits: u64,
     /// On failure: what stopped the run.
     pub failure: Option<Diagnostic>,
+    /// The scene's `[[probe]]` gauges and their file (absent without probes).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub probes: Option<crate::probes::ProbeManifest>,
 }

@@ -14,7 +14,7 @@
 //! mesh_support = 4.0                       # mesh: kernel support, factor of the particle radius
 //! mesh_cube = 1.0                          # mesh: marching-cubes cell, factor of the particle radius
 //! mesh_iso = 0.6                           # mesh: iso-surface threshold
-//! mesh_smoothing_iters = 25                # mesh: Laplacian smoothing iterations (0: off)
+//! mesh_smoothing_iters = 25                # mesh: Laplacian smoothing iterations (default 0: off)
 //! mesh_smoothing_weights = true            # mesh: feature weights (sheets and drops move less)
 //! mesh_weights_normalization = 13.0        # mesh: weighted neighbour count of full smoothing
 //! mesh_normal_smoothing_iters = 10         # mesh: normal smoothing iterations (0: off)
@@ -213,10 +213,11 @@ fn default_mesh_iso() -> f32 {
 fn default_true() -> bool {
     true
 }
-/// splashsurf's README recommends 15–25 with feature weights and cleanup; 25 is measured in
-/// docs/renders.md (wet bed at 0.34 s).
+/// Off by default: Laplacian smoothing does not keep the volume, and flows one to three
+/// particles deep lose 10–27 % of it at 25 iterations (docs/renders.md). Thick water gains
+/// from it: the wet bed sets 25 (roughness a fifth, volume +1.4 % instead of +5.8 %).
 fn default_mesh_smoothing_iters() -> usize {
-    25
+    0
 }
 /// splashsurf's default for a support of 4 particle radii.
 fn default_mesh_weights_normalization() -> f32 {

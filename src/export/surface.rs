@@ -105,7 +105,10 @@ impl SurfaceParams {
 /// The last frame's surface, shared by the sinks that need it (POV-Ray mesh, mesh files), so
 /// each frame is reconstructed once. Cloning shares the cache.
 #[derive(Debug, Clone, Default)]
-pub struct SurfaceCache(Arc<Mutex<Option<(usize, u64, usize, Arc<FluidSurface>)>>>);
+pub struct SurfaceCache(Arc<Mutex<CachedSurface>>);
+
+/// The cached frame's (index, fingerprint, particle count) and its surface.
+type CachedSurface = Option<(usize, u64, usize, Arc<FluidSurface>)>;
 
 impl SurfaceCache {
     /// The surface of `frame` with `p`, reconstructed unless it is the cached frame's.

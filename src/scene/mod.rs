@@ -12,9 +12,11 @@ use glam::Vec3A;
 
 use crate::error::{Error, Result};
 use crate::export::spec::OutputSpec;
+use crate::probes::{Probe, ProbeKind, ProbeSet};
 use crate::sph::kernel::CubicSpline;
 use crate::sph::params::{Correction, Eos, GuardLimits, Method, SimParams, TimeStep};
-use crate::sph::stability::correction_kappa;
+use crate::sph::stability::{capillary_dt_bound, correction_kappa};
+use crate::sph::surface_tension::Model as SurfaceModel;
 use raw::RawScene;
 pub use raw::{BoundarySpec, ValidateKind};
 use units::{Kind, Quantity};
@@ -71,6 +73,8 @@ pub struct Setup {
     pub output: OutputSpec,
     /// Surface tension σ (N/m); 0 = off.
     pub surface_tension: f32,
+    /// The surface-tension force.
+    pub surface_tension_model: SurfaceModel,
     /// Open domain sides `[axis][0 = min, 1 = max]`.
     pub open_sides: [[bool; 2]; 3],
     /// `[solver.correction]` as given (restored by [`Setup::with_method`]).
@@ -80,6 +84,8 @@ pub struct Setup {
     /// Which measures `pcsph sweep` applies: `[validate] kind`, or inferred (see
     /// [`Setup::validate_kind`]).
     pub validate: ValidateKind,
+    /// `[[probe]]` gauges (empty: no probes.csv).
+    pub probes: ProbeSet,
 }
 
 /// Read and validate a scene file.
@@ -201,6 +207,124 @@ impl Validator<'_> {
         Ok((lo, hi))
     }
 
+    /// `[[probe]]` tables: names unique and usable as CSV columns, a known kind, a point of
+    /// the right length inside the domain, one sampling interval.
+    fn probes(&self, domain: (Vec3A, Vec3A)) -> Result<ProbeSet> {
+        let dim = self.raw.dim;
+        let up = dim - 1;
+        let mut set = ProbeSet::default();
+        let mut every: Option<(f64, String)> = None;
+        for (k, rp) in self.raw.probe.iter().enumerate() {
+            let Some(name) = rp.name.clone() else {
+                return Err(self.bad(
+                    &format!("probe[{k}]"),
+                    "has no name",
+                    "add name = \"P1\" (the column name in probes.csv)",
+                ));
+            };
+            let key = format!("probe[{k}] (\"{name}\")");
+            if name.is_empty()
+                || name == "time"
+                || name.contains([',', '"', '\n', '\r'])
+                || name.trim() != name
+            {
+                return Err(self.bad(
+                    &format!("{key}.name"),
+                    "is not usable as a probes.csv column (empty, 'time', or with a comma, quote, newline or surrounding space)",
+                    "use a short name such as \"P1\" or \"H_gauge_2\"",
+                ));
+            }
+            if set.probes.iter().any(|p: &Probe| p.name == name) {
+                return Err(self.bad(
+                    &format!("{key}.name"),
+                    "is used by an earlier probe",
+                    "give every probe its own name",
+                ));
+            }
+            let kind = match rp.kind.as_deref() {
+                Some("pressure") => ProbeKind::Pressure,
+                Some("level") => ProbeKind::Level,
+                other => {
+                    return Err(self.bad(
+                        &format!("{key}.kind"),
+                        match other {
+                            Some(o) => format!("unknown kind '{o}'"),
+                            None => "is missing".to_string(),
+                        },
+                        "use kind = \"pressure\" (Pa at a point) or kind = \"level\" (free-surface elevation above a point)",
+                    ))
+                }
+            };
+            let Some(point) = &rp.point else {
+                return Err(self.bad(
+                    &format!("{key}.point"),
+                    "is missing",
+                    match kind {
+                        ProbeKind::Pressure if dim == 2 => "add point = [x, y] (m)",
+                        ProbeKind::Pressure => "add point = [x, y, z] (m)",
+                        ProbeKind::Level if dim == 2 => {
+                            "add point = [x] (m), optionally [x, bottom]"
+                        }
+                        ProbeKind::Level => "add point = [x, y] (m), optionally [x, y, bottom]",
+                    },
+                ));
+            };
+            let pk = format!("{key}.point");
+            let point = match kind {
+                ProbeKind::Pressure => self.vector(&pk, point)?,
+                ProbeKind::Level if point.len() == up => {
+                    let mut full = point.clone();
+                    full.push(domain.0[up] as f64);
+                    self.vector(&pk, &full)?
+                }
+                ProbeKind::Level if point.len() == dim => self.vector(&pk, point)?,
+                ProbeKind::Level => {
+                    return Err(self.bad(
+                        &pk,
+                        format!("has {} components; a level gauge in {dim}D takes {up} (its horizontal position) or {dim} (and its bottom)", point.len()),
+                        if dim == 2 { "give point = [x] or [x, bottom]" } else { "give point = [x, y] or [x, y, bottom]" },
+                    ))
+                }
+            };
+            for a in 0..dim {
+                if !(domain.0[a]..=domain.1[a]).contains(&point[a]) {
+                    return Err(self.bad(
+                        &pk,
+                        format!(
+                            "lies outside the domain along axis {a} ({} vs [{}, {}])",
+                            point[a], domain.0[a], domain.1[a]
+                        ),
+                        "move the probe inside [domain]",
+                    ));
+                }
+            }
+            if let Some(q) = &rp.every {
+                let ek = format!("{key}.every");
+                let v = self.quantity(&ek, q, Kind::Time)?;
+                if !(v >= 0.0 && v.is_finite()) {
+                    return Err(self.bad(
+                        &ek,
+                        format!("must be 0 or positive (got {v})"),
+                        "give the sampling interval in s, e.g. every = \"1 ms\", or leave it out to sample every step",
+                    ));
+                }
+                match &every {
+                    Some((e, first)) if *e != v => {
+                        return Err(self.bad(
+                            &ek,
+                            format!("is {v} s but {first} samples every {e} s"),
+                            "give every probe the same interval (probes.csv has one time column), or set it on one probe only",
+                        ))
+                    }
+                    _ => every = Some((v, key.clone())),
+                }
+            }
+            set.probes.push(Probe { name, kind, point });
+        }
+        set.every = every.map_or(0.0, |(e, _)| e);
+        Ok(set)
+    }
+
     fn setup(&self, text: &str) -> Result<Setup> {
         let r = self.raw;
         if r.dim != 2 && r.dim != 3 {
@@ -313,6 +437,16 @@ impl Validator<'_> {
                 v as f32
             }
             None => 0.0,
+        };
+        let surface_tension_model = match &ph.surface_tension_model {
+            Some(name) => SurfaceModel::from_name(name).ok_or_else(|| {
+                self.bad(
+                    "physics.surface_tension_model",
+                    format!("is not a surface-tension model (got \"{name}\")"),
+                    "give \"colour_field\" (the paper's eqs 16-17, the default), \"surface_energy\" or \"pair_potential\"",
+                )
+            })?,
+            None => SurfaceModel::default(),
         };
         let mut open_sides = [[false; 2]; 3];
         for o in &r.domain.open {
@@ -556,17 +690,19 @@ impl Validator<'_> {
             end,
             output: r.output.clone(),
             surface_tension,
+            surface_tension_model,
             open_sides,
             correction,
             iisph,
             validate: ValidateKind::None,
+            probes: self.probes(domain)?,
         };
         let mut setup = setup;
         setup.validate = match r.validate {
             Some(v) => v.kind,
             None => setup.infer_validate_kind(),
         };
-        setup.check_correction_stability()?;
+        setup.check_stability()?;
         Ok(setup)
     }
 }
@@ -585,7 +721,7 @@ impl Setup {
         p.spacing = dx;
         p.h = self.smoothing_ratio * dx;
         p.mass = p.rest_density * dx.powi(p.dim as i32);
-        s.check_correction_stability()?;
+        s.check_stability()?;
         Ok(s)
     }
 
@@ -599,7 +735,7 @@ impl Setup {
         } else {
             self.correction
         };
-        s.check_correction_stability()?;
+        s.check_stability()?;
         Ok(s)
     }
 
@@ -664,6 +800,46 @@ impl Setup {
                 alpha * self.params.h as f64 / self.params.sound_speed as f64
             }
         }
+    }
+
+    /// Refuse a step the run cannot survive: [`Setup::check_correction_stability`] and
+    /// [`Setup::check_capillary_stability`].
+    pub fn check_stability(&self) -> Result<()> {
+        self.check_capillary_stability()?;
+        self.check_correction_stability()
+    }
+
+    /// Refuse a time step above the capillary bound of Brackbill et al. (1992)
+    /// ([`capillary_dt_bound`]): the shortest capillary waves the spacing carries would grow.
+    pub fn check_capillary_stability(&self) -> Result<()> {
+        let p = &self.params;
+        if self.surface_tension <= 0.0 {
+            return Ok(());
+        }
+        let bound = capillary_dt_bound(p.rest_density, p.spacing, self.surface_tension);
+        let dt = self.max_dt();
+        if dt <= bound {
+            return Ok(());
+        }
+        let (key, fix) = match p.time_step {
+            TimeStep::Fixed { .. } => (
+                "solver.dt",
+                format!("give dt = \"{bound:.3e} s\" or less (the largest step the surface force survives at this spacing)"),
+            ),
+            TimeStep::Adaptive { alpha, .. } => (
+                "solver.cfl",
+                format!("lower cfl to {:.3} or less (dt = {bound:.3e} s, the largest step the surface force survives at this spacing)", alpha * bound / dt),
+            ),
+        };
+        Err(Error::input(
+            &self.path,
+            key,
+            format!(
+                "the time step {dt:.3e} s is above the capillary bound √(ρ_avg dx³/(2πσ)) = {bound:.3e} s (Brackbill et al. 1992; ρ_avg = ρ0/2 at a free surface, dx = {}, σ = {} N/m): the shortest capillary waves would grow",
+                p.spacing, self.surface_tension
+            ),
+            fix,
+        ))
     }
 
     /// Refuse a correction loop that cannot converge (κ_max ≥ 2, see `sph::stability`).

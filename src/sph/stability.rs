@@ -66,9 +66,30 @@ pub fn correction_kappa(
     relax_velocity as f64 * (c as f64 * dt).powi(2) * correction_eigen_bound(kernel, dx)
 }
 
+/// The capillary time-step bound of Brackbill, Kothe & Zemach (1992),
+/// `δt ≤ √(ρ_avg dx³ / (2π σ))` (s), for water of rest density `rest_density` against vacuum
+/// at spacing `dx` with surface tension `sigma`. Their ρ_avg is the mean of the two fluids'
+/// densities, (ρ1 + ρ2)/2: the capillary wave ω² = σk³/(ρ1 + ρ2) of the shortest resolved
+/// wavelength must be resolved in time. At a free surface ρ2 = 0, so ρ_avg = ρ0/2.
+pub fn capillary_dt_bound(rest_density: f32, dx: f32, sigma: f32) -> f64 {
+    let rho_avg = 0.5 * rest_density as f64;
+    (rho_avg * (dx as f64).powi(3) / (2.0 * std::f64::consts::PI * sigma as f64)).sqrt()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The paper's drop: ρ0 = 1000, dx = 0.2 mm, σ = 0.0728: √(500 · 8e-12 / (2π · 0.0728))
+    /// = √(8.745e-9) = 9.351e-5 s, above its dt = 5e-5 s.
+    #[test]
+    fn capillary_bound_of_the_paper_drop() {
+        let b = capillary_dt_bound(1000.0, 0.0002, 0.0728);
+        assert!((b - 9.351e-5).abs() < 1e-8, "{b}");
+        // dt ∝ dx^(3/2): a coarser spacing allows a longer step.
+        let b2 = capillary_dt_bound(1000.0, 0.0008, 0.0728);
+        assert!((b2 / b - 8.0).abs() < 1e-6);
+    }
 
     #[test]
     fn bound_scales_with_inverse_h_squared() {

@@ -6,5 +6,7 @@ pub mod drop;
 pub mod hydrostatic;
 pub mod measure;
 pub mod reference;
+pub mod spheric2;
 pub mod sweep;
+pub mod sweep_cells;
 pub mod variants;
