@@ -77,7 +77,8 @@ fn the_mesh_keys_smooth_a_noisy_particle_sphere_within_a_volume_bound() {
             ..PostProcess::NONE
         }
     );
-    let processed = spec(""); // the defaults: cleanup, weighted smoothing ×25, normals ×10
+    // The wet bed's setting: cleanup, weighted smoothing ×25, normals ×10.
+    let processed = spec("mesh_smoothing_iters = 25\n");
     let custom = spec("mesh_smoothing_iters = 5\nmesh_cleanup = false\nmesh_decimate = true\n");
     let (a, b, c) = (
         surface(&ball, &raw),
@@ -93,10 +94,10 @@ fn the_mesh_keys_smooth_a_noisy_particle_sphere_within_a_volume_bound() {
         assert_eq!(s.open_edges, 0, "closed: {s:?}");
     }
     // Measured (n = 3071 particles, radius 9 spacings): raw 3.77° mean, 6.82° p90, volume
-    // +2.3 % over Σ m/ρ; defaults (25 iterations) 0.70°, 1.32°, −18.9 %; 5 iterations with
+    // +2.3 % over Σ m/ρ; 25 iterations 0.70°, 1.32°, −18.9 %; 5 iterations with
     // decimation instead of cleanup 1.08°, 1.96°, −0.4 %. Laplacian smoothing shrinks a
     // surface by ~(edge/R)² per iteration: a drop this small loses a fifth of its volume
-    // under the defaults (the wet bed's large surfaces lose 4 %, docs/renders.md).
+    // under 25 iterations (the wet bed's large surfaces lose 4 %, docs/renders.md).
     assert!(
         sb.roughness_mean_deg < 0.25 * sa.roughness_mean_deg,
         "{sa:?}\n{sb:?}"
