@@ -402,15 +402,13 @@ fn volume_per_particle(frames: &[FrameRecord]) -> Option<(f64, f64, f64)> {
     let per = |f: &FrameRecord| f.total_volume / f.particles.max(1) as f64;
     let v0 = per(frames.first()?);
     let dev = |f: &FrameRecord| per(f) / v0 - 1.0;
-    let peak = frames
-        .iter()
-        .fold((0.0, 0.0), |(p, t), f| {
-            if dev(f).abs() > f64::abs(p) {
-                (dev(f), f.time)
-            } else {
-                (p, t)
-            }
-        });
+    let peak = frames.iter().fold((0.0, 0.0), |(p, t), f| {
+        if dev(f).abs() > f64::abs(p) {
+            (dev(f), f.time)
+        } else {
+            (p, t)
+        }
+    });
     Some((peak.0, peak.1, dev(frames.last()?)))
 }
 
