@@ -75,7 +75,7 @@
   #end
 #end
 
-// Soft light: a sky dome, a sun with an area light of SunSoftness × the domain (soft shadow
+// Soft light (no jitter, so that a frame renders the same on any machine and thread count): a sky dome, a sun with an area light of SunSoftness × the domain (soft shadow
 // edges; 0 gives the old point sun) and a dim shadowless fill from the opposite side.
 #ifndef (SunSoftness) #declare SunSoftness = 0.15; #end
 #macro SkyAndSun(SunDir)
@@ -87,7 +87,7 @@
   light_source { SunPos rgb <1.0, 0.97, 0.92>
     #if (SunSoftness > 0)
       area_light Side * SunSoftness * 10 * DomainExtent, Up * SunSoftness * 10 * DomainExtent, 4, 4
-      adaptive 1 jitter circular orient
+      adaptive 1 circular orient
     #end
   }
   light_source { DomainCenter + <-3, 4, -5> * DomainExtent rgb 0.30 shadowless }
