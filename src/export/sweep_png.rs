@@ -267,3 +267,47 @@ pub fn write_stability_png(path: &Path, title: &str, panels: &[MapPanel]) -> Res
         Ok(())
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn point(cost: f64, error: f64, series: &str) -> CostPoint {
+        CostPoint {
+            cost,
+            error,
+            series: series.to_string(),
+            label: format!("{series} {cost}"),
+        }
+    }
+
+    /// Each series' dots are drawn in its palette colour: two points of each of three series,
+    /// far apart, plus the legend's dot, give three filled dots per colour (a filled dot of
+    /// radius 5 is 81 pixels; the front's labels cover part of the dots they start at:
+    /// measured 186, 243 and 243 pixels, deterministic with the bundled font).
+    #[test]
+    fn every_series_is_drawn_in_its_colour() {
+        let points = [
+            point(1.0, 0.5, "a"),
+            point(10.0, 0.05, "a"),
+            point(3.0, 2.0, "b"),
+            point(30.0, 1.0, "b"),
+            point(2.0, 4.0, "c"),
+            point(20.0, 3.0, "c"),
+        ];
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("pareto.png");
+        write_pareto_png(&path, "t", "cost", "error", &points).unwrap();
+        let img = image::open(&path).unwrap().to_rgb8();
+        assert_eq!(img.dimensions(), (1000, 700));
+        let counts: Vec<usize> = PALETTE[..3]
+            .iter()
+            .map(|c| img.pixels().filter(|p| p.0 == [c.0, c.1, c.2]).count())
+            .collect();
+        eprintln!("pixels per series colour {counts:?}");
+        for ((s, n), least) in ["a", "b", "c"].iter().zip(&counts).zip([180, 240, 240]) {
+            assert!(*n >= least, "series {s}: {n} pixels of its colour");
+        }
+        assert_eq!(pareto_front(&points), vec![0, 1]);
+    }
+}
