@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use glam::Vec3A;
 use pcsph::boundary::grid::BoundaryGrid;
-use pcsph::sph::kernel::CubicSpline;
+use pcsph::kernel::CubicSpline;
 use pcsph::terrain::{solid::HeightmapSolid, Fit, TerrainSpec};
 
 fn main() {

@@ -17,7 +17,7 @@ use std::path::Path;
 use glam::Vec3A;
 use serde::{Deserialize, Serialize};
 
-use crate::sph::solver::{Particles, Solver};
+use crate::sph::solver::{Counters, Particles, Solver};
 use crate::{Error, Result};
 
 const MAGIC: &[u8; 8] = b"PCSPHCK1";
@@ -46,6 +46,19 @@ pub struct CheckpointHeader {
     pub verlet_per_step: Option<f32>,
 }
 
+impl CheckpointHeader {
+    /// The solver counters the header holds.
+    pub fn counters(&self) -> Counters {
+        Counters {
+            time: self.time,
+            steps: self.steps,
+            wall_guard_hits: self.wall_guard_hits,
+            removed_particles: self.removed_particles,
+            verlet_per_step: self.verlet_per_step,
+        }
+    }
+}
+
 /// A checkpoint read back.
 #[derive(Debug, Clone)]
 pub struct Checkpoint {
@@ -61,16 +74,17 @@ const PARTICLE_BYTES: usize = 12 + 12 + 4 + 4 + 4;
 /// Write the solver's state after frame `frame` to `path`, atomically.
 pub fn write(path: &Path, solver: &Solver, frame: usize, wall_s: f64) -> Result<()> {
     let ps = &solver.particles;
+    let c = solver.counters();
     let header = CheckpointHeader {
         frame,
-        time: solver.time,
-        steps: solver.steps,
+        time: c.time,
+        steps: c.steps,
         particles: ps.len(),
         spacing: solver.params.spacing,
-        wall_guard_hits: solver.wall_guard_hits,
-        removed_particles: solver.removed_particles,
+        wall_guard_hits: c.wall_guard_hits,
+        removed_particles: c.removed_particles,
         wall_s,
-        verlet_per_step: solver.verlet().measured_per_step(),
+        verlet_per_step: c.verlet_per_step,
     };
     let json = serde_json::to_vec(&header).expect("header serialises");
     crate::export::io::write_atomic(path, |w| {
@@ -235,7 +249,7 @@ pub fn resume(out: &Path, setup: &crate::scene::Setup, solver: &mut Solver) -> R
     if manifest.probes.is_some() {
         crate::probes::table::keep_rows_until(&out.join(crate::probes::FILE), h.time)?;
     }
-    solver.restore(cp.particles, h);
+    solver.restore(cp.particles, h.counters());
     Ok(Resumed {
         manifest,
         next_frame: h.frame + 1,

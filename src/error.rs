@@ -78,6 +78,13 @@ pub enum Error {
     },
 }
 
+impl From<Box<Diagnostic>> for Error {
+    /// A failed step is an unstable run.
+    fn from(d: Box<Diagnostic>) -> Self {
+        Error::Unstable(d)
+    }
+}
+
 impl Error {
     /// A bad-input error: `file: place: problem. Fix: fix`.
     pub fn input(

@@ -20,6 +20,8 @@ pub mod error;
 pub mod export;
 pub mod geometry;
 pub mod interrupt;
+pub mod kernel;
+pub mod lattice;
 pub mod pipeline;
 pub mod probes;
 pub mod reexport;
@@ -31,6 +33,7 @@ pub mod stats_csv;
 pub mod surface_report;
 pub mod terrain;
 pub mod validate;
+pub mod walls;
 pub mod workflow;
 
 pub use error::{Diagnostic, Error, Result};

@@ -13,10 +13,11 @@ use crate::boundary::grid::BoundaryGrid;
 use crate::boundary::shapes::{HalfSpace, SolidBox, Tank};
 use crate::boundary::{SignedDistance, Union};
 use crate::error::{Error, Result};
+use crate::lattice::SeedLattice;
 use crate::export::frame::{Field, FieldData, FrameView, RunInfo};
 use crate::export::manifest::{FrameRecord, RunManifest};
 use crate::scene::{BoundarySpec, Setup};
-use crate::sph::kernel::CubicSpline;
+use crate::kernel::CubicSpline;
 use crate::sph::solver::{Particles, Solver};
 
 /// How to run a scene.
@@ -100,11 +101,7 @@ pub fn grid_spec(setup: &Setup) -> GridSpec {
         hi: setup.domain.1,
         cell: setup.grid_cell(),
         kernel: CubicSpline::new(p.h, p.dim),
-        lattice_origin: setup
-            .fluids
-            .first()
-            .map(|f| f.min)
-            .unwrap_or(setup.domain.0),
+        lattice_origin: setup.seed_lattice().origin,
         dx: p.spacing,
         gravity: Vec3A::from(p.gravity),
     }
@@ -149,34 +146,36 @@ pub fn cached_boundary(
     )))
 }
 
-/// Whether the seed lattice point `pos` is free of the exact `solid`: not inside it nor closer
-/// than `SEED_CLEARANCE · dx` (the points left out are the ghost lattice of the walls, so the
-/// test is against the exact solid, as the ghosts are; the grid rounds convex features
-/// outward, see `BoundaryGrid::build`).
-pub fn seed_is_free(solid: Option<&dyn SignedDistance>, pos: Vec3A, dx: f32) -> bool {
-    solid.is_none_or(|s| s.distance_bounded(pos, dx) >= crate::boundary::grid::SEED_CLEARANCE * dx)
+/// Whether the seed lattice point `pos` is free of the exact `solid`, i.e. not a ghost of the
+/// walls ([`SeedLattice::is_ghost`]; the test is against the exact solid, as the ghosts' is:
+/// the grid rounds convex features outward, see `BoundaryGrid::build`).
+pub fn seed_is_free(solid: Option<&dyn SignedDistance>, pos: Vec3A, lattice: &SeedLattice) -> bool {
+    solid.is_none_or(|s| !lattice.is_ghost(s.distance_bounded(pos, lattice.dx)))
 }
 
 /// Lattice points of fluid block `k` along x, y, z (1 beyond the scene's dimension).
 pub fn block_dims(setup: &Setup, k: usize) -> [usize; 3] {
-    let (p, f) = (&setup.params, &setup.fluids[k]);
-    let mut n = [1usize; 3];
-    for (a, na) in n.iter_mut().enumerate().take(p.dim) {
-        *na = ((f.max[a] - f.min[a]) / p.spacing).round() as usize;
-    }
-    n
+    let f = &setup.fluids[k];
+    setup.seed_lattice().index_box(f.min, f.max).1
 }
 
-/// The seed lattice of fluid block `k`: cell centres at the spacing, x fastest (an indexed
-/// parallel iterator, so that callers filter it with [`seed_is_free`] in parallel and keep
-/// the lattice order: on a mesh obstacle the exact queries are most of the seeding's time).
+/// The seed points of fluid block `k`: the scene's lattice points inside the block that no
+/// earlier block holds, x fastest (an indexed parallel iterator, so that callers filter it
+/// with [`seed_is_free`] in parallel and keep the lattice order: on a mesh obstacle the exact
+/// queries are most of the seeding's time). Jitter, where asked, moves each point off the
+/// lattice by a hash of its index.
 pub fn block_lattice(
     setup: &Setup,
     k: usize,
-) -> Result<impl IndexedParallelIterator<Item = Vec3A> + '_> {
+) -> Result<impl ParallelIterator<Item = Vec3A> + '_> {
     let (p, f) = (&setup.params, &setup.fluids[k]);
     let dx = p.spacing;
-    let n = block_dims(setup, k);
+    let lattice = setup.seed_lattice();
+    let (first, n) = lattice.index_box(f.min, f.max);
+    let earlier: Vec<([i64; 3], [usize; 3])> = setup.fluids[..k]
+        .iter()
+        .map(|e| lattice.index_box(e.min, e.max))
+        .collect();
     if n.iter().take(p.dim).any(|&c| c == 0) {
         return Err(Error::input(
             &setup.path,
@@ -185,9 +184,22 @@ pub fn block_lattice(
             "enlarge the block or reduce solver.spacing",
         ));
     }
-    Ok((0..n[0] * n[1] * n[2]).into_par_iter().map(move |c| {
+    let held_earlier = move |idx: [i64; 3]| {
+        earlier.iter().any(|(f0, c0)| {
+            (0..3).all(|a| idx[a] >= f0[a] && idx[a] < f0[a] + c0[a] as i64)
+        })
+    };
+    Ok((0..n[0] * n[1] * n[2]).into_par_iter().filter_map(move |c| {
         let (x, y, z) = (c % n[0], (c / n[0]) % n[1], c / (n[0] * n[1]));
-        let mut pos = f.min + Vec3A::new(x as f32 + 0.5, y as f32 + 0.5, z as f32 + 0.5) * dx;
+        let idx = [
+            first[0] + x as i64,
+            first[1] + y as i64,
+            first[2] + z as i64,
+        ];
+        if held_earlier(idx) {
+            return None;
+        }
+        let mut pos = lattice.pos(idx);
         if f.jitter > 0.0 {
             let u = |axis: u64| unit_hash(c as u64, axis) - 0.5;
             pos += Vec3A::new(u(1), u(2), u(3)) * (2.0 * f.jitter * dx);
@@ -195,7 +207,7 @@ pub fn block_lattice(
         if p.dim == 2 {
             pos.z = 0.0;
         }
-        pos
+        Some(pos)
     }))
 }
 
@@ -216,9 +228,9 @@ pub fn seed_particles(setup: &Setup, solid: Option<&dyn SignedDistance>) -> Resu
     let g = Vec3A::from(p.gravity).length();
     let mut ps = Particles::default();
     for (k, f) in setup.fluids.iter().enumerate() {
-        let dx = p.spacing;
+        let lattice = setup.seed_lattice();
         let points: Vec<Vec3A> = block_lattice(setup, k)?
-            .filter(|&pos| seed_is_free(solid, pos, dx))
+            .filter(|&pos| seed_is_free(solid, pos, &lattice))
             .collect();
         if points.is_empty() {
             return Err(Error::input(
@@ -257,7 +269,7 @@ fn solver_with(setup: &Setup, boundary: Option<Boundary>) -> Result<Solver> {
     let mut solver = Solver::with_verlet_skin(
         setup.params,
         particles,
-        boundary.map(|b| Arc::new(b.grid)),
+        boundary.map(|b| Arc::new(b.grid) as Arc<dyn crate::walls::Walls>),
         setup.domain,
         setup.verlet_skin,
     );
@@ -424,7 +436,7 @@ pub fn run(setup: &Setup, opts: &RunOptions) -> Result<RunManifest> {
             None => s.begin(&info)?,
         }
     }
-    let nframes = (end * setup.fps + 1e-9).floor() as usize;
+    let nframes = crate::sph::advance::frame_count(end, setup.fps);
     let mut progress = Progress::new(nframes, opts.quiet);
     let stats_path = out.join("stats.csv");
     let mut stats = crate::stats_csv::StatsCsv::open(&stats_path, resumed.is_none())?;
@@ -441,36 +453,29 @@ pub fn run(setup: &Setup, opts: &RunOptions) -> Result<RunManifest> {
 
     let mut result = Ok(());
     'frames: for k in first_frame..=nframes {
-        let t_frame = k as f64 / setup.fps;
-        while solver.time < t_frame - 1e-9 {
-            if crate::interrupt::requested() {
-                result = Err(Error::Interrupted {
-                    step: solver.steps,
-                    time: solver.time,
-                });
-                break 'frames;
-            }
-            let dt = solver.preferred_dt().min(t_frame - solver.time);
-            match solver.step(dt) {
-                Ok(rep) => {
-                    if let Err(e) = stats.row(&solver, dt, &rep) {
-                        result = Err(e);
-                        break 'frames;
-                    }
+        let t_frame = crate::sph::advance::frame_time(k, setup.fps);
+        let advanced = solver.advance_to(
+            t_frame,
+            |s| match crate::interrupt::requested() {
+                true => Err(Error::Interrupted {
+                    step: s.steps,
+                    time: s.time,
+                }),
+                false => Ok(()),
+            },
+            |s, rep| {
+                stats.row(s, rep.dt, rep)?;
+                if let Some(p) = probes.as_mut() {
+                    let t = Instant::now();
+                    p.after_step(s)?;
+                    s.stages.add("probes", t);
                 }
-                Err(d) => {
-                    result = Err(Error::Unstable(d));
-                    break 'frames;
-                }
-            }
-            if (t_frame - solver.time).abs() < 1e-9 {
-                solver.time = t_frame;
-            }
-            if let Some(p) = probes.as_mut() {
-                let t = Instant::now();
-                p.after_step(&solver)?;
-                solver.stages.add("probes", t);
-            }
+                Ok(())
+            },
+        );
+        if let Err(e) = advanced {
+            result = Err(e);
+            break 'frames;
         }
         // The rows of the frame's steps reach the disk before the frame is recorded.
         if let Err(e) = stats.flush() {

@@ -124,7 +124,7 @@ pub fn export_run(dir: &Path, opts: &ExportOptions) -> Result<ExportReport> {
     let mut updated = manifest.clone();
     let mut written = 0;
     // The first failure stops the export; what was written before it is listed below.
-    let result = (first..=last).try_for_each(|k| {
+    let result: Result<()> = (first..=last).try_for_each(|k| {
         let rec = &manifest.frames[k];
         let frame = source_frame(dir, k, rec, &opts.formats)?;
         let view = frame.view(rec.index, rec.time);

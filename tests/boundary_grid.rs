@@ -9,7 +9,7 @@ use pcsph::boundary::{
     shapes::{HalfSpace, SolidBox, Tank},
     SignedDistance, Union,
 };
-use pcsph::sph::kernel::CubicSpline;
+use pcsph::kernel::CubicSpline;
 use pcsph::terrain::{solid::HeightmapSolid, Heightmap};
 
 fn floor() -> HalfSpace {
@@ -127,7 +127,7 @@ fn sloped_heightfield() {
     }
     // The ghosts are the lattice points within SEED_CLEARANCE·dx of the terrain or below: a
     // staircase whose mean level is φ = SEED_CLEARANCE·dx, where Ψ is ½ on average.
-    let lift = pcsph::boundary::grid::SEED_CLEARANCE * dx;
+    let lift = pcsph::lattice::SEED_CLEARANCE * dx;
     let psi: Vec<f32> = (0..400)
         .map(|k| {
             let (x, y) = (

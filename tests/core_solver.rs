@@ -108,6 +108,7 @@ fn free_params(method: Method) -> SimParams {
             relax_velocity: 0.5,
             density_error: 0.0,
         },
+        iisph: Default::default(),
         time_step: TimeStep::Fixed { dt: 2e-4 },
         guard: GuardLimits {
             max_density_error: 0.5,

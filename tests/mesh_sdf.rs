@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use glam::{Vec3, Vec3A};
 use pcsph::boundary::{grid::BoundaryGrid, SignedDistance};
 use pcsph::geometry::{MeshSpec, Scale};
-use pcsph::sph::kernel::CubicSpline;
+use pcsph::kernel::CubicSpline;
 
 fn mesh_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/mesh")
@@ -165,7 +165,7 @@ fn icosphere_stl_ply_obj_distance_is_accurate() {
         );
         // A convex wall: Ψ a little below ½ on the ghost staircase's mean level
         // φ = SEED_CLEARANCE·dx (averaged over the sphere; the staircase scatters it).
-        let lift = r + pcsph::boundary::grid::SEED_CLEARANCE * 0.04;
+        let lift = r + pcsph::lattice::SEED_CLEARANCE * 0.04;
         let n = 200;
         let mean = (0..n)
             .map(|k| {

@@ -8,9 +8,11 @@ use crate::boundary::grid::GridSpec;
 use glam::Vec3A;
 use rayon::prelude::*;
 
-use super::grid::{ghost_sum, BoundarySample, Lattice, LatticeBox};
+use super::grid::{ghost_sum, LatticeBox};
+use crate::walls::WallSample;
+use crate::lattice::SeedLattice;
 use super::SignedDistance;
-use crate::sph::kernel::CubicSpline;
+use crate::kernel::CubicSpline;
 
 /// φ, ∇φ, Ψ, ∇Ψ and G on a dense regular grid (nz = 1 in 2D), sampled (bi/tri)linearly.
 #[derive(Debug, Clone)]
@@ -31,7 +33,7 @@ pub struct DenseGrid {
     pub psi: Vec<f32>,
     /// ∇Ψ per node.
     pub grad_psi: Vec<Vec3A>,
-    /// G per node (see [`BoundarySample::hydro`]).
+    /// G per node (see [`WallSample::hydro`]).
     pub hydro: Vec<Vec3A>,
 }
 
@@ -117,7 +119,7 @@ impl DenseGrid {
         dx: f32,
         gravity: Vec3A,
     ) {
-        let lat = Lattice::new(lattice_origin, dx, self.dim);
+        let lat = SeedLattice::new(lattice_origin, dx, self.dim);
         let support = kernel.support();
         let band = support + self.cell;
         let reach = lat.reach(support);
@@ -160,7 +162,7 @@ impl DenseGrid {
 
     /// Interpolated φ, normal, Ψ and ∇Ψ at `x`. Points beyond the grid are clamped to it.
     #[inline]
-    pub fn sample(&self, x: Vec3A) -> BoundarySample {
+    pub fn sample(&self, x: Vec3A) -> WallSample {
         let f = (x - self.origin) / self.cell;
         let mut base = [0usize; 3];
         let mut t = [0.0f32; 3];
@@ -199,7 +201,7 @@ impl DenseGrid {
                 (i0 + nxy + nx + 1, a * b * c),
             ]
         };
-        let mut s = BoundarySample {
+        let mut s = WallSample {
             phi: 0.0,
             normal: Vec3A::ZERO,
             psi: 0.0,

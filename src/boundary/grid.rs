@@ -5,7 +5,7 @@
 //! **Values.** Nodes sit on the particle seed lattice (`lattice_origin + (k + ½) dx` are
 //! nodes). Ψ, ∇Ψ and G are sums over "ghost" particles: exactly the seed lattice points the
 //! fluid seeding leaves out for the walls, `φ < SEED_CLEARANCE · dx` ([`ghost_sum`],
-//! [`SEED_CLEARANCE`]). A seeded lattice at rest next to any wall, curved or off the lattice,
+//! [`SEED_CLEARANCE`](crate::lattice::SEED_CLEARANCE)). A seeded lattice at rest next to any wall, curved or off the lattice,
 //! then sees a complete lattice of fluid and ghosts, as in the bulk, and starts in equilibrium
 //! (with the hydrostatic wall pressure of [`crate::sph::terms`]). The wall these ghosts make
 //! is a staircase at the particles' own resolution; its mean position is the level
@@ -32,28 +32,14 @@ use rayon::prelude::*;
 
 use super::dense::DenseGrid;
 use super::SignedDistance;
-use crate::sph::kernel::CubicSpline;
+use crate::lattice::SeedLattice;
+use crate::walls::{WallSample, Walls};
+use crate::kernel::CubicSpline;
 
-/// What the solver needs from the walls at one point.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BoundarySample {
-    /// Signed distance (negative in solid).
-    pub phi: f32,
-    /// Unit outward normal of the solid (∇φ, pointing into the fluid).
-    pub normal: Vec3A,
-    /// Ψ = ∫_solid W(x − y) dy (dimensionless, 0 far from walls, ½ on a flat wall).
-    pub psi: f32,
-    /// ∇Ψ (1/m), pointing into the solid.
-    pub grad_psi: Vec3A,
-    /// `G = ∫_solid ((y − x)·g) ∇_x W(x − y) dy` (m/s² per m): the wall pressure term of a
-    /// hydrostatically extrapolated wall pressure `p_b(y) = p_i + ρ_i g·(y − x_i)`.
-    pub hydro: Vec3A,
-}
-
-impl BoundarySample {
+impl WallSample {
     /// The sample of a point far from every wall (`phi` given): Ψ = 0 in fluid, 1 in solid.
     fn far(phi: f32, normal: Vec3A) -> Self {
-        BoundarySample {
+        WallSample {
             phi,
             normal,
             psi: if phi < 0.0 { 1.0 } else { 0.0 },
@@ -63,57 +49,14 @@ impl BoundarySample {
     }
 }
 
-/// Fluid seeds closer than `SEED_CLEARANCE · dx` to a wall are skipped, and the ghost lattice
-/// behind Ψ, ∇Ψ and G is exactly those skipped lattice points (see the module docs).
-pub const SEED_CLEARANCE: f32 = 0.25;
-
-/// The particle seed lattice `origin + (k + ½) dx`, k ∈ ℤ^dim (k_z = 0 in 2D).
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Lattice {
-    origin: Vec3A,
-    dx: f32,
-    dim: usize,
-}
-
-impl Lattice {
-    pub(crate) fn new(origin: Vec3A, dx: f32, dim: usize) -> Self {
-        Lattice { origin, dx, dim }
-    }
-
-    /// Position of lattice point `k`.
-    #[inline]
-    pub(crate) fn pos(&self, k: [i64; 3]) -> Vec3A {
-        let mut p = Vec3A::ZERO;
-        for a in 0..self.dim {
-            p[a] = self.origin[a] + (k[a] as f32 + 0.5) * self.dx;
-        }
-        p
-    }
-
-    /// Index of the lattice point nearest to `x`.
-    #[inline]
-    pub(crate) fn nearest(&self, x: Vec3A) -> [i64; 3] {
-        let mut k = [0i64; 3];
-        for a in 0..self.dim {
-            k[a] = ((x[a] - self.origin[a]) / self.dx - 0.5).round() as i64;
-        }
-        k
-    }
-
-    /// Lattice steps around the nearest point that cover a kernel support.
-    pub(crate) fn reach(&self, support: f32) -> i64 {
-        (support / self.dx).ceil() as i64 + 1
-    }
-
-    /// Ghost weight χ: 1 at lattice points the seeding leaves to the walls
-    /// (φ < [`SEED_CLEARANCE`] · dx), else 0; from a φ exact where |φ| < dx.
-    #[inline]
-    fn chi(&self, phi: f32) -> f32 {
-        if phi < SEED_CLEARANCE * self.dx {
-            1.0
-        } else {
-            0.0
-        }
+/// Ghost weight χ of a lattice point at signed distance `phi`: 1 where the seeding leaves the
+/// point to the walls ([`SeedLattice::is_ghost`]), else 0; from a φ exact where |φ| < dx.
+#[inline]
+fn chi(lat: &SeedLattice, phi: f32) -> f32 {
+    if lat.is_ghost(phi) {
+        1.0
+    } else {
+        0.0
     }
 }
 
@@ -128,7 +71,7 @@ impl LatticeBox {
     /// χ on the lattice points from `lo − reach − 1` to `hi + reach + 1` (per active axis),
     /// with φ from `phi` (which must be exact where |φ| < dx).
     pub(crate) fn fill(
-        lat: &Lattice,
+        lat: &SeedLattice,
         lo: [i64; 3],
         hi: [i64; 3],
         reach: i64,
@@ -146,7 +89,7 @@ impl LatticeBox {
             .map(|i| {
                 let c = unflat(i, count);
                 let k = [0, 1, 2].map(|a| first[a] + c[a] as i64);
-                lat.chi(phi(lat.pos(k)))
+                chi(lat, phi(lat.pos(k)))
             })
             .collect();
         LatticeBox { first, count, chi }
@@ -174,7 +117,7 @@ impl LatticeBox {
 /// `Ψ = Σ χ W V`, `∇Ψ = Σ χ ∇W V`, `G = Σ χ ((y − x)·g) ∇W V`.
 pub(crate) fn ghost_sum(
     x: Vec3A,
-    lat: &Lattice,
+    lat: &SeedLattice,
     kernel: &CubicSpline,
     gravity: Vec3A,
     reach: i64,
@@ -458,7 +401,7 @@ impl BoundaryGrid {
         gravity: Vec3A,
     ) -> Vec<(f32, Vec3A, Vec3A)> {
         let dim = self.dim;
-        let lat = Lattice::new(lattice_origin, dx, dim);
+        let lat = SeedLattice::new(lattice_origin, dx, dim);
         let support = kernel.support();
         let band = support + self.cell;
         let reach = lat.reach(support);
@@ -513,7 +456,7 @@ impl BoundaryGrid {
                 (0..lper).map(move |l| {
                     let lc = unflat(l, lbs);
                     let k = [0, 1, 2].map(|a| (lfirst[a] + c[a] as i64) * lb_dim[a] + lc[a] as i64);
-                    lat.chi(solid.distance_bounded(lat.pos(k), dx))
+                    chi(&lat, solid.distance_bounded(lat.pos(k), dx))
                 })
             })
             .collect();
@@ -690,19 +633,19 @@ impl BoundaryGrid {
     }
 
     /// Every field at node `n` (for export and for samples that straddle blocks).
-    pub fn node(&self, n: [usize; 3]) -> BoundarySample {
+    pub fn node(&self, n: [usize; 3]) -> WallSample {
         match self.stored(n) {
             Some(nd) => self.decode(nd),
             None => {
                 let (phi, normal) = self.coarse(self.node_position(n));
-                BoundarySample::far(phi, normal)
+                WallSample::far(phi, normal)
             }
         }
     }
 
     #[inline]
-    fn decode(&self, nd: &Node) -> BoundarySample {
-        BoundarySample {
+    fn decode(&self, nd: &Node) -> WallSample {
+        WallSample {
             phi: nd.phi,
             normal: unsnorm(nd.normal),
             psi: nd.psi,
@@ -748,7 +691,7 @@ impl BoundaryGrid {
     /// Interpolated φ, normal, Ψ, ∇Ψ and G at `x`. Points beyond the grid are clamped to it.
     #[inline]
     #[allow(clippy::needless_range_loop)]
-    pub fn sample(&self, x: Vec3A) -> BoundarySample {
+    pub fn sample(&self, x: Vec3A) -> WallSample {
         let f = (x - self.origin) / self.cell;
         let mut base = [0usize; 3];
         let mut t = [0.0f32; 3];
@@ -766,10 +709,10 @@ impl BoundaryGrid {
         let bi = self.block_index[blk];
         if same && bi == FAR {
             let (phi, normal) = self.coarse(x);
-            return BoundarySample::far(phi, normal);
+            return WallSample::far(phi, normal);
         }
         let w = corner_weights(t, self.dim);
-        let mut s = BoundarySample::far(0.0, Vec3A::ZERO);
+        let mut s = WallSample::far(0.0, Vec3A::ZERO);
         s.psi = 0.0;
         if same {
             let (sx, sxy) = (BLOCK, BLOCK * self.bs[1]);
@@ -800,7 +743,7 @@ impl BoundaryGrid {
                     Some(nd) => self.decode(nd),
                     None => *far.get_or_insert_with(|| {
                         let (phi, normal) = self.coarse(x);
-                        BoundarySample::far(phi, normal)
+                        WallSample::far(phi, normal)
                     }),
                 };
                 s.phi += w[k] * nd.phi;
@@ -821,7 +764,7 @@ impl BoundaryGrid {
         for (d, &n) in dims.iter_mut().zip(&self.dims).take(self.dim) {
             *d = (n - 1) / s + 1;
         }
-        let samples: Vec<BoundarySample> = (0..dims[0] * dims[1] * dims[2])
+        let samples: Vec<WallSample> = (0..dims[0] * dims[1] * dims[2])
             .into_par_iter()
             .map(|i| {
                 let c = unflat(i, dims);
@@ -929,6 +872,16 @@ fn central_gradient(v: &[f32], d: [usize; 3], c: [usize; 3], dim: usize) -> Vec3
         }
     }
     g.normalize_or_zero()
+}
+
+impl Walls for BoundaryGrid {
+    fn sample(&self, x: Vec3A) -> WallSample {
+        BoundaryGrid::sample(self, x)
+    }
+
+    fn bytes(&self) -> usize {
+        BoundaryGrid::bytes(self)
+    }
 }
 
 #[cfg(test)]

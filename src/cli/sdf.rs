@@ -13,7 +13,7 @@ use glam::Vec3A;
 use crate::boundary::grid::BoundaryGrid;
 use crate::boundary::{self, SignedDistance};
 use crate::geometry::MeshSpec;
-use crate::sph::kernel::CubicSpline;
+use crate::kernel::CubicSpline;
 use crate::terrain::TerrainSpec;
 use crate::{Error, Result};
 

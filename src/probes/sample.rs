@@ -4,7 +4,7 @@ use glam::Vec3A;
 use rayon::prelude::*;
 
 use super::{Probe, ProbeKind};
-use crate::sph::kernel::CubicSpline;
+use crate::kernel::CubicSpline;
 use crate::sph::solver::Solver;
 
 /// Steps of the downward scan of a level gauge, in particle spacings.

@@ -13,8 +13,8 @@ use glam::Vec3A;
 use crate::error::{Error, Result};
 use crate::export::spec::OutputSpec;
 use crate::probes::{Probe, ProbeKind, ProbeSet};
-use crate::sph::kernel::CubicSpline;
-use crate::sph::params::{Correction, Eos, GuardLimits, Method, SimParams, TimeStep};
+use crate::kernel::CubicSpline;
+use crate::sph::params::{Correction, Eos, GuardLimits, IisphSettings, Method, SimParams, TimeStep};
 use crate::sph::stability::{capillary_dt_bound, correction_kappa};
 use crate::sph::surface_tension::Model as SurfaceModel;
 use raw::RawScene;
@@ -77,10 +77,6 @@ pub struct Setup {
     pub surface_tension_model: SurfaceModel,
     /// Open domain sides `[axis][0 = min, 1 = max]`.
     pub open_sides: [[bool; 2]; 3],
-    /// `[solver.correction]` as given (restored by [`Setup::with_method`]).
-    pub correction: Correction,
-    /// `[solver.iisph]` (in the [`Correction`] fields, see there).
-    pub iisph: Correction,
     /// Which measures `pcsph sweep` applies: `[validate] kind`, or inferred (see
     /// [`Setup::validate_kind`]).
     pub validate: ValidateKind,
@@ -566,29 +562,24 @@ impl Validator<'_> {
             }
         }
         let ri = &s.iisph;
-        let iisph = Correction {
-            iterations: ri
-                .max_iterations
-                .unwrap_or(crate::sph::iisph::DEFAULT.iterations),
+        let iisph_default = IisphSettings::default();
+        let iisph = IisphSettings {
+            max_iterations: ri.max_iterations.unwrap_or(iisph_default.max_iterations),
             tolerance: ri
                 .tolerance
-                .unwrap_or(crate::sph::iisph::DEFAULT.tolerance as f64)
-                as f32,
-            relax_pressure: ri
+                .unwrap_or(iisph_default.tolerance as f64) as f32,
+            relaxation: ri
                 .relaxation
-                .unwrap_or(crate::sph::iisph::DEFAULT.relax_pressure as f64)
-                as f32,
-            relax_velocity: crate::sph::iisph::DEFAULT.relax_velocity,
-            density_error: 0.0,
+                .unwrap_or(iisph_default.relaxation as f64) as f32,
         };
-        if !(iisph.relax_pressure > 0.0 && iisph.relax_pressure <= 1.0) {
+        if !(iisph.relaxation > 0.0 && iisph.relaxation <= 1.0) {
             return Err(self.bad(
                 "solver.iisph.relaxation",
-                format!("must be in (0, 1] (got {})", iisph.relax_pressure),
+                format!("must be in (0, 1] (got {})", iisph.relaxation),
                 "use 0.5 (Ihmsen et al. 2014)",
             ));
         }
-        if iisph.iterations == 0 || iisph.tolerance.is_nan() || iisph.tolerance <= 0.0 {
+        if iisph.max_iterations == 0 || iisph.tolerance.is_nan() || iisph.tolerance <= 0.0 {
             return Err(self.bad(
                 "solver.iisph",
                 "max_iterations must be at least 1 and tolerance positive",
@@ -654,11 +645,8 @@ impl Validator<'_> {
             density_diffusion: density_diffusion as f32,
             gravity: gravity.to_array(),
             method,
-            correction: if method == Method::Iisph {
-                iisph
-            } else {
-                correction
-            },
+            correction,
+            iisph,
             time_step,
             guard,
         };
@@ -692,8 +680,6 @@ impl Validator<'_> {
             surface_tension,
             surface_tension_model,
             open_sides,
-            correction,
-            iisph,
             validate: ValidateKind::None,
             probes: self.probes(domain)?,
         };
@@ -725,16 +711,19 @@ impl Setup {
         Ok(s)
     }
 
+    /// The scene's seed lattice: cell corner at the first fluid block's minimum corner (the
+    /// domain's without fluid), at the particle spacing. Every block is seeded on it and the
+    /// walls' ghosts continue it (`crate::lattice`).
+    pub fn seed_lattice(&self) -> crate::lattice::SeedLattice {
+        let origin = self.fluids.first().map_or(self.domain.0, |f| f.min);
+        crate::lattice::SeedLattice::new(origin, self.params.spacing, self.params.dim)
+    }
+
     /// The same scene with another pressure method (its correction or IISPH settings follow;
     /// the Ω check is repeated).
     pub fn with_method(&self, method: Method) -> Result<Setup> {
         let mut s = self.clone();
         s.params.method = method;
-        s.params.correction = if method == Method::Iisph {
-            self.iisph
-        } else {
-            self.correction
-        };
         s.check_stability()?;
         Ok(s)
     }
@@ -749,10 +738,7 @@ impl Setup {
     ) -> Setup {
         let mut s = self.clone();
         if let Some(b) = density_error {
-            s.correction.density_error = b;
-            if s.params.method != Method::Iisph {
-                s.params.correction.density_error = b;
-            }
+            s.params.correction.density_error = b;
         }
         if let Some(d) = diffusion {
             s.params.density_diffusion = d;

@@ -24,26 +24,16 @@
 //!   continuity density as for the other methods, so the reported density is the predicted
 //!   one at the new positions, comparable with WCSPH's.
 //!
-//! Settings come from `[solver.iisph]` (`max_iterations`, `tolerance`, `relaxation`) and are
-//! carried in [`Correction`](super::params::Correction) (`iterations`, `tolerance`,
-//! `relax_pressure`).
+//! Settings come from `[solver.iisph]` (`max_iterations`, `tolerance`, `relaxation`), carried in
+//! [`IisphSettings`].
 
 use glam::Vec3A;
 use rayon::prelude::*;
 
 use super::bao2009_correction::LoopReport;
-use super::kernel::CubicSpline;
-use super::params::{Correction, SimParams};
+use crate::kernel::CubicSpline;
+use super::params::{IisphSettings, SimParams};
 use super::terms::PairCtx;
-
-/// Default `[solver.iisph]` settings: ω = 0.5, mean density error 0.1 %, at most 100 sweeps.
-pub const DEFAULT: Correction = Correction {
-    iterations: 100,
-    tolerance: 1e-3,
-    relax_pressure: 0.5,
-    relax_velocity: 0.5,
-    density_error: 0.0,
-};
 
 /// Scratch space kept between steps (the warm start follows the particles by id).
 #[derive(Debug, Default, Clone)]
@@ -94,14 +84,14 @@ fn pressure_acceleration(ctx: &PairCtx, p: &[f32], rho: &[f32], out: &mut [Vec3A
 }
 
 /// One IISPH pressure solve and velocity update on `ps` (positions fixed). Replaces the
-/// EOS-pressure force of WCSPH; `cfg` as in [`DEFAULT`]. The report's `first_max_dp` and
+/// EOS-pressure force of WCSPH. The report's `first_max_dp` and
 /// `last_max_dp` are max |Δp| of the first and last Jacobi sweep. `v`, `rho`, `p` and `id` are
 /// the particle arrays belonging to `ctx.x`.
 #[allow(clippy::too_many_arguments)]
 pub fn advance(
     ctx: &PairCtx,
     kernel: &CubicSpline,
-    cfg: &Correction,
+    cfg: &IisphSettings,
     dt: f32,
     v: &mut [Vec3A],
     rho: &mut [f32],
@@ -184,13 +174,13 @@ pub fn advance(
         .for_each(|(p, &id)| *p = 0.5 * prev[id as usize]);
     scratch.a_p.resize(n, Vec3A::ZERO);
     scratch.p_next.resize(n, 0.0);
-    let omega = cfg.relax_pressure;
+    let omega = cfg.relaxation;
     let mut report = LoopReport {
         iterations: 0,
         first_max_dp: 0.0,
         last_max_dp: 0.0,
     };
-    for l in 0..cfg.iterations.max(1) {
+    for l in 0..cfg.max_iterations.max(1) {
         pressure_acceleration(ctx, p, rho, &mut scratch.a_p);
         let a_p: &[Vec3A] = &scratch.a_p;
         let (src, diag, pc) = (&scratch.source, &scratch.diag, &*p);

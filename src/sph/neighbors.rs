@@ -18,7 +18,7 @@
 use glam::Vec3A;
 use rayon::prelude::*;
 
-use super::kernel::CubicSpline;
+use crate::kernel::CubicSpline;
 
 /// Particles per chunk of the neighbour list.
 pub const CHUNK: usize = 1024;

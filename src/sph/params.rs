@@ -36,9 +36,7 @@ impl Method {
     }
 }
 
-/// Settings of the pressure-correction loop (eqs 11, 12, 15). With `iisph` the same fields carry
-/// `[solver.iisph]`: `iterations` = max Jacobi sweeps, `tolerance` = mean density error
-/// (dimensionless), `relax_pressure` = the Jacobi relaxation ω (`relax_velocity` unused).
+/// Settings of the pressure-correction loop of `bao2009` (eqs 11, 12, 15; `[solver.correction]`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Correction {
     /// Maximum number of iterations per step.
@@ -53,6 +51,28 @@ pub struct Correction {
     /// loop removes per step, beside the divergence (`sph::bao2009_correction`). 0 = the
     /// paper's eqs 11, 12, 15.
     pub density_error: f32,
+}
+
+/// Settings of the IISPH pressure solve (`[solver.iisph]`, see `sph::iisph`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct IisphSettings {
+    /// Maximum relaxed-Jacobi sweeps per step.
+    pub max_iterations: u32,
+    /// Stop once the mean compression error (dimensionless) is below this.
+    pub tolerance: f32,
+    /// Jacobi relaxation ω in (0, 1].
+    pub relaxation: f32,
+}
+
+impl Default for IisphSettings {
+    /// Ihmsen et al. 2014's settings: ω = 0.5, mean density error 0.1 %, at most 100 sweeps.
+    fn default() -> Self {
+        IisphSettings {
+            max_iterations: 100,
+            tolerance: 1e-3,
+            relaxation: 0.5,
+        }
+    }
 }
 
 /// Time-step control: a fixed dt, or eq 8 with coefficients α, β, γ.
@@ -119,6 +139,8 @@ pub struct SimParams {
     pub method: Method,
     /// Correction loop settings (used by `bao2009`).
     pub correction: Correction,
+    /// Pressure-solve settings (used by `iisph`).
+    pub iisph: IisphSettings,
     /// Time-step control.
     pub time_step: TimeStep,
     /// Stability guard.

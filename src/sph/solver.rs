@@ -6,10 +6,11 @@
 //!    lists (r < 2h, F_ij) from the candidates (see `neighbors`). Wall samples at the current
 //!    positions are kept from the end of the previous step;
 //! 2. `p = EOS(ρ)` (eq 6/7);
-//! 3. `v* = v + δt (−∇p/ρ + ν∇²v + g)` (eq 4);
-//!    (`iisph`: skipped; `sph::iisph::advance` solves for the pressure and updates v instead);
-//! 4. `bao2009` only: the correction loop on v* (eqs 11, 12, 15) → v^{n+1}, and the reported
-//!    pressure `p + ω Σ δp`;
+//! 3. `v* = v + δt (−∇p/ρ + ν∇²v + g)` (eq 4), unless the pressure method advects on its own
+//!    (`iisph`);
+//! 4. the method's pressure solve ([`PressureSolver`]): nothing for `wcsph`; for `bao2009` the
+//!    correction loop on v* (eqs 11, 12, 15) → v^{n+1}, and the reported pressure
+//!    `p + ω Σ δp`; for `iisph` the pressure Poisson solve and its velocity update;
 //! 5. kinematic wall guard: remove the velocity component into a wall closer than dx/2;
 //! 6. `ρ += δt dρ/dt` from v^{n+1} (eq 5), `x += δt v^{n+1}`; particles that end up inside a
 //!    solid (φ < 0) are projected back to the surface and counted; the walls are sampled at
@@ -22,14 +23,15 @@ use std::time::Instant;
 use glam::Vec3A;
 use rayon::prelude::*;
 
-use super::bao2009_correction::{self, LoopReport, Scratch};
-use super::kernel::CubicSpline;
+use super::bao2009_correction::LoopReport;
+use crate::kernel::CubicSpline;
 use super::neighbors::{CellGrid, NeighborList, VerletLists};
-use super::params::{Method, SimParams, TimeStep};
+use super::params::{SimParams, TimeStep};
+use super::pressure_solver::{self, Diverged, PressureSolver, SolveState};
 use super::stages::StageTimes;
 use super::surface_tension::SurfaceScratch;
 use super::terms::{self, PairCtx};
-use crate::boundary::grid::{BoundaryGrid, BoundarySample};
+use crate::walls::{WallSample, Walls};
 use crate::error::Diagnostic;
 
 /// Particle state as structure of arrays (sorted by cell after every step).
@@ -70,7 +72,7 @@ impl Particles {
 
     /// Reorder every array by `perm` (and `walls` too, unless it is empty), in place, one
     /// array per task.
-    fn permute(&mut self, perm: &[u32], walls: &mut [BoundarySample]) {
+    fn permute(&mut self, perm: &[u32], walls: &mut [WallSample]) {
         use super::neighbors::permute_in_place as reorder;
         let Particles { x, v, rho, p, id } = self;
         rayon::scope(|s| {
@@ -93,6 +95,21 @@ pub struct StepReport {
     pub dt: f64,
     /// Correction loop outcome (`bao2009`), or the Jacobi sweeps of the pressure solve (`iisph`).
     pub correction: Option<LoopReport>,
+}
+
+/// A run's counters besides the particle state: what a resumed run restores.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Counters {
+    /// Simulated time (s).
+    pub time: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Kinematic wall guard activations.
+    pub wall_guard_hits: u64,
+    /// Particles removed through open sides.
+    pub removed_particles: u64,
+    /// The Verlet lists' last measured displacement per step (m).
+    pub verlet_per_step: Option<f32>,
 }
 
 /// Whole-state diagnostics (f64 reductions in a fixed order).
@@ -121,7 +138,7 @@ pub struct Solver {
     /// Particle state.
     pub particles: Particles,
     /// Walls (None: no solid anywhere).
-    pub boundary: Option<Arc<BoundaryGrid>>,
+    pub boundary: Option<Arc<dyn Walls>>,
     /// Domain box: particles must stay inside.
     pub domain: (Vec3A, Vec3A),
     /// Simulated time.
@@ -147,16 +164,15 @@ pub struct Solver {
     /// The lists and wall samples are those of the current positions (set by an update, cleared
     /// when the step moves the particles): a step after a removal does not rebuild them twice.
     lists_current: bool,
-    walls: Vec<BoundarySample>,
+    walls: Vec<WallSample>,
     acc: Vec<Vec3A>,
     p_over_rho2: Vec<f32>,
     drho: Vec<f32>,
-    scratch: Scratch,
-    iisph: super::iisph::Scratch,
+    pressure: Box<dyn PressureSolver>,
 }
 
 /// Placeholder wall sample (overwritten before use).
-const NO_WALL: BoundarySample = BoundarySample {
+const NO_WALL: WallSample = WallSample {
     phi: f32::INFINITY,
     normal: Vec3A::ZERO,
     psi: 0.0,
@@ -212,7 +228,7 @@ impl Solver {
     pub fn new(
         params: SimParams,
         particles: Particles,
-        boundary: Option<Arc<BoundaryGrid>>,
+        boundary: Option<Arc<dyn Walls>>,
         domain: (Vec3A, Vec3A),
     ) -> Self {
         Self::with_verlet_skin(params, particles, boundary, domain, SKIN_RATIO)
@@ -224,7 +240,7 @@ impl Solver {
     pub fn with_verlet_skin(
         params: SimParams,
         particles: Particles,
-        boundary: Option<Arc<BoundaryGrid>>,
+        boundary: Option<Arc<dyn Walls>>,
         domain: (Vec3A, Vec3A),
         skin_ratio: f32,
     ) -> Self {
@@ -255,8 +271,7 @@ impl Solver {
             acc: Vec::new(),
             p_over_rho2: Vec::new(),
             drho: Vec::new(),
-            scratch: Scratch::default(),
-            iisph: Default::default(),
+            pressure: pressure_solver::for_params(&params),
         };
         s.refresh_neighbors();
         terms::equation_of_state(&s.params, &s.particles.rho, &mut s.particles.p);
@@ -276,10 +291,21 @@ impl Solver {
         self.update_neighbors(true);
     }
 
-    /// Replace the particle state and counters by a checkpoint's (`pcsph run --resume`); the
-    /// neighbour lists and wall samples are rebuilt for the new positions, as the run that wrote
-    /// the checkpoint rebuilt them after it (`pipeline::run`), so the two go on identically.
-    pub fn restore(&mut self, particles: Particles, c: &crate::checkpoint::CheckpointHeader) {
+    /// The run's counters besides the particles (what a checkpoint keeps).
+    pub fn counters(&self) -> Counters {
+        Counters {
+            time: self.time,
+            steps: self.steps,
+            wall_guard_hits: self.wall_guard_hits,
+            removed_particles: self.removed_particles,
+            verlet_per_step: self.verlet.measured_per_step(),
+        }
+    }
+
+    /// Replace the particle state and counters by saved ones (`pcsph run --resume`); the
+    /// neighbour lists and wall samples are rebuilt for the new positions, as the run that saved
+    /// them rebuilt them after it (`pipeline::run`), so the two go on identically.
+    pub fn restore(&mut self, particles: Particles, c: Counters) {
         self.particles = particles;
         self.time = c.time;
         self.steps = c.steps;
@@ -287,10 +313,8 @@ impl Solver {
         self.removed_particles = c.removed_particles;
         self.walls.clear();
         self.verlet.set_measured_per_step(c.verlet_per_step);
-        if self.params.method == Method::Iisph {
-            self.iisph
-                .warm_start_from(&self.particles.p, &self.particles.id);
-        }
+        self.pressure
+            .restore(&self.particles.p, &self.particles.id);
         self.rebuild_neighbors();
     }
 
@@ -318,9 +342,8 @@ impl Solver {
                 b(&self.acc)
                     + b(&self.p_over_rho2)
                     + b(&self.drho)
-                    + self.scratch.bytes()
-                    + self.st.bytes()
-                    + self.iisph.bytes(),
+                    + self.pressure.bytes()
+                    + self.st.bytes(),
             ),
             (
                 "boundary_grid",
@@ -343,7 +366,7 @@ impl Solver {
             let perm = self.grid.sort(&self.particles.x);
             // Samples that are about to be resampled need not follow.
             let keep_walls = !resample && self.boundary.is_some();
-            let walls: &mut [BoundarySample] = if keep_walls { &mut self.walls } else { &mut [] };
+            let walls: &mut [WallSample] = if keep_walls { &mut self.walls } else { &mut [] };
             self.particles.permute(perm, walls);
             if self.verlet.skin_pays() {
                 self.verlet.rebuild(&self.particles.x, &self.grid);
@@ -435,94 +458,27 @@ impl Solver {
 
         let t = Instant::now();
         self.acc.resize(n, Vec3A::ZERO);
-        if self.params.method != Method::Iisph {
-            let Particles { x, v, rho, p, .. } = &mut self.particles;
-            let ctx = PairCtx {
-                x,
-                nl: &self.nl,
-                walls: &self.walls,
-                params: &self.params,
-            };
-            terms::accelerations(
-                &ctx,
-                v,
-                rho,
-                p,
-                &self.kernel,
-                &mut self.p_over_rho2,
-                &mut self.acc,
-            );
-            if self.surface_tension > 0.0 {
-                super::surface_tension::add_model_acceleration(
-                    self.surface_tension_model,
-                    self.surface_tension,
-                    &ctx,
-                    rho,
-                    &self.kernel,
-                    &mut self.st,
-                    &mut self.acc,
-                );
-            }
-            v.par_iter_mut()
-                .zip(self.acc.par_iter())
-                .for_each(|(v, a)| *v += dtf * *a);
+        if self.pressure.uses_explicit_forces() {
+            self.apply_explicit_forces(dtf);
         }
         self.stages.add("forces", t);
 
-        let mut correction = None;
-        if self.params.method == Method::Bao2009 && self.params.correction.iterations > 0 {
-            let t = Instant::now();
-            let Particles { x, v, rho, p, .. } = &mut self.particles;
-            let ctx = PairCtx {
-                x,
-                nl: &self.nl,
-                walls: &self.walls,
-                params: &self.params,
-            };
-            let rep = bao2009_correction::correct(
-                &ctx,
-                &self.params.correction,
-                dtf,
-                v,
-                rho,
-                p,
-                &mut self.scratch,
-                |_, _| {},
-            );
-            self.stages.add_iterations("correction", t, rep.iterations);
-            correction = Some(rep);
-            if rep.iterations >= 3
-                && rep.last_max_dp > 2.0 * rep.first_max_dp
-                && rep.last_max_dp > 0.0
-            {
-                return Err(self.diagnose_correction(rep));
-            }
-        }
-
-        if self.params.method == Method::Iisph {
-            let t = Instant::now();
-            let Particles { x, v, rho, p, id } = &mut self.particles;
-            let ctx = PairCtx {
-                x,
-                nl: &self.nl,
-                walls: &self.walls,
-                params: &self.params,
-            };
-            let cfg = self.params.correction;
-            let rep = super::iisph::advance(
-                &ctx,
-                &self.kernel,
-                &cfg,
-                dtf,
-                v,
-                rho,
-                p,
-                id,
-                &mut self.iisph,
-            );
+        let t = Instant::now();
+        let Particles { x, v, rho, p, id } = &mut self.particles;
+        let ctx = PairCtx {
+            x,
+            nl: &self.nl,
+            walls: &self.walls,
+            params: &self.params,
+        };
+        let state = SolveState { v, rho, p, id };
+        let correction = match self.pressure.solve(&ctx, &self.kernel, dtf, state) {
+            Ok(rep) => rep,
+            Err(d) => return Err(self.diagnose_correction(d)),
+        };
+        if let Some(rep) = correction {
             self.stages
-                .add_iterations("pressure_solve", t, rep.iterations);
-            correction = Some(rep);
+                .add_iterations(self.pressure.stage(), t, rep.iterations);
         }
 
         let t = Instant::now();
@@ -562,6 +518,40 @@ impl Solver {
         self.stages.add("guard", t);
         self.stages.count_step();
         res.map(|_| StepReport { dt, correction })
+    }
+
+    /// `v += δt (−∇p/ρ + ν∇²v + g + surface tension)` with the EOS pressure (eq 4).
+    fn apply_explicit_forces(&mut self, dtf: f32) {
+        let Particles { x, v, rho, p, .. } = &mut self.particles;
+        let ctx = PairCtx {
+            x,
+            nl: &self.nl,
+            walls: &self.walls,
+            params: &self.params,
+        };
+        terms::accelerations(
+            &ctx,
+            v,
+            rho,
+            p,
+            &self.kernel,
+            &mut self.p_over_rho2,
+            &mut self.acc,
+        );
+        if self.surface_tension > 0.0 {
+            super::surface_tension::add_model_acceleration(
+                self.surface_tension_model,
+                self.surface_tension,
+                &ctx,
+                rho,
+                &self.kernel,
+                &mut self.st,
+                &mut self.acc,
+            );
+        }
+        v.par_iter_mut()
+            .zip(self.acc.par_iter())
+            .for_each(|(v, a)| *v += dtf * *a);
     }
 
     /// Remove the particles beyond an open side of the domain from every array, keeping the order (so ids stay attached and results do not
@@ -704,20 +694,14 @@ impl Solver {
         })
     }
 
-    fn diagnose_correction(&self, rep: LoopReport) -> Box<Diagnostic> {
-        let i = self.scratch_argmax_dp();
+    fn diagnose_correction(&self, d: Diverged) -> Box<Diagnostic> {
         self.diagnostic(
             "correction_diverged",
-            i,
-            rep.last_max_dp as f64,
-            2.0 * rep.first_max_dp as f64,
+            d.particle,
+            d.report.last_max_dp as f64,
+            2.0 * d.report.first_max_dp as f64,
             "the pressure-correction loop grew instead of converging: lower relax_velocity (Ω) or c·dt",
         )
-    }
-
-    fn scratch_argmax_dp(&self) -> usize {
-        let dp = self.scratch.last_dp();
-        (0..dp.len()).fold(0, |b, i| if dp[i].abs() > dp[b].abs() { i } else { b })
     }
 
     /// The stability guard: non-finite values, density error, speed, domain.

@@ -10,7 +10,7 @@
 
 use glam::Vec3A;
 
-use super::kernel::CubicSpline;
+use crate::kernel::CubicSpline;
 
 /// `λ_max = V² max_k |S(k)|²` (1/m²) of the correction operator on a square/cubic lattice of
 /// spacing `dx` for `kernel`.

@@ -30,7 +30,7 @@
 use glam::Vec3A;
 use rayon::prelude::*;
 
-use super::kernel::CubicSpline;
+use crate::kernel::CubicSpline;
 use super::solver::det_sum;
 use super::terms::PairCtx;
 

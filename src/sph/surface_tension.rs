@@ -42,7 +42,7 @@ use rayon::prelude::*;
 
 use serde::{Deserialize, Serialize};
 
-use super::kernel::CubicSpline;
+use crate::kernel::CubicSpline;
 use super::pair_potential::PairPotential;
 use super::surface_energy::{EnergyScratch, SurfaceEnergy};
 use super::terms::PairCtx;

@@ -10,7 +10,7 @@ use rayon::prelude::*;
 
 use super::neighbors::NeighborList;
 use super::params::SimParams;
-use crate::boundary::grid::BoundarySample;
+use crate::walls::WallSample;
 
 /// The data every term reads.
 pub struct PairCtx<'a> {
@@ -19,7 +19,7 @@ pub struct PairCtx<'a> {
     /// Neighbour lists for `x`.
     pub nl: &'a NeighborList,
     /// Wall samples at `x` (empty when the scene has no walls).
-    pub walls: &'a [BoundarySample],
+    pub walls: &'a [WallSample],
     /// Run parameters.
     pub params: &'a SimParams,
 }
@@ -27,8 +27,8 @@ pub struct PairCtx<'a> {
 impl PairCtx<'_> {
     /// Wall sample of particle i (a zero sample without walls).
     #[inline(always)]
-    pub fn wall(&self, i: usize) -> BoundarySample {
-        self.walls.get(i).copied().unwrap_or(BoundarySample {
+    pub fn wall(&self, i: usize) -> WallSample {
+        self.walls.get(i).copied().unwrap_or(WallSample {
             phi: f32::INFINITY,
             normal: Vec3A::ZERO,
             psi: 0.0,
@@ -79,7 +79,7 @@ impl PairCtx<'_> {
         rho: &[f32],
         p: &[f32],
         p_over_rho2: &[f32],
-        kernel: &super::kernel::CubicSpline,
+        kernel: &crate::kernel::CubicSpline,
     ) -> Vec3A {
         let row = self.nl.of(i);
         let (xi, vi) = (self.x[i], v[i]);
@@ -191,7 +191,7 @@ pub fn accelerations(
     v: &[Vec3A],
     rho: &[f32],
     p: &[f32],
-    kernel: &super::kernel::CubicSpline,
+    kernel: &crate::kernel::CubicSpline,
     p_over_rho2: &mut Vec<f32>,
     a: &mut [Vec3A],
 ) {

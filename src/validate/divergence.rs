@@ -9,7 +9,7 @@ use glam::Vec3A;
 use serde::Serialize;
 
 use crate::sph::bao2009_correction::{self, divergence_stats, Scratch};
-use crate::sph::kernel::CubicSpline;
+use crate::kernel::CubicSpline;
 use crate::sph::neighbors::{CellGrid, NeighborList};
 use crate::sph::params::{Correction, Eos, GuardLimits, Method, SimParams, TimeStep};
 use crate::sph::stability::correction_kappa;
@@ -140,6 +140,7 @@ pub fn params(s: &DivergenceSetup) -> SimParams {
             relax_velocity: s.relax_velocity,
             density_error: 0.0,
         },
+        iisph: Default::default(),
         time_step: TimeStep::Fixed { dt: s.dt },
         guard: GuardLimits {
             max_density_error: 1.0,

@@ -10,7 +10,7 @@ use super::measure::{positions_by_id, PressureAverage};
 use crate::boundary::grid::BoundaryGrid;
 use crate::boundary::shapes::Tank;
 use crate::error::{Error, Result};
-use crate::sph::kernel::CubicSpline;
+use crate::kernel::CubicSpline;
 use crate::sph::params::{Correction, Eos, GuardLimits, Method, SimParams, TimeStep};
 use crate::sph::solver::{Particles, Solver};
 
@@ -126,17 +126,14 @@ impl HydrostaticSetup {
             density_diffusion: self.density_diffusion,
             gravity: g,
             method,
-            correction: if method == Method::Iisph {
-                crate::sph::iisph::DEFAULT
-            } else {
-                Correction {
-                    iterations: 5,
-                    tolerance: 0.0,
-                    relax_pressure: 0.5,
-                    relax_velocity: 0.5,
-                    density_error: self.density_error,
-                }
+            correction: Correction {
+                iterations: 5,
+                tolerance: 0.0,
+                relax_pressure: 0.5,
+                relax_velocity: 0.5,
+                density_error: self.density_error,
             },
+            iisph: Default::default(),
             time_step: TimeStep::Fixed { dt: self.dt },
             guard: GuardLimits {
                 max_density_error: 0.1,

@@ -15,14 +15,12 @@ pub fn run_frames(
     mut on_step: impl FnMut(&Solver),
     mut on_frame: impl FnMut(&Solver, f64),
 ) -> Result<(), Box<Diagnostic>> {
-    let nframes = (end * fps).round() as usize;
-    for k in 0..=nframes {
-        let t_frame = k as f64 / fps;
-        while solver.time < t_frame - 1e-9 {
-            let dt = solver.preferred_dt().min(t_frame - solver.time);
-            solver.step(dt)?;
-            on_step(solver);
-        }
+    for k in 0..=crate::sph::advance::frame_count(end, fps) {
+        let t_frame = crate::sph::advance::frame_time(k, fps);
+        solver.advance_to(t_frame, |_| Ok(()), |s, _| {
+            on_step(s);
+            Ok::<(), Box<Diagnostic>>(())
+        })?;
         solver.time = t_frame;
         on_frame(solver, t_frame);
     }

@@ -214,7 +214,7 @@ pub fn configure(setup: &Setup, cfg: &Config) -> Result<Setup> {
     }
     p.time_step = TimeStep::Fixed { dt: cfg.dt };
     if let Some(k) = cfg.iterations {
-        s.correction.iterations = k;
+        p.correction.iterations = k;
     }
     s.with_method(cfg.method)
 }

@@ -161,10 +161,10 @@ impl std::fmt::Display for CostEstimate {
 /// blocks not inside or against a solid), counted against the exact solid.
 pub fn count_particles(setup: &Setup) -> Result<usize> {
     let solid = pipeline::build_solid(setup)?;
-    let dx = setup.params.spacing;
+    let lattice = setup.seed_lattice();
     (0..setup.fluids.len()).try_fold(0, |total, k| {
         let free = pipeline::block_lattice(setup, k)?
-            .filter(|&pos| pipeline::seed_is_free(solid.as_deref(), pos, dx))
+            .filter(|&pos| pipeline::seed_is_free(solid.as_deref(), pos, &lattice))
             .count();
         Ok(total + free)
     })

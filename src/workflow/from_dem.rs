@@ -15,7 +15,7 @@ use std::str::FromStr;
 
 use crate::error::{Error, Result};
 use crate::scene::Setup;
-use crate::sph::kernel::CubicSpline;
+use crate::kernel::CubicSpline;
 use crate::sph::stability::correction_kappa;
 use crate::terrain::{self, Crop, CropUnit, Fit, Heightmap, TerrainSpec};
 
