@@ -215,3 +215,83 @@ fn boundary_cache_is_reused_and_sdf_writes_vti() {
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("outside the domain"));
 }
+
+/// The hydrostatic tank with its water given as one block, or as two blocks meeting at
+/// x = `split` (`None`: one block).
+fn tank_scene(split: Option<f32>) -> Setup {
+    let blocks = match split {
+        None => "[[fluid]]\nmin = [0.0, 0.0]\nmax = [0.5, 0.3]\n".to_string(),
+        Some(x) => format!(
+            "[[fluid]]\nmin = [0.0, 0.0]\nmax = [{x}, 0.3]\n\n[[fluid]]\nmin = [{x}, 0.0]\nmax = [0.5, 0.3]\n"
+        ),
+    };
+    let text = format!(
+        r#"name = "two_blocks"
+dim = 2
+[domain]
+min = [0.0, 0.0]
+max = [0.5, 1.0]
+{blocks}
+[[boundary]]
+type = "tank"
+min = [0.0, 0.0]
+max = [0.5, 1.0]
+open_top = true
+[physics]
+eos = "ideal_gas"
+sound_speed = "30 m/s"
+viscosity = 1e-6
+artificial_viscosity = 0.02
+[solver]
+method = "bao2009"
+spacing = "0.02 m"
+dt = "2e-4 s"
+[frames]
+fps = 50
+end = "1 s"
+"#
+    );
+    pcsph::scene::parse(Path::new("two_blocks.toml"), &text).unwrap()
+}
+
+/// Seed positions, sorted.
+fn seeds(setup: &Setup) -> Vec<[u32; 3]> {
+    let solver = pcsph::pipeline::build_solver(setup).unwrap();
+    let mut x: Vec<[u32; 3]> = solver
+        .particles
+        .x
+        .iter()
+        .map(|p| p.to_array().map(f32::to_bits))
+        .collect();
+    x.sort();
+    x
+}
+
+/// A second fluid block whose corner is off the first block's lattice (x = 0.23 m is 11.5 dx
+/// from the first block's corner; the wet bed's bed starts 53.3 dx in) is seeded on the
+/// scene's one lattice, which the walls' ghosts continue: the two blocks give exactly the
+/// seeds of one block (a block on a lattice of its own put its first column half a spacing
+/// from the other block's last), and the water stays at rest. Measured (2026-12-17, 375
+/// particles, 3000 steps to 0.6 s, pressure over the last third): mean |error| 2.67 %, bias
+/// −0.51 %, kinetic energy 5.4e-3 J of 150 kg; checked against 3.5 %, 1 % and 6e-5 J/kg.
+#[test]
+fn two_blocks_off_each_others_lattice_are_one_lattice_at_rest() {
+    let one = tank_scene(None);
+    let two = tank_scene(Some(0.23));
+    let seeds_two = seeds(&two);
+    assert_eq!(seeds(&one), seeds_two, "the two blocks seed the one block's lattice");
+    assert_eq!(seeds_two.len(), 25 * 15);
+    // Overlapping blocks do not seed a lattice point twice.
+    let overlap = {
+        let mut s = tank_scene(Some(0.23));
+        s.fluids[1].min[0] = 0.1;
+        s
+    };
+    assert_eq!(seeds(&overlap), seeds_two);
+    let m = run(&two, 0.6, Some((0.3, 1.0 / 3.0)));
+    println!("two blocks: {m:?}");
+    let (e, b) = m.pressure.unwrap();
+    assert!(e < 0.035 && b.abs() < 0.01, "{m:?}");
+    // 375 particles of 0.4 kg.
+    assert!(m.kinetic_energy / 150.0 < 6e-5, "{m:?}");
+}
