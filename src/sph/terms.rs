@@ -154,6 +154,25 @@ impl PairCtx<'_> {
         -2.0 * p.density_diffusion * p.h * p.sound_speed * p.mass * s
     }
 
+    /// [`PairCtx::compression`] plus [`PairCtx::density_diffusion`] in one pass over the row
+    /// (the same sums in the same order, so the same value as the two calls).
+    #[inline(always)]
+    pub fn compression_with_diffusion(&self, i: usize, v: &[Vec3A], rho: &[f32]) -> f32 {
+        let p = self.params;
+        let row = self.nl.of(i);
+        let (xi, vi, ri) = (self.x[i], v[i], rho[i]);
+        let k = Vec3A::from(p.gravity) * (p.rest_density / (p.sound_speed * p.sound_speed));
+        let (mut sc, mut sd) = (0.0f32, 0.0f32);
+        for (j, f) in row.iter() {
+            let xij = xi - self.x[j];
+            sc += f * (vi - v[j]).dot(xij);
+            let rj = rho[j];
+            sd += f * (rj - ri + k.dot(xij)) / rj;
+        }
+        let compression = p.mass * sc + p.rest_density * vi.dot(self.wall(i).grad_psi);
+        compression + -2.0 * p.density_diffusion * p.h * p.sound_speed * p.mass * sd
+    }
+
     /// Laminar viscosity `2(d+2) ν Σ_j (m/ρ_j) (v_ij·x_ij)/(r² + 0.01h²) ∇_i W_ij` (Monaghan's
     /// form, momentum-conserving; free slip at walls).
     #[inline(always)]
@@ -221,7 +240,7 @@ pub fn density_rate(ctx: &PairCtx, v: &[Vec3A], rho: &[f32], drho: &mut [f32]) {
     if ctx.params.density_diffusion > 0.0 {
         drho.par_iter_mut()
             .enumerate()
-            .for_each(|(i, d)| *d = ctx.compression(i, v) + ctx.density_diffusion(i, rho));
+            .for_each(|(i, d)| *d = ctx.compression_with_diffusion(i, v, rho));
     } else {
         drho.par_iter_mut()
             .enumerate()
