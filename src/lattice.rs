@@ -89,10 +89,7 @@ mod tests {
         let lat = SeedLattice::new(Vec3A::ZERO, 0.006, 3);
         // The wet bed's bed starts at x = 0.32 m = 53.33 dx: its first point is the lattice
         // point 53.5 dx, one dx after the first block's last (52.5 dx).
-        let (first, count) = lat.index_box(
-            Vec3A::new(0.32, 0.0, 0.0),
-            Vec3A::new(2.5, 0.4, 0.018),
-        );
+        let (first, count) = lat.index_box(Vec3A::new(0.32, 0.0, 0.0), Vec3A::new(2.5, 0.4, 0.018));
         assert_eq!(first, [53, 0, 0]);
         assert_eq!(count, [417 - 53, 67, 3]);
         let (f0, c0) = lat.index_box(Vec3A::ZERO, Vec3A::new(0.32, 0.4, 0.45));

@@ -13,11 +13,11 @@ use crate::boundary::grid::BoundaryGrid;
 use crate::boundary::shapes::{HalfSpace, SolidBox, Tank};
 use crate::boundary::{SignedDistance, Union};
 use crate::error::{Error, Result};
-use crate::lattice::SeedLattice;
 use crate::export::frame::{Field, FieldData, FrameView, RunInfo};
 use crate::export::manifest::{FrameRecord, RunManifest};
-use crate::scene::{BoundarySpec, Setup};
 use crate::kernel::CubicSpline;
+use crate::lattice::SeedLattice;
+use crate::scene::{BoundarySpec, Setup};
 use crate::sph::solver::{Particles, Solver};
 
 /// How to run a scene.
@@ -164,10 +164,7 @@ pub fn block_dims(setup: &Setup, k: usize) -> [usize; 3] {
 /// with [`seed_is_free`] in parallel and keep the lattice order: on a mesh obstacle the exact
 /// queries are most of the seeding's time). Jitter, where asked, moves each point off the
 /// lattice by a hash of its index.
-pub fn block_lattice(
-    setup: &Setup,
-    k: usize,
-) -> Result<impl ParallelIterator<Item = Vec3A> + '_> {
+pub fn block_lattice(setup: &Setup, k: usize) -> Result<impl ParallelIterator<Item = Vec3A> + '_> {
     let (p, f) = (&setup.params, &setup.fluids[k]);
     let dx = p.spacing;
     let lattice = setup.seed_lattice();
@@ -185,30 +182,32 @@ pub fn block_lattice(
         ));
     }
     let held_earlier = move |idx: [i64; 3]| {
-        earlier.iter().any(|(f0, c0)| {
-            (0..3).all(|a| idx[a] >= f0[a] && idx[a] < f0[a] + c0[a] as i64)
-        })
+        earlier
+            .iter()
+            .any(|(f0, c0)| (0..3).all(|a| idx[a] >= f0[a] && idx[a] < f0[a] + c0[a] as i64))
     };
-    Ok((0..n[0] * n[1] * n[2]).into_par_iter().filter_map(move |c| {
-        let (x, y, z) = (c % n[0], (c / n[0]) % n[1], c / (n[0] * n[1]));
-        let idx = [
-            first[0] + x as i64,
-            first[1] + y as i64,
-            first[2] + z as i64,
-        ];
-        if held_earlier(idx) {
-            return None;
-        }
-        let mut pos = lattice.pos(idx);
-        if f.jitter > 0.0 {
-            let u = |axis: u64| unit_hash(c as u64, axis) - 0.5;
-            pos += Vec3A::new(u(1), u(2), u(3)) * (2.0 * f.jitter * dx);
-        }
-        if p.dim == 2 {
-            pos.z = 0.0;
-        }
-        Some(pos)
-    }))
+    Ok((0..n[0] * n[1] * n[2])
+        .into_par_iter()
+        .filter_map(move |c| {
+            let (x, y, z) = (c % n[0], (c / n[0]) % n[1], c / (n[0] * n[1]));
+            let idx = [
+                first[0] + x as i64,
+                first[1] + y as i64,
+                first[2] + z as i64,
+            ];
+            if held_earlier(idx) {
+                return None;
+            }
+            let mut pos = lattice.pos(idx);
+            if f.jitter > 0.0 {
+                let u = |axis: u64| unit_hash(c as u64, axis) - 0.5;
+                pos += Vec3A::new(u(1), u(2), u(3)) * (2.0 * f.jitter * dx);
+            }
+            if p.dim == 2 {
+                pos.z = 0.0;
+            }
+            Some(pos)
+        }))
 }
 
 /// A number in [0, 1] from lattice point `c` and `axis` (SplitMix64's finaliser): the same

@@ -279,7 +279,11 @@ fn two_blocks_off_each_others_lattice_are_one_lattice_at_rest() {
     let one = tank_scene(None);
     let two = tank_scene(Some(0.23));
     let seeds_two = seeds(&two);
-    assert_eq!(seeds(&one), seeds_two, "the two blocks seed the one block's lattice");
+    assert_eq!(
+        seeds(&one),
+        seeds_two,
+        "the two blocks seed the one block's lattice"
+    );
     assert_eq!(seeds_two.len(), 25 * 15);
     // Overlapping blocks do not seed a lattice point twice.
     let overlap = {

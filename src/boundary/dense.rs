@@ -9,10 +9,10 @@ use glam::Vec3A;
 use rayon::prelude::*;
 
 use super::grid::{ghost_sum, LatticeBox};
-use crate::walls::WallSample;
-use crate::lattice::SeedLattice;
 use super::SignedDistance;
 use crate::kernel::CubicSpline;
+use crate::lattice::SeedLattice;
+use crate::walls::WallSample;
 
 /// φ, ∇φ, Ψ, ∇Ψ and G on a dense regular grid (nz = 1 in 2D), sampled (bi/tri)linearly.
 #[derive(Debug, Clone)]

@@ -32,9 +32,9 @@ use rayon::prelude::*;
 
 use super::dense::DenseGrid;
 use super::SignedDistance;
+use crate::kernel::CubicSpline;
 use crate::lattice::SeedLattice;
 use crate::walls::{WallSample, Walls};
-use crate::kernel::CubicSpline;
 
 impl WallSample {
     /// The sample of a point far from every wall (`phi` given): Ψ = 0 in fluid, 1 in solid.

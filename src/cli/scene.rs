@@ -197,6 +197,7 @@ fn from_dem_cmd(a: &FromDemArgs) -> Result<()> {
             Some(c) => numbers(c, "--png-cell", 2).map(|v| Some([v[0], v[1]]))?,
             None => None,
         },
+        command: Some(std::env::args().collect::<Vec<_>>().join(" ")),
     };
     let g = from_dem::write(&req)?;
     println!("wrote {}", a.out.display());

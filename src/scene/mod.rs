@@ -12,9 +12,11 @@ use glam::Vec3A;
 
 use crate::error::{Error, Result};
 use crate::export::spec::OutputSpec;
-use crate::probes::{Probe, ProbeKind, ProbeSet};
 use crate::kernel::CubicSpline;
-use crate::sph::params::{Correction, Eos, GuardLimits, IisphSettings, Method, SimParams, TimeStep};
+use crate::probes::{Probe, ProbeKind, ProbeSet};
+use crate::sph::params::{
+    Correction, Eos, GuardLimits, IisphSettings, Method, SimParams, TimeStep,
+};
 use crate::sph::stability::{capillary_dt_bound, correction_kappa};
 use crate::sph::surface_tension::Model as SurfaceModel;
 use raw::RawScene;
@@ -565,12 +567,8 @@ impl Validator<'_> {
         let iisph_default = IisphSettings::default();
         let iisph = IisphSettings {
             max_iterations: ri.max_iterations.unwrap_or(iisph_default.max_iterations),
-            tolerance: ri
-                .tolerance
-                .unwrap_or(iisph_default.tolerance as f64) as f32,
-            relaxation: ri
-                .relaxation
-                .unwrap_or(iisph_default.relaxation as f64) as f32,
+            tolerance: ri.tolerance.unwrap_or(iisph_default.tolerance as f64) as f32,
+            relaxation: ri.relaxation.unwrap_or(iisph_default.relaxation as f64) as f32,
         };
         if !(iisph.relaxation > 0.0 && iisph.relaxation <= 1.0) {
             return Err(self.bad(

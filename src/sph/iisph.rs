@@ -31,9 +31,9 @@ use glam::Vec3A;
 use rayon::prelude::*;
 
 use super::bao2009_correction::LoopReport;
-use crate::kernel::CubicSpline;
 use super::params::{IisphSettings, SimParams};
 use super::terms::PairCtx;
+use crate::kernel::CubicSpline;
 
 /// Scratch space kept between steps (the warm start follows the particles by id).
 #[derive(Debug, Default, Clone)]

@@ -14,9 +14,9 @@ use glam::Vec3A;
 
 use super::bao2009_correction::{self, LoopReport};
 use super::iisph;
-use crate::kernel::CubicSpline;
 use super::params::{Correction, IisphSettings, Method, SimParams};
 use super::terms::PairCtx;
+use crate::kernel::CubicSpline;
 
 /// The particle arrays a solve may change, belonging to the context's positions.
 pub struct SolveState<'a> {

@@ -24,15 +24,15 @@ use glam::Vec3A;
 use rayon::prelude::*;
 
 use super::bao2009_correction::LoopReport;
-use crate::kernel::CubicSpline;
 use super::neighbors::{CellGrid, NeighborList, VerletLists};
 use super::params::{SimParams, TimeStep};
 use super::pressure_solver::{self, Diverged, PressureSolver, SolveState};
 use super::stages::StageTimes;
 use super::surface_tension::SurfaceScratch;
 use super::terms::{self, PairCtx};
-use crate::walls::{WallSample, Walls};
 use crate::error::Diagnostic;
+use crate::kernel::CubicSpline;
+use crate::walls::{WallSample, Walls};
 
 /// Particle state as structure of arrays (sorted by cell after every step).
 #[derive(Debug, Clone, Default)]
@@ -313,8 +313,7 @@ impl Solver {
         self.removed_particles = c.removed_particles;
         self.walls.clear();
         self.verlet.set_measured_per_step(c.verlet_per_step);
-        self.pressure
-            .restore(&self.particles.p, &self.particles.id);
+        self.pressure.restore(&self.particles.p, &self.particles.id);
         self.rebuild_neighbors();
     }
 

@@ -30,9 +30,9 @@
 use glam::Vec3A;
 use rayon::prelude::*;
 
-use crate::kernel::CubicSpline;
 use super::solver::det_sum;
 use super::terms::PairCtx;
+use crate::kernel::CubicSpline;
 
 /// Lower bound on d̂ = V0 Σ_j W_ij in the energy: a flat surface has d̂ ≈ 0.5, a cube's edge
 /// and corner 0.3–0.4 and less (as [`super::surface_tension::SHEPARD_FLOOR`] for the colour);

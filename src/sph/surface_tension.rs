@@ -42,10 +42,10 @@ use rayon::prelude::*;
 
 use serde::{Deserialize, Serialize};
 
-use crate::kernel::CubicSpline;
 use super::pair_potential::PairPotential;
 use super::surface_energy::{EnergyScratch, SurfaceEnergy};
 use super::terms::PairCtx;
+use crate::kernel::CubicSpline;
 
 /// Which surface-tension force a run uses (`[physics] surface_tension_model`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]

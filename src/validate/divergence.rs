@@ -8,8 +8,8 @@
 use glam::Vec3A;
 use serde::Serialize;
 
-use crate::sph::bao2009_correction::{self, divergence_stats, Scratch};
 use crate::kernel::CubicSpline;
+use crate::sph::bao2009_correction::{self, divergence_stats, Scratch};
 use crate::sph::neighbors::{CellGrid, NeighborList};
 use crate::sph::params::{Correction, Eos, GuardLimits, Method, SimParams, TimeStep};
 use crate::sph::stability::correction_kappa;

@@ -17,10 +17,14 @@ pub fn run_frames(
 ) -> Result<(), Box<Diagnostic>> {
     for k in 0..=crate::sph::advance::frame_count(end, fps) {
         let t_frame = crate::sph::advance::frame_time(k, fps);
-        solver.advance_to(t_frame, |_| Ok(()), |s, _| {
-            on_step(s);
-            Ok::<(), Box<Diagnostic>>(())
-        })?;
+        solver.advance_to(
+            t_frame,
+            |_| Ok(()),
+            |s, _| {
+                on_step(s);
+                Ok::<(), Box<Diagnostic>>(())
+            },
+        )?;
         solver.time = t_frame;
         on_frame(solver, t_frame);
     }
