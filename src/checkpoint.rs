@@ -1,5 +1,5 @@
 //! `checkpoint.bin`: the solver state at the last written frame, so that `pcsph run --resume`
-//! can continue a run that was interrupted (Ctrl-C, a killed job, a session that ended).
+//! can continue a run that was interrupted (Ctrl-C, a killed job, a machine that went down).
 //!
 //! Layout (little-endian): the magic `PCSPHCK1`, a u32 header length, the header as JSON
 //! ([`CheckpointHeader`]), then the particle arrays one after the other: positions and
