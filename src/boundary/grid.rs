@@ -4,15 +4,16 @@
 //!
 //! **Values.** Nodes sit on the particle seed lattice (`lattice_origin + (k + ½) dx` are
 //! nodes). Ψ, ∇Ψ and G are sums over "ghost" particles: exactly the seed lattice points the
-//! fluid seeding leaves out for the walls, `φ < SEED_CLEARANCE · dx` ([`ghost_sum`],
-//! [`SEED_CLEARANCE`](crate::lattice::SEED_CLEARANCE)). A seeded lattice at rest next to any wall, curved or off the lattice,
-//! then sees a complete lattice of fluid and ghosts, as in the bulk, and starts in equilibrium
-//! (with the hydrostatic wall pressure of [`crate::sph::terms`]). The wall these ghosts make
-//! is a staircase at the particles' own resolution; its mean position is the level
-//! φ = SEED_CLEARANCE · dx. A smoothed indicator `χ = clamp(½ − φ/dx, 0, 1)` (a better
-//! quadrature of the continuous ∫_solid W) was used before: it disagrees with the seeded fluid
-//! next to off-lattice walls, and water at rest in the heightfield bowl did not stay at rest
-//! (spurious wall accelerations of 5 m/s² at t = 0, kinetic energy growing to J within 1 s).
+//! fluid seeding leaves out for the walls ([`ghost_sum`], the rule of
+//! [`SeedLattice::is_ghost`]). A seeded lattice at rest next to any wall, curved or off the
+//! lattice, then sees a complete lattice of fluid and ghosts, as in the bulk, and starts in
+//! equilibrium (with the hydrostatic wall pressure of `sph::terms`). The wall these ghosts
+//! make is a staircase at the particles' own resolution; its mean position is the level
+//! φ = SEED_CLEARANCE · dx. A smooth quadrature of ∫_solid W (e.g. the indicator
+//! `χ = clamp(½ − φ/dx, 0, 1)`) would be more accurate for the continuous integral but
+//! disagrees with the seeded fluid next to off-lattice walls: water at rest in the heightfield
+//! bowl then feels wall accelerations of 5 m/s² at t = 0 and gains kinetic energy of order 1 J
+//! within 1 s.
 //! The sums are computed in the narrow band φ ≤ 2h + cell; beyond it Ψ = 0 (fluid) or 1
 //! (solid) with zero gradients.
 //!
