@@ -1,11 +1,11 @@
-//! `pcsph validate divergence|hydrostatic|dambreak|drop|spheric2`.
+//! `pcsph validate divergence|hydrostatic|dambreak|variants|drop|spheric2|all`.
 
 use std::path::PathBuf;
 
 use clap::{Args, Subcommand};
 
 use crate::sph::surface_tension::Model;
-use crate::validate::{dambreak, divergence, drop, hydrostatic, spheric2, variants};
+use crate::validate::{all, dambreak, divergence, drop, hydrostatic, spheric2, variants};
 
 /// Arguments of `pcsph validate`.
 #[derive(Debug, Args)]
@@ -152,6 +152,21 @@ pub enum Case {
         #[arg(long)]
         png: Option<PathBuf>,
     },
+    /// Every validation above at the size the docs quote, each report (JSON, PNG) written into
+    /// DIR under a stable name, plus DIR/summary.json and DIR/summary.md.
+    All {
+        /// Output directory (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+        /// Small sizes (the whole suite in under a minute; numbers too coarse to quote).
+        #[arg(long)]
+        preview: bool,
+        /// Run only these items, comma separated (divergence_a, divergence_b, hydrostatic_2d,
+        /// hydrostatic_3d, dambreak, drop, variants, spheric2); the others keep their entries
+        /// in an existing DIR/summary.json.
+        #[arg(long, value_delimiter = ',')]
+        only: Vec<String>,
+    },
 }
 
 fn write_json(path: &Option<PathBuf>, v: &impl serde::Serialize) -> crate::Result<()> {
@@ -167,9 +182,63 @@ fn fmt_opt(v: Option<f64>) -> String {
         .unwrap_or_else(|| format!("{:>10}", "-"))
 }
 
+/// `pcsph validate all`: run the items in order, printing progress per item; a run the
+/// stability guard stops is recorded in the summary and the suite goes on, then exits 3.
+fn run_all(out: &std::path::Path, preview: bool, only: &[String]) -> crate::Result<()> {
+    let items = if only.is_empty() {
+        all::Item::ALL.to_vec()
+    } else {
+        only.iter()
+            .map(|name| {
+                all::Item::from_name(name).ok_or_else(|| {
+                    let names: Vec<_> = all::Item::ALL.iter().map(|i| i.name()).collect();
+                    crate::Error::input(
+                        "--only",
+                        "",
+                        format!("unknown item '{name}'"),
+                        format!("use one or more of {}", names.join(", ")),
+                    )
+                })
+            })
+            .collect::<crate::Result<Vec<_>>>()?
+    };
+    std::fs::create_dir_all(out).map_err(|e| crate::Error::io(out, e))?;
+    let sizes = if preview {
+        all::Sizes::preview()
+    } else {
+        all::Sizes::documented()
+    };
+    let mut outcomes = Vec::new();
+    for (k, item) in items.iter().enumerate() {
+        eprintln!("[{}/{}] {} ...", k + 1, items.len(), item.name());
+        let o = all::run_item(*item, &sizes, out)?;
+        match &o.failed {
+            Some(f) => eprintln!("[{}/{}] {} failed after {:.1} s: {f}", k + 1, items.len(), o.name, o.wall_s),
+            None => eprintln!(
+                "[{}/{}] {} done in {:.1} s: {}",
+                k + 1,
+                items.len(),
+                o.name,
+                o.wall_s,
+                o.files.join(", ")
+            ),
+        }
+        outcomes.push(o);
+        // Written after every item, so an interrupted suite keeps what it finished.
+        all::write_summary(out, &outcomes)?;
+    }
+    let summary = all::write_summary(out, &outcomes)?;
+    print!("{}", all::summary_markdown(&summary));
+    match outcomes.into_iter().find_map(|o| o.error) {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
+}
+
 /// Run a validation case and print its table.
 pub fn run(a: &ValidateArgs) -> crate::Result<()> {
     match &a.case {
+        Case::All { out, preview, only } => run_all(out, *preview, only),
         Case::Divergence {
             example,
             c,

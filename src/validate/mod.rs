@@ -1,5 +1,6 @@
 //! The paper's experiments and physics checks as library functions behind `pcsph validate`.
 
+pub mod all;
 pub mod dambreak;
 pub mod divergence;
 pub mod drop;

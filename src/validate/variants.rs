@@ -12,7 +12,7 @@ use serde::Serialize;
 use super::hydrostatic::{self, HydrostaticSetup};
 use super::measure::run_frames;
 use crate::error::{Error, Result};
-use crate::pipeline::{build_solver, preview_setup};
+use crate::pipeline::{build_solver, build_solver_cached, preview_setup, scaled_setup};
 use crate::scene::{self, Setup};
 use crate::sph::params::Method;
 
@@ -180,11 +180,11 @@ pub struct VariantTable {
     pub rows: Vec<VariantRow>,
 }
 
-fn hydrostatic_run(v: &Variant, dim: usize) -> Result<Hydrostatic> {
+fn hydrostatic_run(v: &Variant, tank: &HydrostaticSetup) -> Result<Hydrostatic> {
     let s = HydrostaticSetup {
         density_error: v.density_error,
         density_diffusion: v.density_diffusion,
-        ..HydrostaticSetup::for_dim(dim)
+        ..tank.clone()
     };
     let r = hydrostatic::run_method(&s, v.method)?;
     Ok(Hydrostatic {
@@ -202,22 +202,30 @@ fn variant_scene(scene_file: (&str, &str), v: &Variant) -> Result<Setup> {
         .with_density_options(Some(v.density_error), Some(v.density_diffusion)))
 }
 
-fn dambreak_run(v: &Variant, spacing: f32) -> Result<DamBreak> {
+fn dambreak_run(v: &Variant, spacing: f32, until: Option<f64>) -> Result<DamBreak> {
     let setup = variant_scene(DAMBREAK, v)?;
-    let r = super::dambreak::run_scene(&setup, Some(spacing), None)?;
+    let r = super::dambreak::run_scene(&setup, Some(spacing), until)?;
     Ok(DamBreak {
         front_rms_error: r.front_rms_error,
         pressure_noise: r.pressure_noise,
         volume_change: r.volume_change,
-        wall_per_simulated_s: r.wall_s / setup.end,
+        wall_per_simulated_s: r.wall_s / until.unwrap_or(setup.end),
         particles: r.particles,
     })
 }
 
-fn wetbed_run(v: &Variant, until: f64) -> Result<Shot> {
-    let setup = preview_setup(&variant_scene(WETBED, v)?)?;
+fn wetbed_run(v: &Variant, sizes: &VariantSizes) -> Result<Shot> {
+    let until = sizes.wetbed_until;
+    let scene = variant_scene(WETBED, v)?;
+    let setup = match sizes.wetbed_spacing {
+        Some(dx) => scaled_setup(&scene, dx)?,
+        None => preview_setup(&scene)?,
+    };
     let started = Instant::now();
-    let mut solver = build_solver(&setup)?;
+    let mut solver = match &sizes.boundary_cache {
+        Some(dir) => build_solver_cached(&setup, dir)?.0,
+        None => build_solver(&setup)?,
+    };
     let per_particle = |s: &crate::sph::solver::Solver| {
         let sum = s.summary();
         (
@@ -249,31 +257,108 @@ fn wetbed_run(v: &Variant, until: f64) -> Result<Shot> {
     })
 }
 
-/// Run every variant on every case (`on_row` after each row, for progress).
+/// The sizes of the table's cases.
+#[derive(Debug, Clone)]
+pub struct VariantSizes {
+    /// Dam-break spacing (m).
+    pub dambreak_spacing: f32,
+    /// Dam-break end time (s; default the scene's 0.9 s).
+    pub dambreak_until: Option<f64>,
+    /// Wet-bed preview end time (s).
+    pub wetbed_until: f64,
+    /// Wet-bed spacing (m; default the scene's preview spacing).
+    pub wetbed_spacing: Option<f32>,
+    /// The 2D tank (its pressure options are the variant's).
+    pub hydrostatic_2d: HydrostaticSetup,
+    /// The 3D tank.
+    pub hydrostatic_3d: HydrostaticSetup,
+    /// Take the wet bed's boundary from this cache (its bake then leaves the measured
+    /// wall time); None bakes it in every row, inside the time.
+    pub boundary_cache: Option<std::path::PathBuf>,
+}
+
+impl VariantSizes {
+    /// The docs' table: dam break at dx 0.04, wet-bed preview to 0.72 s, the tanks of
+    /// `validate hydrostatic`.
+    pub fn documented() -> Self {
+        VariantSizes {
+            dambreak_spacing: 0.04,
+            dambreak_until: None,
+            wetbed_until: 0.72,
+            wetbed_spacing: None,
+            hydrostatic_2d: HydrostaticSetup::for_dim(2),
+            hydrostatic_3d: HydrostaticSetup::for_dim(3),
+            boundary_cache: None,
+        }
+    }
+}
+
+/// Run every variant on every case (`on_row` after each row, for progress), the tanks at
+/// their `validate hydrostatic` sizes.
 pub fn run(
     dambreak_spacing: f32,
     wetbed_until: f64,
-    mut on_row: impl FnMut(&VariantRow),
+    on_row: impl FnMut(&VariantRow),
 ) -> VariantTable {
+    let sizes = VariantSizes {
+        dambreak_spacing,
+        wetbed_until,
+        ..VariantSizes::documented()
+    };
+    run_sized(&sizes, on_row)
+}
+
+/// Run every variant on every case at the given sizes.
+pub fn run_sized(sizes: &VariantSizes, mut on_row: impl FnMut(&VariantRow)) -> VariantTable {
     let rows = VARIANTS
         .iter()
         .map(|v| {
             let row = VariantRow {
                 variant: *v,
-                hydrostatic_2d: Measured::of(hydrostatic_run(v, 2)),
-                hydrostatic_3d: Measured::of(hydrostatic_run(v, 3)),
-                dambreak: Measured::of(dambreak_run(v, dambreak_spacing)),
-                wetbed_preview: Measured::of(wetbed_run(v, wetbed_until)),
+                hydrostatic_2d: Measured::of(hydrostatic_run(v, &sizes.hydrostatic_2d)),
+                hydrostatic_3d: Measured::of(hydrostatic_run(v, &sizes.hydrostatic_3d)),
+                dambreak: Measured::of(dambreak_run(
+                    v,
+                    sizes.dambreak_spacing,
+                    sizes.dambreak_until,
+                )),
+                wetbed_preview: Measured::of(wetbed_run(v, sizes)),
             };
             on_row(&row);
             row
         })
         .collect();
     VariantTable {
-        dambreak_spacing: dambreak_spacing as f64,
-        wetbed_until,
+        dambreak_spacing: sizes.dambreak_spacing as f64,
+        wetbed_until: sizes.wetbed_until,
         threads: rayon::current_num_threads(),
         rows,
+    }
+}
+
+impl<T> Measured<T> {
+    fn is_failed(&self) -> bool {
+        matches!(self, Measured::Failed { .. })
+    }
+}
+
+impl VariantTable {
+    /// Runs (variant × case) that the stability guard stopped.
+    pub fn failed_cells(&self) -> usize {
+        self.rows
+            .iter()
+            .map(|r| {
+                [
+                    r.hydrostatic_2d.is_failed(),
+                    r.hydrostatic_3d.is_failed(),
+                    r.dambreak.is_failed(),
+                    r.wetbed_preview.is_failed(),
+                ]
+                .iter()
+                .filter(|f| **f)
+                .count()
+            })
+            .sum()
     }
 }
 
