@@ -2,7 +2,7 @@
 //!
 //! Pressure-corrected SPH (Bao, Zhang, Zheng & Wu 2009) for water shots over real terrain.
 //!
-//! Stages (see the README's design section): [`scene`] → [`terrain`] / [`geometry`] →
+//! Stages (see docs/architecture.md): [`scene`] → [`terrain`] / [`geometry`] →
 //! [`boundary`] → [`sph`] → [`export`]; [`pipeline`] wires them, [`validate`] holds the
 //! paper's experiments; [`workflow`] makes scenes from DEMs and estimates their cost, and
 //! [`run_dir`] reads and checks finished runs (for users' own tests), and [`reexport`] writes

@@ -1,4 +1,4 @@
-//! Typed access to a finished run directory (see the run-directory contract in the README):
+//! Typed access to a finished run directory (see the run-directory layout in docs/architecture.md):
 //! its manifest, frame times, each frame's particles and fields (read lazily, on request), and
 //! the checks of `pcsph check` as functions, for a user's own integration tests.
 //!

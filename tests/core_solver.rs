@@ -392,7 +392,8 @@ fn dam_break_front_and_noise_at_coarse_spacing() {
     let (nocorr, corr) = (&runs[0], &runs[1]);
     assert!(!nocorr.corrected && corr.corrected);
     for r in &runs {
-        // SPH fronts lead Martin & Moyce (METHOD.md: 2.8 vs 2.57 at T = 2.22): allow 0.3 a RMS.
+        // SPH surge fronts lead Martin & Moyce's (Z/a ≈ 2.8 against their 2.57 at T = 2.22 in a
+        // 2D prototype of this set-up): allow 0.3 a RMS.
         assert!(
             r.front_rms_error < 0.3,
             "{}: front RMS {}",

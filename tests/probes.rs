@@ -77,7 +77,7 @@ fn a_tank_at_rest_reads_hydrostatic_pressure_and_its_depth() {
     for (name, depth, tol_mean, tol_any) in [
         // Measured (0.2–0.5 s, every step): mean 2434.5 Pa against ρ0 g d = 2452.5 Pa
         // (−0.73 %), every sample within 76 Pa (3.1 %: the corrected pressure's step-to-step
-        // noise, README's hydrostatic table).
+        // noise, docs/validation.md's hydrostatic rows).
         ("p_mid", 0.25, 0.015, 0.05),
         // Measured: mean 4409.5 Pa against 4414.5 Pa (−0.11 %), every sample within 122 Pa
         // (2.8 %).

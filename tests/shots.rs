@@ -99,7 +99,7 @@ fn wetbed_preview() {
 }
 
 /// The wet bed at twice the sound speed and half the step (scenes/wetbed_c14.toml) holds the
-/// issue's 1 % volume bound, which the paper's dt cannot: at c = 7 the preview is already
+/// 1 % volume bound, which the paper's dt cannot: at c = 7 the preview is already
 /// +1.76 % at 0.06 s; at c = 14 it stays within +0.56 % to 0.3 s (+0.61 % to 0.72 s).
 #[test]
 fn wetbed_c14_preview_keeps_volume_within_one_percent() {
@@ -293,7 +293,7 @@ fn drop_keeps_its_centroid() {
 
 /// `pcsph validate drop --json` on the settling drop (`scenes/drop_settle.toml`: α = 0.1, seeds
 /// jittered) at the coarse test spacing (0.5 mm, 1000 particles) to 0.4 s: the JSON carries the
-/// issue's keys,
+/// documented keys,
 /// Lamb's periods are the formula's for the cube's 3.10 mm equivalent radius, and the physics
 /// holds: the cube rounds off (sphericity up, cubic harmonic towards 0), its oscillation
 /// decays and settles, the inside pressure is 2σ/R within 15 %, and no particle leaves.

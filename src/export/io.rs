@@ -1,4 +1,4 @@
-//! Small file helpers shared by the writers: atomic writes and frame file names.
+//! File functions every writer uses: atomic writes and frame file names.
 
 use std::fs;
 use std::io::{BufWriter, Write};

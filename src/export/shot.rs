@@ -5,8 +5,8 @@
 //! (`DomainMin`, `DomainMax`, `Spacing`, `Fps`, `SimDim`) and includes the frame chosen with
 //! `Declare=Frame=K` on the povray command line (default 0) as `frame_NNNNN.inc`, plus
 //! `terrain.inc` / `obstacles.inc` when they exist; then comes the template (camera, lights,
-//! water material). `water.inc` (shared material and helpers) and `render.sh` are written next
-//! to it.
+//! water material). `water.inc` (the material and macros every template uses) and `render.sh`
+//! are written next to it.
 
 use std::path::{Path, PathBuf};
 
@@ -18,7 +18,7 @@ use super::pov::to_pov;
 use super::spec::SHOTS;
 use crate::{Error, Result};
 
-/// The shared material and helper include.
+/// The include with the material and macros every template uses.
 pub const WATER_INC: &str = include_str!("../../render/water.inc");
 /// The render script.
 pub const RENDER_SH: &str = include_str!("../../render/render.sh");

@@ -203,7 +203,7 @@ fn default_mesh_support() -> f32 {
 /// One particle radius (0.6 spacings): a quarter of the kernel support, so the surface is as
 /// smooth as the kernel makes it; splashsurf's README shows 1.1 (and a finer 0.45) radii.
 /// 0.75 radii gave 1.7× the triangles and over twice the level-set work for no visible
-/// difference in a POV-Ray render of a 300k-particle frame (issue #7, benches/export.rs).
+/// difference in a POV-Ray render of a 300k-particle frame (benches/export.rs).
 fn default_mesh_cube() -> f32 {
     1.0
 }

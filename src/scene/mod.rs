@@ -117,7 +117,7 @@ pub fn parse(path: &Path, text: &str) -> Result<Setup> {
             path,
             place,
             e.message().trim(),
-            "correct the key or value there (the README's 'Scene files' section lists every key with its type and unit)",
+            "correct the key or value there (docs/scene.md lists every key with its type, unit and default)",
         )
     })?;
     Validator { path, raw: &raw }.setup(text)

@@ -481,11 +481,11 @@ pub fn format_value(x: f64) -> String {
     format!("{x:.digits$}")
 }
 
-/// `summary.md`: one row per metric, `| item | key | what | value | reference |`, in the form
-/// the README's validation table copies.
+/// `summary.md`: one row per metric, `| item | what | key | value | reference |`; the README's
+/// validation table copies rows of it (the value always right after the key).
 pub fn summary_markdown(summary: &Value) -> String {
     let mut s = String::from(
-        "| item | key | what | value | reference |\n|---|---|---|---|---|\n",
+        "| item | what | key | value | reference |\n|---|---|---|---|---|\n",
     );
     let Some(items) = summary.get("items").and_then(Value::as_object) else {
         return s;
@@ -498,14 +498,14 @@ pub fn summary_markdown(summary: &Value) -> String {
             ""
         };
         if let Some(f) = v["failed"].as_str() {
-            s += &format!("| {item}{size} | – | failed | – | {f} |\n");
+            s += &format!("| {item}{size} | failed | – | – | {f} |\n");
             continue;
         }
         for d in v["labels"].as_array().into_iter().flatten() {
             let key = d["key"].as_str().unwrap_or_default();
             let value = v["metrics"][key].as_f64().unwrap_or(f64::NAN);
             s += &format!(
-                "| {item}{size} | `{item}.{key}` | {} | {} | {} |\n",
+                "| {item}{size} | {} | `{item}.{key}` | {} | {} |\n",
                 d["label"].as_str().unwrap_or_default(),
                 format_value(value),
                 d["reference"].as_str().unwrap_or_default()

@@ -60,7 +60,7 @@ impl Default for DivergenceSetup {
     }
 }
 
-/// The JSON report (keys as documented in the README).
+/// The JSON report (`pcsph validate divergence --json`, `docs/results/divergence_a.json`).
 #[derive(Debug, Clone, Serialize)]
 pub struct DivergenceReport {
     /// 'a' or 'b'.

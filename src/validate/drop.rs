@@ -522,7 +522,8 @@ mod tests {
         assert!(
             (e[0] - 1.0).abs() < 1e-12 && (e[1] - 3.0).abs() < 1e-12 && (e[2] - 5.0).abs() < 1e-12
         );
-        // METHOD.md: l = 2 ≈ 0.045 s, l = 4 ≈ 0.015 s for R = 3.10 mm.
+        // Lamb's periods for water (σ = 0.0728 N/m) and R = 3.10 mm, the 5 mm cube's equivalent
+        // radius: l = 2 ≈ 0.045 s, l = 4 ≈ 0.015 s.
         let r = 3.10e-3;
         assert!((lamb_period(2.0, 0.0728, 1000.0, r) - 0.045).abs() < 1e-3);
         assert!((lamb_period(4.0, 0.0728, 1000.0, r) - 0.015).abs() < 5e-4);
