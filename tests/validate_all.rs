@@ -1,5 +1,5 @@
 //! `pcsph validate all`: the preview suite writes every report with finite numbers, and the
-//! README's and docs/validation.md's validation tables quote docs/results/summary.json.
+//! README's and the docs' validation tables quote docs/results/summary.json.
 
 use std::path::Path;
 use std::process::Command;
@@ -23,7 +23,10 @@ fn key_fields(item: &str) -> &'static [&'static str] {
         ],
         "dambreak" => &["/runs/0/front_rms_error", "/runs/1/pressure_noise"],
         "drop" => &["/laplace_rel_error", "/volume_change", "/sphericity"],
-        "variants" => &["/rows/0/dambreak/front_rms_error", "/rows/0/hydrostatic_2d/drift_dx"],
+        "variants" => &[
+            "/rows/0/dambreak/front_rms_error",
+            "/rows/0/hydrostatic_2d/drift_dx",
+        ],
         "spheric2" => &["/levels/H1/rms_m", "/pressures/P1/rms_pa", "/volume_change"],
         other => panic!("no key fields for {other}"),
     }
@@ -41,10 +44,16 @@ fn preview_suite_writes_every_report_with_finite_numbers() {
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "validate all --preview failed:\n{stderr}");
+    assert!(
+        out.status.success(),
+        "validate all --preview failed:\n{stderr}"
+    );
     for (k, item) in Item::ALL.iter().enumerate() {
         let line = format!("[{}/{}] {} done in", k + 1, Item::ALL.len(), item.name());
-        assert!(stderr.contains(&line), "no progress line '{line}' in:\n{stderr}");
+        assert!(
+            stderr.contains(&line),
+            "no progress line '{line}' in:\n{stderr}"
+        );
     }
 
     let summary = read_json(&dir.path().join("summary.json"));
@@ -83,7 +92,11 @@ fn preview_suite_writes_every_report_with_finite_numbers() {
             let bytes = std::fs::read(dir.path().join(f)).unwrap();
             if f.ends_with(".png") {
                 assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{f} is not a PNG");
-                assert!(bytes.len() > 10_000, "{f}: {} bytes, an empty plot", bytes.len());
+                assert!(
+                    bytes.len() > 10_000,
+                    "{f}: {} bytes, an empty plot",
+                    bytes.len()
+                );
             } else {
                 assert!(!bytes.is_empty(), "{f} is empty");
             }
@@ -162,4 +175,10 @@ fn readme_validation_table_quotes_the_committed_summary() {
 #[test]
 fn validation_doc_quotes_the_committed_summary() {
     check_quotes("docs/validation.md", 30);
+}
+
+#[test]
+fn dambreak_and_probes_docs_quote_the_committed_summary() {
+    check_quotes("docs/dambreak.md", 6);
+    check_quotes("docs/probes.md", 4);
 }

@@ -213,7 +213,13 @@ fn run_all(out: &std::path::Path, preview: bool, only: &[String]) -> crate::Resu
         eprintln!("[{}/{}] {} ...", k + 1, items.len(), item.name());
         let o = all::run_item(*item, &sizes, out)?;
         match &o.failed {
-            Some(f) => eprintln!("[{}/{}] {} failed after {:.1} s: {f}", k + 1, items.len(), o.name, o.wall_s),
+            Some(f) => eprintln!(
+                "[{}/{}] {} failed after {:.1} s: {f}",
+                k + 1,
+                items.len(),
+                o.name,
+                o.wall_s
+            ),
             None => eprintln!(
                 "[{}/{}] {} done in {:.1} s: {}",
                 k + 1,

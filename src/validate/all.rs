@@ -205,8 +205,16 @@ fn divergence_item(example: char, dir: &Path) -> Result<(Value, Vec<String>, Vec
     crate::export::plot_divergence(&dir.join(&png), &r)?;
     let files = vec![write_json(dir, &format!("{stem}.json"), &r)?, png];
     let mut m = vec![
-        metric("kappa_max", "κ_max (the loop converges iff < 2)", r.kappa_max),
-        metric("max_div_init", "max ∣∇·v∣ before the loop (1/s)", r.max_div[0]),
+        metric(
+            "kappa_max",
+            "κ_max (the loop converges iff < 2)",
+            r.kappa_max,
+        ),
+        metric(
+            "max_div_init",
+            "max ∣∇·v∣ before the loop (1/s)",
+            r.max_div[0],
+        ),
     ];
     for (k, n) in r.iterations.iter().enumerate().skip(1) {
         let paper = |v: &[Option<f64>]| match (v[k], v[0]) {
@@ -314,7 +322,12 @@ fn drop_item(sizes: &Sizes, dir: &Path) -> Result<(Value, Vec<String>, Vec<Metri
     let files = vec![write_json(dir, "drop.json", rep)?];
     let m = vec![
         metric("particles", "particles at the end", rep.particles as f64),
-        metric("particles_lost", "particles lost", rep.particles_lost as f64).against("0"),
+        metric(
+            "particles_lost",
+            "particles lost",
+            rep.particles_lost as f64,
+        )
+        .against("0"),
         metric(
             "laplace_rel_error",
             "inside pressure against 2σ/R (rel. error)",
@@ -347,7 +360,11 @@ fn variants_item(sizes: &Sizes, dir: &Path) -> Result<(Value, Vec<String>, Vec<M
     let failed = t.failed_cells();
     let m = vec![
         metric("runs", "variant × case runs", cells as f64),
-        metric("failed_runs", "runs stopped by the stability guard", failed as f64),
+        metric(
+            "failed_runs",
+            "runs stopped by the stability guard",
+            failed as f64,
+        ),
     ];
     let v = &sizes.variants;
     let params = json!({ "dambreak_spacing": v.dambreak_spacing,
@@ -357,10 +374,17 @@ fn variants_item(sizes: &Sizes, dir: &Path) -> Result<(Value, Vec<String>, Vec<M
 }
 
 fn spheric2_item(sizes: &Sizes, dir: &Path) -> Result<(Value, Vec<String>, Vec<Metric>)> {
-    let r = spheric2::run(Some(sizes.spheric2_spacing), Some(sizes.spheric2_until), false)?;
+    let r = spheric2::run(
+        Some(sizes.spheric2_spacing),
+        Some(sizes.spheric2_until),
+        false,
+    )?;
     let rep = &r.report;
     spheric2::write_png(&dir.join("spheric2.png"), &r)?;
-    let files = vec![write_json(dir, "spheric2.json", rep)?, "spheric2.png".into()];
+    let files = vec![
+        write_json(dir, "spheric2.json", rep)?,
+        "spheric2.png".into(),
+    ];
     let mut m = vec![metric("particles", "particles", rep.particles as f64)];
     for (name, l) in &rep.levels {
         m.push(
@@ -382,8 +406,12 @@ fn spheric2_item(sizes: &Sizes, dir: &Path) -> Result<(Value, Vec<String>, Vec<M
             .against(format!("measured peak {:.0} Pa", p.exp_peak_pa)),
         );
         m.push(
-            metric("P1_peak_t", "pressure P1: time of the peak (s)", p.sim_peak_t)
-                .against(format!("measured {:.3} s", p.exp_peak_t)),
+            metric(
+                "P1_peak_t",
+                "pressure P1: time of the peak (s)",
+                p.sim_peak_t,
+            )
+            .against(format!("measured {:.3} s", p.exp_peak_t)),
         );
     }
     m.push(metric("volume_change", "ΔV/V at the end", rep.volume_change).against("0"));
@@ -484,9 +512,7 @@ pub fn format_value(x: f64) -> String {
 /// `summary.md`: one row per metric, `| item | what | key | value | reference |`; the README's
 /// validation table copies rows of it (the value always right after the key).
 pub fn summary_markdown(summary: &Value) -> String {
-    let mut s = String::from(
-        "| item | what | key | value | reference |\n|---|---|---|---|---|\n",
-    );
+    let mut s = String::from("| item | what | key | value | reference |\n|---|---|---|---|---|\n");
     let Some(items) = summary.get("items").and_then(Value::as_object) else {
         return s;
     };
