@@ -100,8 +100,8 @@ fn run(setup: &Setup, until: f64, at_rest: Option<(f64, f64)>) -> Measured {
 /// Heightfield bowl (curved walls off the lattice, dx 0.04, 737 particles, 0.2 m deep, last
 /// 0.3 s of 0.9 s): measured mean |error| 2.9 %, bias +0.04 %, kinetic energy 1.8e-3 J of
 /// 47 kg, closest approach to the terrain 0.249 dx. Checked against 4 %, 1 % and the tank's
-/// (1 cm/s)². Before the ghost lattice matched the seeding (smoothed inside indicator, plain
-/// Shepard wall pressure) this water did not stay at rest: 28 % / −3.6 %, 1.9 J at 0.9 s.
+/// (1 cm/s)². With walls from a smoothed inside indicator and a plain Shepard wall pressure
+/// instead of the ghost lattice this water does not stay at rest: 28 % / −3.6 %, 1.9 J at 0.9 s.
 #[test]
 fn water_at_rest_in_mesh_tank_and_terrain_bowl() {
     let tank = run(&scene("tank_mesh", Some(0.03)), 1.2, Some((0.3, 1.0 / 3.0)));

@@ -216,27 +216,25 @@ fn divergence_item(example: char, dir: &Path) -> Result<(Value, Vec<String>, Vec
             r.max_div[0],
         ),
     ];
+    let measures = [
+        ("max_div", "max ∣∇·v∣", &r.max_div, &r.paper_max_div),
+        ("sum_sq_div", "Σ (∇·v)²", &r.sum_sq_div, &r.paper_sum_sq_div),
+    ];
     for (k, n) in r.iterations.iter().enumerate().skip(1) {
-        let paper = |v: &[Option<f64>]| match (v[k], v[0]) {
-            (Some(a), Some(b)) => format!("paper {:.3}", a / b),
-            _ => String::new(),
-        };
-        m.push(
-            metric(
-                format!("max_div_ratio_{n}"),
-                format!("max ∣∇·v∣ after iteration {n} / before"),
-                r.max_div[k] / r.max_div[0],
-            )
-            .against(paper(&r.paper_max_div)),
-        );
-        m.push(
-            metric(
-                format!("sum_sq_div_ratio_{n}"),
-                format!("Σ (∇·v)² after iteration {n} / before"),
-                r.sum_sq_div[k] / r.sum_sq_div[0],
-            )
-            .against(paper(&r.paper_sum_sq_div)),
-        );
+        for (key, what, ours, paper) in &measures {
+            let reference = match (paper[k], paper[0]) {
+                (Some(a), Some(b)) => format!("paper {:.3}", a / b),
+                _ => String::new(),
+            };
+            m.push(
+                metric(
+                    format!("{key}_ratio_{n}"),
+                    format!("{what} after iteration {n} / before"),
+                    ours[k] / ours[0],
+                )
+                .against(reference),
+            );
+        }
     }
     let params = json!({ "c": setup.c, "dt": setup.dt, "omega": setup.relax_velocity,
         "iterations": setup.iterations });
