@@ -32,8 +32,8 @@ fn key_fields(item: &str) -> &'static [&'static str] {
     }
 }
 
-// Measured 2026-12-17 on 2 loaded cores: ~95 s wall (variants' seven rows 78 s of it); on an
-// idle machine ~25 s.
+// Measured 2026-12-17 on 2 cores under a load of ~10: 66-96 s wall, most of it the variants'
+// seven rows (their wet-bed boundary comes from the cache after the first).
 #[test]
 fn preview_suite_writes_every_report_with_finite_numbers() {
     let dir = tempfile::tempdir().unwrap();
