@@ -152,8 +152,9 @@ pub enum Case {
         #[arg(long)]
         png: Option<PathBuf>,
     },
-    /// Every validation above at the size the docs quote, each report (JSON, PNG) written into
-    /// DIR under a stable name, plus DIR/summary.json and DIR/summary.md.
+    /// Every validation (divergence a and b, hydrostatic 2D and 3D, dambreak, drop, variants,
+    /// spheric2) at the size the docs quote, each report (JSON, PNG) written into DIR under a
+    /// stable name, plus DIR/summary.json and DIR/summary.md.
     All {
         /// Output directory (created if missing).
         #[arg(long)]
