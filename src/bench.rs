@@ -81,6 +81,8 @@ pub struct BenchOptions {
     /// Start from this frame (`.vtu` or `.ply` of a run of the same scene and spacing)
     /// instead of the scene's initial state: a fast phase's neighbour and wall costs.
     pub from_frame: Option<PathBuf>,
+    /// Override `[solver.correction]` keys (acceleration, tolerance, iteration bounds).
+    pub correction: Option<crate::cli::bench::CorrectionOverrides>,
 }
 
 impl Default for BenchOptions {
@@ -94,6 +96,7 @@ impl Default for BenchOptions {
             iterations: None,
             verlet_skin: None,
             from_frame: None,
+            correction: None,
         }
     }
 }
@@ -157,6 +160,8 @@ pub struct BenchReport {
     pub mean_candidates: f64,
     /// Particles × steps per second (median step).
     pub particle_steps_per_s: f64,
+    /// Mean correction iterations (or pressure-solve sweeps) per timed step.
+    pub mean_iterations: f64,
     /// The machine.
     pub machine: Machine,
 }
@@ -209,6 +214,9 @@ pub fn load_setup(opts: &BenchOptions) -> Result<Setup> {
     }
     if let Some(s) = opts.verlet_skin {
         setup.verlet_skin = s;
+    }
+    if let Some(c) = &opts.correction {
+        c.apply(&mut setup.params.correction)?;
     }
     Ok(setup)
 }
@@ -359,8 +367,9 @@ pub fn run(opts: &BenchOptions) -> Result<BenchReport> {
     }
     let n = solver.particles.len();
     let pairs = solver.neighbors().pairs();
+    let mean_iterations = solver.stages.mean_iterations();
     let iterations = if setup.params.method == Method::Bao2009 {
-        setup.params.correction.iterations as usize
+        mean_iterations.round() as usize
     } else {
         0
     };
@@ -392,6 +401,7 @@ pub fn run(opts: &BenchOptions) -> Result<BenchReport> {
         neighbor_rebuilds: solver.neighbor_rebuilds() - rebuilds0,
         mean_candidates: solver.verlet().pairs() as f64 / n.max(1) as f64,
         particle_steps_per_s: n as f64 / med,
+        mean_iterations,
         stages,
         machine: machine(),
     })
@@ -406,9 +416,10 @@ pub fn table(r: &BenchReport) -> String {
         r.machine.cpu, r.machine.cores, r.scene, r.dim, r.spacing, r.particles, r.mean_neighbors, r.threads, r.steps
     );
     s += &format!(
-        "s/step: min {}  median {}\n",
+        "s/step: min {}  median {}  mean iterations: {:.2}\n",
         ms(r.s_per_step_min),
-        ms(r.s_per_step_median)
+        ms(r.s_per_step_median),
+        r.mean_iterations
     );
     s += "stages (mean per step; integrate includes walls, which resamples the walls at the new positions):\n";
     let order = [

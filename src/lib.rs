@@ -13,6 +13,7 @@
 #![warn(missing_docs)]
 
 pub mod bench;
+pub mod bench_shot;
 pub mod boundary;
 pub mod checkpoint;
 pub mod cli;

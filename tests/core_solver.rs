@@ -107,6 +107,7 @@ fn free_params(method: Method) -> SimParams {
             relax_pressure: 0.5,
             relax_velocity: 0.5,
             density_error: 0.0,
+            ..Correction::paper(5)
         },
         iisph: Default::default(),
         time_step: TimeStep::Fixed { dt: 2e-4 },

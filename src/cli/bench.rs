@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use clap::Args;
 
 use crate::bench::{self, BenchOptions};
+use crate::sph::params::{Acceleration, Correction};
 
 /// Arguments of `pcsph bench`.
 #[derive(Debug, Args)]
@@ -30,14 +31,90 @@ pub struct BenchArgs {
     /// candidate lists, the exact lists are rebuilt every step).
     #[arg(long)]
     pub verlet_skin: Option<f32>,
+    /// Time a whole shot of this scene instead (steps, mean iterations, s/step, wall time;
+    /// no frames written): from its initial state to its end or `--until`.
+    #[arg(long, conflicts_with_all = ["scene", "from_frame", "steps", "no_export"])]
+    pub shot: Option<PathBuf>,
+    /// With `--shot`: run at the scene's preview spacing (dt scaled as `pcsph run --preview`).
+    #[arg(long, requires = "shot", conflicts_with = "spacing")]
+    pub preview: bool,
+    /// With `--shot`: simulated end time in seconds (default the scene's `[frames] end`).
+    #[arg(long, requires = "shot")]
+    pub until: Option<f64>,
+    /// The correction loop's settings (override the scene's `[solver.correction]`).
+    #[command(flatten)]
+    pub correction: CorrectionOverrides,
     /// Start from a frame of a run (`.vtu`/`.ply` with velocities; same scene and spacing)
     /// instead of the initial state, to time a fast phase (splashes rebuild the lists often).
     #[arg(long)]
     pub from_frame: Option<PathBuf>,
 }
 
+/// `[solver.correction]` keys settable from the command line.
+#[derive(Debug, Clone, Default, Args)]
+pub struct CorrectionOverrides {
+    /// `acceleration`: none (the paper's iterations) or chebyshev.
+    #[arg(long, value_parser = super::validate::acceleration)]
+    pub acceleration: Option<Acceleration>,
+    /// `density_tolerance`: stop a step's loop once max |δp|/(c² ρ0) is below this.
+    #[arg(long)]
+    pub density_tolerance: Option<f32>,
+    /// `min_iterations` (with a tolerance).
+    #[arg(long)]
+    pub min_iterations: Option<u32>,
+    /// `max_iterations` (with a tolerance; replaces the fixed count).
+    #[arg(long)]
+    pub max_iterations: Option<u32>,
+}
+
+impl CorrectionOverrides {
+    /// Set the given keys on `c` and check the result.
+    pub fn apply(&self, c: &mut Correction) -> crate::Result<()> {
+        if let Some(a) = self.acceleration {
+            c.acceleration = a;
+        }
+        if let Some(t) = self.density_tolerance {
+            if !(t > 0.0) {
+                return Err(crate::Error::input(
+                    "--density-tolerance",
+                    "",
+                    format!("must be positive (got {t})"),
+                    "give the predicted density error to stop at, e.g. --density-tolerance 1e-3",
+                ));
+            }
+            c.density_tolerance = t;
+        }
+        if let Some(n) = self.max_iterations {
+            c.iterations = n;
+        }
+        if let Some(n) = self.min_iterations {
+            c.min_iterations = n;
+        }
+        if !c.converges() && (self.min_iterations.is_some() || self.max_iterations.is_some()) {
+            return Err(crate::Error::input(
+                "--min-iterations/--max-iterations",
+                "",
+                "only apply with a tolerance",
+                "add --density-tolerance (e.g. 1e-3), or give a fixed count with --iterations",
+            ));
+        }
+        match c.problem() {
+            Some((key, problem, fix)) => Err(crate::Error::input(
+                format!("--{}", key.replace('_', "-")),
+                "",
+                problem,
+                fix,
+            )),
+            None => Ok(()),
+        }
+    }
+}
+
 /// Run the benchmark and print its table.
 pub fn run(a: &BenchArgs) -> crate::Result<()> {
+    if let Some(scene) = &a.shot {
+        return run_shot(a, scene);
+    }
     if a.steps == 0 {
         return Err(crate::Error::input(
             "--steps",
@@ -61,13 +138,48 @@ pub fn run(a: &BenchArgs) -> crate::Result<()> {
         iterations: a.iterations,
         verlet_skin: a.verlet_skin,
         from_frame: a.from_frame.clone(),
+        correction: Some(a.correction.clone()),
         ..Default::default()
     };
     // Threads: the global `--threads` flag (also accepted after `bench`) sizes the pool.
     let report = bench::run(&opts)?;
     print!("{}", bench::table(&report));
-    if let Some(p) = &a.json {
-        let text = serde_json::to_string_pretty(&report).expect("report serialises");
+    write_json(&a.json, &report)
+}
+
+/// `--shot`: time the whole shot.
+fn run_shot(a: &BenchArgs, scene: &std::path::Path) -> crate::Result<()> {
+    super::run::check_spacing(a.spacing)?;
+    if let Some(t) = a.until.filter(|t| !(*t > 0.0)) {
+        return Err(crate::Error::input(
+            "--until",
+            "",
+            format!("must be a positive time in seconds (got {t})"),
+            "e.g. --until 0.5",
+        ));
+    }
+    let setup = crate::scene::load(scene)?;
+    let mut setup = match (a.spacing, a.preview) {
+        (Some(dx), _) => setup.with_spacing(dx)?,
+        (None, true) => crate::pipeline::preview_setup(&setup)?,
+        _ => setup,
+    };
+    if let Some(n) = a.iterations {
+        setup.params.correction.iterations = n;
+    }
+    if let Some(s) = a.verlet_skin {
+        setup.verlet_skin = s;
+    }
+    a.correction.apply(&mut setup.params.correction)?;
+    setup.check_correction_stability()?;
+    let report = crate::bench_shot::run(&setup, a.until)?;
+    print!("{}", crate::bench_shot::table(&report));
+    write_json(&a.json, &report)
+}
+
+fn write_json(path: &Option<PathBuf>, v: &impl serde::Serialize) -> crate::Result<()> {
+    if let Some(p) = path {
+        let text = serde_json::to_string_pretty(v).expect("report serialises");
         std::fs::write(p, text).map_err(|e| crate::Error::io(p, e))?;
     }
     Ok(())

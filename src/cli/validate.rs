@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use clap::{Args, Subcommand};
 
+use crate::sph::params::Acceleration;
 use crate::sph::surface_tension::Model;
 use crate::validate::{dambreak, divergence, drop, hydrostatic, spheric2, variants};
 
@@ -27,6 +28,12 @@ pub struct DensityOptions {
     /// 0: off, DualSPHysics uses 0.1).
     #[arg(long, value_parser = fraction)]
     pub density_diffusion: Option<f32>,
+}
+
+/// Parse an `[solver.correction] acceleration` name.
+pub fn acceleration(s: &str) -> Result<Acceleration, String> {
+    Acceleration::from_name(s)
+        .ok_or_else(|| format!("'{s}' is not an acceleration: use none or chebyshev"))
 }
 
 fn fraction(s: &str) -> Result<f32, String> {
@@ -56,6 +63,9 @@ pub enum Case {
         /// Ω (relax_velocity).
         #[arg(long, default_value_t = 0.5)]
         omega: f32,
+        /// `[solver.correction] acceleration`: none (the paper's iterations) or chebyshev.
+        #[arg(long, default_value = "none", value_parser = acceleration)]
+        acceleration: Acceleration,
         /// Also write the Figure-1-like velocity plot here (PNG).
         #[arg(long)]
         png: Option<PathBuf>,
@@ -176,6 +186,7 @@ pub fn run(a: &ValidateArgs) -> crate::Result<()> {
             dt,
             iterations,
             omega,
+            acceleration,
             png,
             json,
         } => {
@@ -193,10 +204,11 @@ pub fn run(a: &ValidateArgs) -> crate::Result<()> {
                 dt: *dt,
                 iterations: iterations.clone(),
                 relax_velocity: *omega,
+                acceleration: *acceleration,
                 ..Default::default()
             };
             let r = divergence::run(&s);
-            println!("divergence test, example {example}: c = {c}, dt = {dt}, Ω = {omega}, κ_max = {:.3} (converges iff < 2)", r.kappa_max);
+            println!("divergence test, example {example}: c = {c}, dt = {dt}, Ω = {omega}, κ_max = {:.3} (converges iff < 2), acceleration {}, loop {:.2} ms", r.kappa_max, acceleration.name(), r.wall_s * 1e3);
             println!(
                 "{:>5} {:>10} {:>10} {:>8} {:>8} | {:>12} {:>12} {:>8} {:>8}",
                 "iter", "max div", "paper", "ratio", "paper", "Σ div²", "paper", "ratio", "paper"

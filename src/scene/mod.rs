@@ -15,7 +15,7 @@ use crate::export::spec::OutputSpec;
 use crate::kernel::CubicSpline;
 use crate::probes::{Probe, ProbeKind, ProbeSet};
 use crate::sph::params::{
-    Correction, Eos, GuardLimits, IisphSettings, Method, SimParams, TimeStep,
+    Acceleration, Correction, Eos, GuardLimits, IisphSettings, Method, SimParams, TimeStep,
 };
 use crate::sph::stability::{capillary_dt_bound, correction_kappa};
 use crate::sph::surface_tension::Model as SurfaceModel;
@@ -203,6 +203,65 @@ impl Validator<'_> {
             }
         }
         Ok((lo, hi))
+    }
+
+    /// `[solver.correction]`: a fixed count (`iterations`, the paper's form) or, with a
+    /// tolerance, `min_iterations..=max_iterations`; plain or Chebyshev iterations.
+    fn correction(&self, cr: &raw::RawCorrection) -> Result<Correction> {
+        let key = |k: &str| format!("solver.correction.{k}");
+        let converges = cr.tolerance.is_some_and(|t| t != 0.0) || cr.density_tolerance.is_some();
+        if !converges {
+            for (k, given) in [
+                ("min_iterations", cr.min_iterations.is_some()),
+                ("max_iterations", cr.max_iterations.is_some()),
+            ] {
+                if given {
+                    return Err(self.bad(
+                        &key(k),
+                        "only applies with a tolerance: without one the loop runs `iterations` times",
+                        "add density_tolerance (e.g. 1e-3) or give the fixed count as iterations",
+                    ));
+                }
+            }
+        }
+        if cr.iterations.is_some() && cr.max_iterations.is_some() {
+            return Err(self.bad(
+                &key("iterations"),
+                "both iterations and max_iterations are given",
+                "with a tolerance give max_iterations only (iterations is the fixed count)",
+            ));
+        }
+        if let Some(t) = cr.density_tolerance.filter(|t| !(*t > 0.0)) {
+            return Err(self.bad(
+                &key("density_tolerance"),
+                format!("must be positive: the predicted density error max |δp|/(c² ρ0) (got {t})"),
+                "use a small fraction such as density_tolerance = 1e-3, or leave it out for a fixed count",
+            ));
+        }
+        let acceleration = match &cr.acceleration {
+            None => Acceleration::None,
+            Some(name) => Acceleration::from_name(name).ok_or_else(|| {
+                self.bad(
+                    &key("acceleration"),
+                    format!("unknown acceleration '{name}'"),
+                    "use \"none\" (the paper's iterations) or \"chebyshev\"",
+                )
+            })?,
+        };
+        let c = Correction {
+            iterations: cr.max_iterations.or(cr.iterations).unwrap_or(5),
+            tolerance: cr.tolerance.unwrap_or(0.0) as f32,
+            density_tolerance: cr.density_tolerance.unwrap_or(0.0) as f32,
+            min_iterations: cr.min_iterations.unwrap_or(1),
+            acceleration,
+            relax_pressure: cr.relax_pressure.unwrap_or(0.5) as f32,
+            relax_velocity: cr.relax_velocity.unwrap_or(0.5) as f32,
+            density_error: cr.density_error.unwrap_or(0.0) as f32,
+        };
+        if let Some((k, problem, fix)) = c.problem() {
+            return Err(self.bad(&key(k), problem, fix));
+        }
+        Ok(c)
     }
 
     /// `[[probe]]` tables: names unique and usable as CSV columns, a known kind, a point of
@@ -515,14 +574,7 @@ impl Validator<'_> {
                 gamma: s.force_coeff.unwrap_or(0.25),
             },
         };
-        let cr = &s.correction;
-        let correction = Correction {
-            iterations: cr.iterations.unwrap_or(5),
-            tolerance: cr.tolerance.unwrap_or(0.0) as f32,
-            relax_pressure: cr.relax_pressure.unwrap_or(0.5) as f32,
-            relax_velocity: cr.relax_velocity.unwrap_or(0.5) as f32,
-            density_error: cr.density_error.unwrap_or(0.0) as f32,
-        };
+        let correction = self.correction(&s.correction)?;
         if !(0.0..=1.0).contains(&correction.density_error) {
             return Err(self.bad(
                 "solver.correction.density_error",

@@ -207,6 +207,15 @@ pub struct RawCorrection {
     pub iterations: Option<u32>,
     /// Early stop at max |∇·v| below this (1/s; default 0 = off).
     pub tolerance: Option<f64>,
+    /// Early stop once the predicted density error max |δp|/(c² ρ0) is below this
+    /// (dimensionless; default off).
+    pub density_tolerance: Option<f64>,
+    /// With a tolerance: iterations before it may stop the loop (default 1).
+    pub min_iterations: Option<u32>,
+    /// With a tolerance: the most iterations per step (default 5).
+    pub max_iterations: Option<u32>,
+    /// `none` (the paper's iterations, default) or `chebyshev`.
+    pub acceleration: Option<String>,
     /// ω (default 0.5).
     pub relax_pressure: Option<f64>,
     /// Ω (default 0.5).

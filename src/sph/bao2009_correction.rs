@@ -24,12 +24,32 @@
 //! `Ω k β c²` times stiffer than the ideal gas (k iterations): water then holds its weight
 //! nearly uncompressed, so it starts at ρ0 rather than hydrostatically compressed
 //! ([`SimParams::density_invariant`](super::params::SimParams::density_invariant)).
+//!
+//! **Stopping** (beyond the paper, which runs a fixed count): with `density_tolerance` the
+//! loop stops after at least `min_iterations` once the predicted density error of the step,
+//! `max_i |δp_i| / (c² ρ0) = max_i |δt ∇·v_i + β (ρ_i − ρ0)/ρ0|` (δp before the iteration's
+//! update), is below it; `iterations` is then the maximum. The older `tolerance` does the same
+//! on max |∇·v| in 1/s.
+//!
+//! **Chebyshev semi-iteration** (`acceleration = "chebyshev"`, beyond the paper). The loop is
+//! a Richardson iteration `e ← (I − K) e` whose operator K has its spectrum in (0, κ_max],
+//! κ_max = Ω c² δt² λ_max (`sph::stability`). Chebyshev's three-term recurrence applies
+//! `s_k = α_k s_{k−1} + β_k δp_k` instead of δp_k, so that after k iterations the error is
+//! the Chebyshev polynomial of degree k on [κ_max/[`CHEBYSHEV_SPECTRUM_RATIO`], κ_max] instead
+//! of (1 − κ)^k: the long waves (small κ), which plain iterations hardly reach, decay about
+//! like `exp(−2k √(κ/κ_max))` instead of `exp(−k κ)`. The polynomial grows fast above its
+//! interval, so the upper end is the lattice bound times [`CHEBYSHEV_BOUND_MARGIN`] (the
+//! density floor and disorder lift the real spectrum above the lattice's). The recurrence needs
+//! no iteration count in advance, so it combines with the tolerances. Ω only enters through
+//! κ_max and cancels: the accelerated loop does not depend on it.
 
 use glam::Vec3A;
 use rayon::prelude::*;
 
-use super::params::Correction;
+use super::params::{Acceleration, Correction};
+use super::stability::correction_eigen_bound;
 use super::terms::PairCtx;
+use crate::kernel::CubicSpline;
 
 /// Lower bound on ρ_i/ρ0 in the velocity update's δp_i/ρ_i². A light surface or splash
 /// particle beside a wall couples to itself with κ_i ≈ Ω c²δt² |G_i|² / ρ_i² (G_i = Σ m∇W +
@@ -60,23 +80,119 @@ pub fn divergence_stats(ctx: &PairCtx, v: &[Vec3A], rho: &[f32]) -> IterationSta
     }
 }
 
+/// κ_max over the lower end of the spectrum interval Chebyshev semi-iteration is tuned for.
+/// Modes below the lower end still decay, more slowly; the divergence test's error after 8
+/// iterations is lowest near this ratio (docs/performance_correction.md).
+pub const CHEBYSHEV_SPECTRUM_RATIO: f64 = 20.0;
+
+/// Upper end of the Chebyshev interval over the lattice's κ_max at the start of a run. The
+/// density floor lifts a particle's coupling by up to 1/0.9² = 1.23, a disordered or
+/// free-surface neighbourhood and the walls lift it further; the loop widens the interval by
+/// [`CHEBYSHEV_WIDEN`] whenever the residual grows above the first iteration's and keeps the
+/// wider interval for the following steps.
+pub const CHEBYSHEV_BOUND_MARGIN: f64 = 1.0;
+
+/// Growth of max |δp| from one iteration to the next (and above the first iteration's) that
+/// marks a mode above the Chebyshev interval: such a mode grows by a factor 1.5 or more per
+/// iteration within a few iterations, while a residual that only creeps up (modes the walls
+/// make slightly negative, which no interval holds) must not widen it.
+pub const CHEBYSHEV_GROWTH: f32 = 1.2;
+
+/// Factor by which the Chebyshev interval's upper end grows when a mode above it grew.
+pub const CHEBYSHEV_WIDEN: f64 = 1.25;
+
 /// Scratch space of the loop, kept between steps to avoid reallocation.
 #[derive(Debug, Default, Clone)]
 pub struct Scratch {
     dp: Vec<f32>,
     /// δp_i/ρ_i², computed once per iteration instead of once per pair.
     a: Vec<f32>,
+    /// The δp applied by the last accelerated iteration (empty without acceleration).
+    applied: Vec<f32>,
+    /// λ_max of the lattice and the (h, dx) it was computed for.
+    lambda_max: Option<(f32, f32, f64)>,
+    /// Upper end of the Chebyshev interval over the lattice's κ_max (0 = not yet set).
+    bound_scale: f64,
 }
 
 impl Scratch {
     /// Bytes held.
     pub fn bytes(&self) -> usize {
-        super::vec_bytes(&self.dp) + super::vec_bytes(&self.a)
+        super::vec_bytes(&self.dp) + super::vec_bytes(&self.a) + super::vec_bytes(&self.applied)
     }
 
     /// δp of the last iteration run.
     pub fn last_dp(&self) -> &[f32] {
         &self.dp
+    }
+
+    /// Upper end of the Chebyshev interval over the lattice's κ_max, as learnt so far.
+    pub fn chebyshev_bound_scale(&self) -> f64 {
+        if self.bound_scale > 0.0 {
+            self.bound_scale
+        } else {
+            CHEBYSHEV_BOUND_MARGIN
+        }
+    }
+
+    /// The Chebyshev recurrence for a loop whose lattice κ_max is `kappa`.
+    fn chebyshev(&mut self, kappa: f64) -> Chebyshev {
+        self.bound_scale = self.chebyshev_bound_scale();
+        let hi = self.bound_scale * kappa;
+        Chebyshev::new(hi / CHEBYSHEV_SPECTRUM_RATIO, hi)
+    }
+
+    /// λ_max (1/m²) of the correction operator on the lattice of `ctx`'s spacing, computed
+    /// once per smoothing length and spacing.
+    fn lambda_max(&mut self, ctx: &PairCtx) -> f64 {
+        let (h, dx) = (ctx.params.h, ctx.params.spacing);
+        match self.lambda_max {
+            Some((h0, dx0, l)) if h0 == h && dx0 == dx => l,
+            _ => {
+                let l = correction_eigen_bound(&CubicSpline::new(h, ctx.params.dim), dx);
+                self.lambda_max = Some((h, dx, l));
+                l
+            }
+        }
+    }
+}
+
+/// Weights of Chebyshev semi-iteration (Golub & Varga 1961; Saad, *Iterative Methods for
+/// Sparse Linear Systems*, alg. 12.1) for a Richardson iteration whose operator has its
+/// spectrum in [lo, hi]: iteration k applies `α_k s_{k−1} + β_k r_k`, r_k the plain step.
+#[derive(Debug, Clone, Copy)]
+pub struct Chebyshev {
+    theta: f64,
+    delta: f64,
+    sigma: f64,
+    rho: f64,
+    k: u32,
+}
+
+impl Chebyshev {
+    /// The recurrence on the interval [lo, hi] (0 < lo < hi).
+    pub fn new(lo: f64, hi: f64) -> Self {
+        let theta = 0.5 * (hi + lo);
+        let delta = 0.5 * (hi - lo);
+        Chebyshev {
+            theta,
+            delta,
+            sigma: theta / delta,
+            rho: delta / theta,
+            k: 0,
+        }
+    }
+
+    /// (α_k, β_k) of the next iteration.
+    pub fn next_weights(&mut self) -> (f64, f64) {
+        self.k += 1;
+        if self.k == 1 {
+            return (0.0, 1.0 / self.theta);
+        }
+        let rho = 1.0 / (2.0 * self.sigma - self.rho);
+        let w = (rho * self.rho, 2.0 * rho / self.delta);
+        self.rho = rho;
+        w
     }
 }
 
@@ -118,6 +234,16 @@ pub fn correct(
     // applied (Ω Σ δp), not the paper's ω-relaxed sum.
     let accumulate = if c2beta > 0.0 { big_omega } else { omega };
     let floor = DENSITY_FLOOR * rho0;
+    let mut chebyshev = match cfg.acceleration {
+        Acceleration::None => None,
+        Acceleration::Chebyshev => {
+            scratch.applied.clear();
+            scratch.applied.resize(v.len(), 0.0);
+            let kappa =
+                big_omega as f64 * (c2 as f64 * dt as f64 * dt as f64) * scratch.lambda_max(ctx);
+            Some((kappa, scratch.chebyshev(kappa)))
+        }
+    };
     scratch.dp.resize(v.len(), 0.0);
     scratch.a.resize(v.len(), 0.0);
     let mut report = LoopReport {
@@ -125,32 +251,70 @@ pub fn correct(
         first_max_dp: 0.0,
         last_max_dp: 0.0,
     };
+    // δp_i of eq 11 (plus the density term) from the current velocity field.
+    let residual = |i: usize, vv: &[Vec3A]| {
+        let mut dpi = c2dt * ctx.compression(i, vv);
+        if c2beta > 0.0 {
+            dpi += c2beta * (rho[i] - rho0);
+        }
+        dpi
+    };
+    // Eq 12 with the δp the iteration applies; returns δp_i/ρ_i² for eq 15.
+    let apply = |i: usize, step: f32, pi: &mut f32| {
+        *pi += accumulate * step;
+        let r = rho[i].max(floor);
+        step / (r * r)
+    };
+    let mut growths = 0;
     for n in 0..cfg.iterations {
         on_iteration(n, v);
         // (11) and (12): pressure correction from the current velocity field.
         let dp = &mut scratch.dp;
         let vv: &[Vec3A] = v;
-        let max_dp = dp
-            .par_iter_mut()
-            .zip(p.par_iter_mut())
-            .zip(scratch.a.par_iter_mut())
-            .enumerate()
-            .map(|(i, ((dpi, pi), ai))| {
-                *dpi = c2dt * ctx.compression(i, vv);
-                if c2beta > 0.0 {
-                    *dpi += c2beta * (rho[i] - rho0);
-                }
-                *pi += accumulate * *dpi;
-                let r = rho[i].max(floor);
-                *ai = *dpi / (r * r);
-                dpi.abs()
-            })
-            .reduce(|| 0.0, f32::max);
+        let max_dp = match chebyshev.as_mut().map(|(_, c)| c.next_weights()) {
+            None => dp
+                .par_iter_mut()
+                .zip(p.par_iter_mut())
+                .zip(scratch.a.par_iter_mut())
+                .enumerate()
+                .map(|(i, ((dpi, pi), ai))| {
+                    *dpi = residual(i, vv);
+                    *ai = apply(i, *dpi, pi);
+                    dpi.abs()
+                })
+                .reduce(|| 0.0, f32::max),
+            Some((alpha, beta)) => {
+                let (alpha, beta) = (alpha as f32, beta as f32);
+                dp.par_iter_mut()
+                    .zip(p.par_iter_mut())
+                    .zip(scratch.a.par_iter_mut())
+                    .zip(scratch.applied.par_iter_mut())
+                    .enumerate()
+                    .map(|(i, (((dpi, pi), ai), si))| {
+                        *dpi = residual(i, vv);
+                        *si = alpha * *si + beta * *dpi;
+                        *ai = apply(i, *si, pi);
+                        dpi.abs()
+                    })
+                    .reduce(|| 0.0, f32::max)
+            }
+        };
         if n == 0 {
             report.first_max_dp = max_dp;
         }
-        report.last_max_dp = max_dp;
+        let last_max_dp = std::mem::replace(&mut report.last_max_dp, max_dp);
         report.iterations = n + 1;
+        if let Some((kappa, ch)) = chebyshev.as_mut() {
+            let grew = n > 0 && max_dp > CHEBYSHEV_GROWTH * last_max_dp;
+            growths = if grew { growths + 1 } else { 0 };
+            if growths == 2 {
+                growths = 0;
+                // A mode above the interval grew: widen it for this and later steps and
+                // restart the recurrence from the current field.
+                scratch.bound_scale *= CHEBYSHEV_WIDEN;
+                *ch = scratch.chebyshev(*kappa);
+            }
+        }
         // (15): velocity correction, symmetric gradient of δp.
         let a: &[f32] = &scratch.a;
         v.par_iter_mut().enumerate().for_each(|(i, vi)| {
@@ -164,14 +328,17 @@ pub fn correct(
             let grad = ctx.params.mass * s + (rho0 * 2.0 * ai) * ctx.wall(i).grad_psi;
             *vi -= (big_omega * dt) * grad;
         });
-        if cfg.tolerance > 0.0 {
-            // δp = c²δt ρ |∇·v|: stop once the divergence is below the tolerance.
-            let max_div = max_dp / (c2dt * rho0);
-            if max_div < cfg.tolerance {
-                break;
-            }
+        if report.iterations >= cfg.min_iterations && converged(cfg, max_dp, c2, dt, rho0) {
+            break;
         }
     }
     on_iteration(report.iterations, v);
     report
+}
+
+/// Whether the iteration's max |δp| (before its update) meets a tolerance of `cfg`.
+fn converged(cfg: &Correction, max_dp: f32, c2: f32, dt: f32, rho0: f32) -> bool {
+    // δp = c²δt ρ |∇·v| (+ c²β (ρ − ρ0)).
+    (cfg.tolerance > 0.0 && max_dp / (c2 * dt * rho0) < cfg.tolerance)
+        || (cfg.density_tolerance > 0.0 && max_dp / (c2 * rho0) < cfg.density_tolerance)
 }

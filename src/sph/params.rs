@@ -36,6 +36,36 @@ impl Method {
     }
 }
 
+/// How the correction loop combines its iterations.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Acceleration {
+    /// The paper's Richardson iteration: each iteration applies its own δp (eq 15).
+    #[default]
+    None,
+    /// Chebyshev semi-iteration on the same operator, its spectrum bounded by
+    /// `sph::stability` (κ = Ω c² δt² λ_max): each iteration applies a weighted sum of its δp
+    /// and the previous iteration's applied δp (`sph::bao2009_correction`).
+    Chebyshev,
+}
+
+impl Acceleration {
+    /// Name as used in scene files and run.json.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Acceleration::None => "none",
+            Acceleration::Chebyshev => "chebyshev",
+        }
+    }
+
+    /// The acceleration of this name, if any.
+    pub fn from_name(name: &str) -> Option<Self> {
+        [Acceleration::None, Acceleration::Chebyshev]
+            .into_iter()
+            .find(|a| a.name() == name)
+    }
+}
+
 /// Settings of the pressure-correction loop of `bao2009` (eqs 11, 12, 15; `[solver.correction]`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Correction {
@@ -43,6 +73,16 @@ pub struct Correction {
     pub iterations: u32,
     /// Stop early once max |∇·v| (1/s) falls below this (0 = always run `iterations`).
     pub tolerance: f32,
+    /// Stop early once the step's predicted density error max_i |δp_i| / (c² ρ0) =
+    /// max_i |δt ∇·v_i + β (ρ_i − ρ0)/ρ0| (dimensionless) falls below this (0 = off).
+    #[serde(default)]
+    pub density_tolerance: f32,
+    /// Iterations run before either tolerance may stop the loop.
+    #[serde(default = "one")]
+    pub min_iterations: u32,
+    /// Plain Richardson (the paper) or Chebyshev semi-iteration.
+    #[serde(default)]
+    pub acceleration: Acceleration,
     /// ω of eq 12: relaxation of the accumulated pressure (affects the reported pressure).
     pub relax_pressure: f32,
     /// Ω of eq 15: relaxation of the velocity correction (sets convergence and stability).
@@ -72,6 +112,76 @@ impl Default for IisphSettings {
             tolerance: 1e-3,
             relaxation: 0.5,
         }
+    }
+}
+
+fn one() -> u32 {
+    1
+}
+
+impl Correction {
+    /// The paper's loop: `iterations` plain iterations with ω = Ω = 0.5, no early stop, no
+    /// density term.
+    pub const fn paper(iterations: u32) -> Self {
+        Correction {
+            iterations,
+            tolerance: 0.0,
+            density_tolerance: 0.0,
+            min_iterations: 1,
+            acceleration: Acceleration::None,
+            relax_pressure: 0.5,
+            relax_velocity: 0.5,
+            density_error: 0.0,
+        }
+    }
+
+    /// Whether the loop may stop before `iterations` (a tolerance is set).
+    pub fn converges(&self) -> bool {
+        self.tolerance > 0.0 || self.density_tolerance > 0.0
+    }
+
+    /// The first setting that cannot run, as (scene key, problem, fix).
+    pub fn problem(&self) -> Option<(&'static str, String, String)> {
+        let bad_tol = |t: f32| t.is_nan() || t < 0.0;
+        if bad_tol(self.tolerance) {
+            return Some((
+                "tolerance",
+                format!("must be positive, in 1/s (got {})", self.tolerance),
+                "give max |∇·v| in 1/s, e.g. tolerance = 0.5, or leave it out".into(),
+            ));
+        }
+        if bad_tol(self.density_tolerance) {
+            return Some((
+                "density_tolerance",
+                format!(
+                    "must be positive: the predicted density error max |δp|/(c² ρ0) (got {})",
+                    self.density_tolerance
+                ),
+                "use a small fraction such as density_tolerance = 1e-3".into(),
+            ));
+        }
+        if self.converges() && self.iterations == 0 {
+            return Some((
+                "max_iterations",
+                "must be at least 1 with a tolerance".into(),
+                "e.g. max_iterations = 20".into(),
+            ));
+        }
+        if self.min_iterations == 0 || self.min_iterations > self.iterations.max(1) {
+            return Some((
+                "min_iterations",
+                format!(
+                    "must be in 1..={} (max_iterations; got {})",
+                    self.iterations.max(1),
+                    self.min_iterations
+                ),
+                format!(
+                    "lower min_iterations to {} or less, or raise max_iterations",
+                    self.iterations.max(1)
+                ),
+            ));
+        }
+        None
     }
 }
 

@@ -11,7 +11,7 @@ use serde::Serialize;
 use crate::kernel::CubicSpline;
 use crate::sph::bao2009_correction::{self, divergence_stats, Scratch};
 use crate::sph::neighbors::{CellGrid, NeighborList};
-use crate::sph::params::{Correction, Eos, GuardLimits, Method, SimParams, TimeStep};
+use crate::sph::params::{Acceleration, Correction, Eos, GuardLimits, Method, SimParams, TimeStep};
 use crate::sph::stability::correction_kappa;
 use crate::sph::terms::PairCtx;
 
@@ -45,6 +45,8 @@ pub struct DivergenceSetup {
     pub h_factor: f32,
     /// Ω.
     pub relax_velocity: f32,
+    /// Plain (the paper) or Chebyshev iterations.
+    pub acceleration: Acceleration,
 }
 
 impl Default for DivergenceSetup {
@@ -56,6 +58,7 @@ impl Default for DivergenceSetup {
             iterations: vec![0, 1, 5, 20],
             h_factor: 1.3,
             relax_velocity: 0.5,
+            acceleration: Acceleration::None,
         }
     }
 }
@@ -81,6 +84,10 @@ pub struct DivergenceReport {
     pub paper_sum_sq_div: Vec<Option<f64>>,
     /// κ_max = Ω c² δt² λ_max (the loop converges iff < 2).
     pub kappa_max: f64,
+    /// `none` (the paper's iterations) or `chebyshev`.
+    pub acceleration: String,
+    /// Wall-clock seconds of the loop to the last reported iteration (without diagnostics).
+    pub wall_s: f64,
     /// Final velocity field (for the Figure 1 plot).
     #[serde(skip)]
     pub positions: Vec<Vec3A>,
@@ -134,11 +141,9 @@ pub fn params(s: &DivergenceSetup) -> SimParams {
         gravity: [0.0; 3],
         method: Method::Bao2009,
         correction: Correction {
-            iterations: 0,
-            tolerance: 0.0,
-            relax_pressure: 0.5,
             relax_velocity: s.relax_velocity,
-            density_error: 0.0,
+            acceleration: s.acceleration,
+            ..Correction::paper(0)
         },
         iisph: Default::default(),
         time_step: TimeStep::Fixed { dt: s.dt },
@@ -180,6 +185,7 @@ pub fn run(s: &DivergenceSetup) -> DivergenceReport {
     let mut velocities = Vec::new();
     let mut scratch = Scratch::default();
     let wanted = s.iterations.clone();
+    let v_start = v.clone();
     bao2009_correction::correct(
         &ctx,
         &p.correction,
@@ -197,6 +203,21 @@ pub fn run(s: &DivergenceSetup) -> DivergenceReport {
             }
         },
     );
+    // The same loop again without the diagnostics, for its wall time.
+    let mut v_timed = v_start;
+    let mut p_timed = vec![0.0f32; x.len()];
+    let started = std::time::Instant::now();
+    bao2009_correction::correct(
+        &ctx,
+        &p.correction,
+        s.dt as f32,
+        &mut v_timed,
+        &rho,
+        &mut p_timed,
+        &mut scratch,
+        |_, _| {},
+    );
+    let wall_s = started.elapsed().as_secs_f64();
     let table = PAPER_TABLE1
         .iter()
         .find(|t| t.0 == s.example)
@@ -220,6 +241,8 @@ pub fn run(s: &DivergenceSetup) -> DivergenceReport {
         max_div,
         sum_sq_div: sum_sq,
         kappa_max: correction_kappa(&kernel, 0.02, s.c, s.dt, s.relax_velocity),
+        acceleration: s.acceleration.name().into(),
+        wall_s,
         positions: x,
         velocities,
     }

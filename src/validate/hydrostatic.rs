@@ -127,11 +127,8 @@ impl HydrostaticSetup {
             gravity: g,
             method,
             correction: Correction {
-                iterations: 5,
-                tolerance: 0.0,
-                relax_pressure: 0.5,
-                relax_velocity: 0.5,
                 density_error: self.density_error,
+                ..Correction::paper(5)
             },
             iisph: Default::default(),
             time_step: TimeStep::Fixed { dt: self.dt },

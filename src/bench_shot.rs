@@ -1,0 +1,129 @@
+//! `pcsph bench --shot SCENE`: a whole shot's cost, without writing frames.
+//!
+//! Runs the scene from its initial state to its end (or `--until`) with the step sequence of
+//! `pcsph run` (steps land on frame times), and reports steps, the correction loop's mean
+//! iterations per step, seconds per step and the wall time, so that whole-shot timings of two
+//! settings can be compared side by side in one command each.
+
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::bench::{machine, Machine};
+use crate::error::{Error, Result};
+use crate::pipeline;
+use crate::scene::Setup;
+use crate::validate::measure::run_frames;
+
+/// Results of a whole-shot benchmark (the JSON of `pcsph bench --shot ... --json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct ShotReport {
+    /// Scene name.
+    pub scene: String,
+    /// Dimension.
+    pub dim: usize,
+    /// Particle spacing (m).
+    pub spacing: f32,
+    /// Particles at the start.
+    pub particles: usize,
+    /// Particles at the end (open sides remove some).
+    pub particles_end: usize,
+    /// Simulated seconds.
+    pub until: f64,
+    /// Worker threads.
+    pub threads: usize,
+    /// `[solver.correction] acceleration`.
+    pub acceleration: String,
+    /// `[solver.correction] density_tolerance` (0 = a fixed count).
+    pub density_tolerance: f32,
+    /// `[solver.correction] min_iterations`.
+    pub min_iterations: u32,
+    /// The fixed count, or with a tolerance the maximum, of correction iterations per step.
+    pub max_iterations: u32,
+    /// Steps taken.
+    pub steps: u64,
+    /// Mean correction iterations (or pressure-solve sweeps) per step.
+    pub mean_iterations: f64,
+    /// Wall seconds of the stepping (set-up excluded) per step.
+    pub s_per_step: f64,
+    /// Wall seconds of the stepping (set-up excluded).
+    pub wall_s: f64,
+    /// Wall seconds of the set-up (seeding, boundary from its cache, first lists).
+    pub setup_s: f64,
+    /// Relative change of the water's volume Σ m/ρ from the start to the end.
+    pub volume_change: f64,
+    /// max |ρ/ρ0 − 1| at the end.
+    pub max_density_error_end: f64,
+    /// Mean seconds per step for each stage of the step.
+    pub stages: std::collections::BTreeMap<String, f64>,
+    /// The machine.
+    pub machine: Machine,
+}
+
+/// Run `setup` (already at the wanted spacing and settings) to `until` (default its end).
+pub fn run(setup: &Setup, until: Option<f64>) -> Result<ShotReport> {
+    let t0 = Instant::now();
+    let (mut solver, _) =
+        pipeline::build_solver_cached(setup, &crate::boundary::cache::default_dir())?;
+    let start = solver.summary();
+    let setup_s = t0.elapsed().as_secs_f64();
+    let end = until.unwrap_or(setup.end);
+    let t1 = Instant::now();
+    run_frames(&mut solver, setup.fps, end, |_| {}, |_, _| {}).map_err(Error::Unstable)?;
+    let wall_s = t1.elapsed().as_secs_f64();
+    let last = solver.summary();
+    let c = &setup.params.correction;
+    Ok(ShotReport {
+        scene: setup.name.clone(),
+        dim: setup.params.dim,
+        spacing: setup.params.spacing,
+        particles: start.particles,
+        particles_end: last.particles,
+        until: end,
+        threads: rayon::current_num_threads(),
+        acceleration: c.acceleration.name().into(),
+        density_tolerance: c.density_tolerance,
+        min_iterations: c.min_iterations,
+        max_iterations: c.iterations,
+        steps: solver.steps,
+        mean_iterations: solver.stages.mean_iterations(),
+        s_per_step: wall_s / solver.steps.max(1) as f64,
+        wall_s,
+        setup_s,
+        volume_change: (last.total_volume - start.total_volume) / start.total_volume,
+        max_density_error_end: last.max_density_error as f64,
+        stages: solver.stages.per_step(),
+        machine: machine(),
+    })
+}
+
+/// The report as a printable table.
+pub fn table(r: &ShotReport) -> String {
+    let tol = if r.density_tolerance > 0.0 {
+        format!(
+            "density_tolerance {:e}, {}..={} iterations",
+            r.density_tolerance, r.min_iterations, r.max_iterations
+        )
+    } else {
+        format!("{} iterations", r.max_iterations)
+    };
+    format!(
+        "machine: {} ({} cores), threads: {}\nshot: {} ({}D, dx = {} m), {} particles, to t = {} s\ncorrection: acceleration {}, {tol}\nsteps: {}  mean iterations: {:.2}  s/step: {:.3} ms  wall: {:.2} s (set-up {:.2} s)\nvolume change: {:+.3} %  max density error at the end: {:.4}\n",
+        r.machine.cpu,
+        r.machine.cores,
+        r.threads,
+        r.scene,
+        r.dim,
+        r.spacing,
+        r.particles,
+        r.until,
+        r.acceleration,
+        r.steps,
+        r.mean_iterations,
+        r.s_per_step * 1e3,
+        r.wall_s,
+        r.setup_s,
+        r.volume_change * 100.0,
+        r.max_density_error_end,
+    )
+}
