@@ -155,10 +155,26 @@ pub fn params(s: &DivergenceSetup) -> SimParams {
     }
 }
 
-/// Run the test.
-pub fn run(s: &DivergenceSetup) -> DivergenceReport {
-    let mut p = params(s);
-    let kernel = CubicSpline::new(p.h, 2);
+/// The test's lattice, sorted into its cell grid, with its neighbour lists.
+pub struct Lattice {
+    /// Solver parameters (`correction.iterations` still 0).
+    pub params: SimParams,
+    /// Kernel.
+    pub kernel: CubicSpline,
+    /// Positions (grid order).
+    pub x: Vec<Vec3A>,
+    /// Initial velocities (grid order).
+    pub v: Vec<Vec3A>,
+    /// Neighbour lists.
+    pub nl: NeighborList,
+    /// Densities (ρ0 everywhere).
+    pub rho: Vec<f32>,
+}
+
+/// Build the lattice of `s`.
+pub fn lattice(s: &DivergenceSetup) -> Lattice {
+    let params = params(s);
+    let kernel = CubicSpline::new(params.h, 2);
     let (x0, v0) = initial_state(s.example);
     let mut grid = CellGrid::new(
         Vec3A::splat(-0.1).with_z(0.0),
@@ -168,9 +184,29 @@ pub fn run(s: &DivergenceSetup) -> DivergenceReport {
     );
     let perm = grid.sort(&x0);
     let x: Vec<Vec3A> = perm.iter().map(|&k| x0[k as usize]).collect();
-    let mut v: Vec<Vec3A> = perm.iter().map(|&k| v0[k as usize]).collect();
+    let v: Vec<Vec3A> = perm.iter().map(|&k| v0[k as usize]).collect();
     let nl = NeighborList::build(&x, &grid, &kernel);
     let rho = vec![1000.0f32; x.len()];
+    Lattice {
+        params,
+        kernel,
+        x,
+        v,
+        nl,
+        rho,
+    }
+}
+
+/// Run the test.
+pub fn run(s: &DivergenceSetup) -> DivergenceReport {
+    let Lattice {
+        params: mut p,
+        kernel,
+        x,
+        mut v,
+        nl,
+        rho,
+    } = lattice(s);
     let mut pressure = vec![0.0f32; x.len()];
     let max_iter = s.iterations.iter().copied().max().unwrap_or(0);
     p.correction.iterations = max_iter;

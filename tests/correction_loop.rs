@@ -1,0 +1,148 @@
+//! The correction loop's stopping rule and Chebyshev semi-iteration, on the paper's divergence
+//! test (Table 1's lattice), and the scene keys that set them. About 1 s in all.
+
+use std::path::Path;
+
+use glam::Vec3A;
+use pcsph::sph::bao2009_correction::{correct, divergence_stats, Scratch};
+use pcsph::sph::params::{Acceleration, Correction};
+use pcsph::sph::terms::PairCtx;
+use pcsph::validate::divergence::{self, DivergenceSetup};
+
+/// max |∇·v| and Σ (∇·v)² after `k` iterations of `acceleration` on example `ex`.
+fn after(ex: char, k: u32, acceleration: Acceleration) -> (f64, f64) {
+    let r = divergence::run(&DivergenceSetup {
+        example: ex,
+        iterations: vec![0, k],
+        acceleration,
+        ..Default::default()
+    });
+    (r.max_div[1], r.sum_sq_div[1])
+}
+
+/// Chebyshev semi-iteration reaches the paper's 20 plain iterations within 8. Measured
+/// (2026-12-17): example a, plain 20: max 0.332, Σ 30.97; Chebyshev 8: max 0.321, Σ 18.77;
+/// example b, plain 20: 0.513, 58.21; Chebyshev 8: 0.335, 29.54 (deterministic up to the
+/// summation order of the threads: ±0.1 %).
+#[test]
+fn chebyshev_reaches_twenty_plain_iterations_in_eight() {
+    for (ex, max8, sum8) in [('a', 0.321, 18.77), ('b', 0.335, 29.54)] {
+        let plain = after(ex, 20, Acceleration::None);
+        let fast = after(ex, 8, Acceleration::Chebyshev);
+        assert!(
+            fast.0 <= plain.0 && fast.1 <= plain.1,
+            "{ex}: Chebyshev 8 {fast:?} vs plain 20 {plain:?}"
+        );
+        assert!((fast.0 / max8 - 1.0).abs() < 0.01, "{ex}: {fast:?}");
+        assert!((fast.1 / sum8 - 1.0).abs() < 0.01, "{ex}: {fast:?}");
+        // Plain 8 iterations fall well short (measured a: 0.976, b: 1.38).
+        let plain8 = after(ex, 8, Acceleration::None);
+        assert!(plain8.0 > 2.0 * plain.0, "{ex}: {plain8:?}");
+    }
+}
+
+/// Iterations the loop runs on example `ex` (None: every velocity zero) with
+/// `density_tolerance` and 1..=20 iterations, and the divergence it leaves.
+fn iterations_to(ex: Option<char>, tolerance: f32, acceleration: Acceleration) -> (u32, f64) {
+    let s = DivergenceSetup {
+        example: ex.unwrap_or('a'),
+        ..Default::default()
+    };
+    let mut l = divergence::lattice(&s);
+    if ex.is_none() {
+        l.v.iter_mut().for_each(|v| *v = Vec3A::ZERO);
+    }
+    let cfg = Correction {
+        density_tolerance: tolerance,
+        acceleration,
+        ..Correction::paper(20)
+    };
+    let ctx = PairCtx {
+        x: &l.x,
+        nl: &l.nl,
+        walls: &[],
+        params: &l.params,
+    };
+    let mut p = vec![0.0; l.x.len()];
+    let rep = correct(
+        &ctx,
+        &cfg,
+        s.dt as f32,
+        &mut l.v,
+        &l.rho,
+        &mut p,
+        &mut Scratch::default(),
+        |_, _| {},
+    );
+    (rep.iterations, divergence_stats(&ctx, &l.v, &l.rho).max_div)
+}
+
+#[test]
+fn tolerance_stops_at_rest_and_runs_to_the_maximum_when_out_of_reach() {
+    // Water at rest: the first residual is zero, the loop stops after one iteration.
+    assert_eq!(iterations_to(None, 1e-4, Acceleration::None).0, 1);
+    // The moving block: δt max|∇·v| starts at 0.0113 and is 3.3e-4 after 20 plain
+    // iterations, so 1e-6 is out of reach and the loop runs its maximum.
+    assert_eq!(iterations_to(Some('a'), 1e-6, Acceleration::None).0, 20);
+    // A reachable tolerance (δt max|∇·v| = 1e-3, i.e. max|∇·v| = 1/s): the plain loop needs
+    // 11 iterations (measured), Chebyshev fewer; both leave max|∇·v| near 1/s.
+    let (plain, div_plain) = iterations_to(Some('a'), 1e-3, Acceleration::None);
+    let (fast, div_fast) = iterations_to(Some('a'), 1e-3, Acceleration::Chebyshev);
+    assert!((5..20).contains(&plain), "{plain}");
+    assert!(fast < plain, "Chebyshev {fast} vs plain {plain}");
+    for d in [div_plain, div_fast] {
+        assert!(d < 1.0, "{d}");
+    }
+}
+
+const SCENE: &str = include_str!("../scenes/dambreak2d.toml");
+
+/// The dam-break scene with `keys` replacing its `[solver.correction]` table's body.
+fn with_correction(keys: &str) -> pcsph::Result<pcsph::scene::Setup> {
+    let text = SCENE.replace(
+        "[solver.correction]\niterations = 5\n",
+        &format!("[solver.correction]\n{keys}\n"),
+    );
+    assert_ne!(text, SCENE);
+    pcsph::scene::parse(Path::new("dambreak2d.toml"), &text)
+}
+
+#[test]
+fn correction_keys_are_read_and_bad_values_refused() {
+    let s = with_correction(
+        "density_tolerance = 1e-3\nmin_iterations = 2\nmax_iterations = 12\nacceleration = \"chebyshev\"",
+    )
+    .unwrap();
+    let c = s.params.correction;
+    assert_eq!(
+        (c.density_tolerance, c.min_iterations, c.iterations, c.acceleration),
+        (1e-3, 2, 12, Acceleration::Chebyshev)
+    );
+    // The paper's form stays the default.
+    let paper = with_correction("iterations = 20").unwrap().params.correction;
+    assert_eq!(paper, Correction::paper(20));
+    for (keys, place, says) in [
+        ("density_tolerance = 0.0", "density_tolerance", "must be positive"),
+        ("density_tolerance = -1e-3", "density_tolerance", "must be positive"),
+        ("tolerance = -1.0", "tolerance", "must be positive"),
+        (
+            "density_tolerance = 1e-3\nmin_iterations = 9\nmax_iterations = 8",
+            "min_iterations",
+            "must be in 1..=8",
+        ),
+        ("acceleration = \"anderson\"", "acceleration", "unknown acceleration 'anderson'"),
+        ("max_iterations = 8", "max_iterations", "only applies with a tolerance"),
+        (
+            "density_tolerance = 1e-3\niterations = 5\nmax_iterations = 8",
+            "iterations",
+            "both iterations and max_iterations",
+        ),
+    ] {
+        let err = with_correction(keys).err().unwrap().to_string();
+        assert!(
+            err.contains(&format!("dambreak2d.toml: solver.correction.{place}: {says}"))
+                && err.contains("Fix: "),
+            "{keys}: {err}"
+        );
+    }
+}
