@@ -91,7 +91,7 @@ pub fn run(setup: &Setup, until: Option<f64>) -> Result<ShotReport> {
         wall_s,
         setup_s,
         volume_change: (last.total_volume - start.total_volume) / start.total_volume,
-        max_density_error_end: last.max_density_error as f64,
+        max_density_error_end: last.max_density_error,
         stages: solver.stages.per_step(),
         machine: machine(),
     })

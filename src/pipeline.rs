@@ -731,6 +731,7 @@ fn new_manifest(setup: &Setup, solver: &Solver, boundary: Option<BoundaryBuild>)
         fields: setup.output.fields.clone(),
         formats: setup.output.formats.clone(),
         frames: Vec::new(),
+        mean_iterations: 0.0,
         status: "running".into(),
         steps: 0,
         time: 0.0,
@@ -748,6 +749,7 @@ fn update_manifest(m: &mut RunManifest, solver: &Solver, started: Instant) {
     m.time = solver.time;
     m.wall_s = started.elapsed().as_secs_f64();
     m.stages = solver.stages.per_step();
+    m.mean_iterations = solver.stages.mean_iterations();
     m.wall_guard_hits = solver.wall_guard_hits;
     m.removed_particles = solver.removed_particles;
 }

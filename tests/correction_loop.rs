@@ -115,23 +115,47 @@ fn correction_keys_are_read_and_bad_values_refused() {
     .unwrap();
     let c = s.params.correction;
     assert_eq!(
-        (c.density_tolerance, c.min_iterations, c.iterations, c.acceleration),
+        (
+            c.density_tolerance,
+            c.min_iterations,
+            c.iterations,
+            c.acceleration
+        ),
         (1e-3, 2, 12, Acceleration::Chebyshev)
     );
     // The paper's form stays the default.
-    let paper = with_correction("iterations = 20").unwrap().params.correction;
+    let paper = with_correction("iterations = 20")
+        .unwrap()
+        .params
+        .correction;
     assert_eq!(paper, Correction::paper(20));
     for (keys, place, says) in [
-        ("density_tolerance = 0.0", "density_tolerance", "must be positive"),
-        ("density_tolerance = -1e-3", "density_tolerance", "must be positive"),
+        (
+            "density_tolerance = 0.0",
+            "density_tolerance",
+            "must be positive",
+        ),
+        (
+            "density_tolerance = -1e-3",
+            "density_tolerance",
+            "must be positive",
+        ),
         ("tolerance = -1.0", "tolerance", "must be positive"),
         (
             "density_tolerance = 1e-3\nmin_iterations = 9\nmax_iterations = 8",
             "min_iterations",
             "must be in 1..=8",
         ),
-        ("acceleration = \"anderson\"", "acceleration", "unknown acceleration 'anderson'"),
-        ("max_iterations = 8", "max_iterations", "only applies with a tolerance"),
+        (
+            "acceleration = \"anderson\"",
+            "acceleration",
+            "unknown acceleration 'anderson'",
+        ),
+        (
+            "max_iterations = 8",
+            "max_iterations",
+            "only applies with a tolerance",
+        ),
         (
             "density_tolerance = 1e-3\niterations = 5\nmax_iterations = 8",
             "iterations",
@@ -140,8 +164,9 @@ fn correction_keys_are_read_and_bad_values_refused() {
     ] {
         let err = with_correction(keys).err().unwrap().to_string();
         assert!(
-            err.contains(&format!("dambreak2d.toml: solver.correction.{place}: {says}"))
-                && err.contains("Fix: "),
+            err.contains(&format!(
+                "dambreak2d.toml: solver.correction.{place}: {says}"
+            )) && err.contains("Fix: "),
             "{keys}: {err}"
         );
     }

@@ -90,6 +90,7 @@ fn write_run(dir: &Path, frames: usize) -> RunManifest {
         wall_s: 1.0,
         removed_particles: 0,
         stages: Default::default(),
+        mean_iterations: 0.0,
         wall_guard_hits: 0,
         failure: None,
         probes: None,

@@ -74,7 +74,7 @@ impl CorrectionOverrides {
             c.acceleration = a;
         }
         if let Some(t) = self.density_tolerance {
-            if !(t > 0.0) {
+            if t.is_nan() || t <= 0.0 {
                 return Err(crate::Error::input(
                     "--density-tolerance",
                     "",
@@ -150,7 +150,7 @@ pub fn run(a: &BenchArgs) -> crate::Result<()> {
 /// `--shot`: time the whole shot.
 fn run_shot(a: &BenchArgs, scene: &std::path::Path) -> crate::Result<()> {
     super::run::check_spacing(a.spacing)?;
-    if let Some(t) = a.until.filter(|t| !(*t > 0.0)) {
+    if let Some(t) = a.until.filter(|t| t.is_nan() || *t <= 0.0) {
         return Err(crate::Error::input(
             "--until",
             "",

@@ -86,6 +86,10 @@ pub struct RunManifest {
     pub removed_particles: u64,
     /// Mean seconds per step for each stage of the step.
     pub stages: std::collections::BTreeMap<String, f64>,
+    /// Mean correction iterations (or pressure-solve sweeps) per step since the run (or its
+    /// resumption) started.
+    #[serde(default)]
+    pub mean_iterations: f64,
     /// How often the kinematic wall guard fired.
     pub wall_guard_hits: u64,
     /// On failure: what stopped the run.

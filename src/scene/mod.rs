@@ -231,7 +231,7 @@ impl Validator<'_> {
                 "with a tolerance give max_iterations only (iterations is the fixed count)",
             ));
         }
-        if let Some(t) = cr.density_tolerance.filter(|t| !(*t > 0.0)) {
+        if let Some(t) = cr.density_tolerance.filter(|t| t.is_nan() || *t <= 0.0) {
             return Err(self.bad(
                 &key("density_tolerance"),
                 format!("must be positive: the predicted density error max |δp|/(c² ρ0) (got {t})"),
