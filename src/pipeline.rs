@@ -530,6 +530,11 @@ pub fn run(setup: &Setup, opts: &RunOptions) -> Result<RunManifest> {
         Err(Error::Unstable(ref d)) => {
             manifest.status = "unstable".into();
             manifest.failure = Some((**d).clone());
+            manifest.failure_class = Some(
+                crate::validate::failure::FailureClass::of_check(&d.check)
+                    .name()
+                    .into(),
+            );
         }
         Err(Error::Interrupted { .. }) => manifest.status = "interrupted".into(),
         Err(_) => manifest.status = "failed".into(),
@@ -739,6 +744,7 @@ fn new_manifest(setup: &Setup, solver: &Solver, boundary: Option<BoundaryBuild>)
         stages: Default::default(),
         wall_guard_hits: solver.wall_guard_hits,
         failure: None,
+        failure_class: None,
         probes: (!setup.probes.is_empty()).then(|| setup.probes.manifest(p.dim)),
     }
 }

@@ -92,6 +92,7 @@ fn write_run(dir: &Path, frames: usize) -> RunManifest {
         stages: Default::default(),
         wall_guard_hits: 0,
         failure: None,
+        failure_class: None,
         probes: None,
     };
     save(dir, &m);

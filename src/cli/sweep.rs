@@ -1,12 +1,16 @@
 //! `pcsph sweep SCENE`: speed against accuracy over a grid of methods and settings, in one
 //! process or as independent cells (`--plan`, `--cell K`, `--merge`) for a workflow engine.
+//! `--boundary`: the largest stable and accurate dt per method setting and c, by bisection
+//! (one cell per bisection).
 
 use std::path::PathBuf;
 
 use clap::Args;
 
 use crate::sph::params::{Eos, Method};
-use crate::validate::sweep::{self, SweepSpec};
+use crate::validate::boundary::{self, BoundarySpec, Setting};
+use crate::validate::failure::{AccuracyLimits, FailureClass};
+use crate::validate::sweep::{self, CellChecks, SweepSpec};
 use crate::validate::sweep_cells;
 
 /// Arguments of `pcsph sweep`.
@@ -18,8 +22,9 @@ pub struct SweepArgs {
     /// Methods, comma separated (wcsph, bao2009, iisph).
     #[arg(long, value_delimiter = ',', default_values = ["wcsph", "bao2009", "iisph"])]
     pub methods: Vec<String>,
-    /// Speeds of sound (m/s), comma separated (not used by iisph).
-    #[arg(long = "c", value_delimiter = ',', default_values_t = vec![10.0f32, 20.0, 30.0, 60.0])]
+    /// Speeds of sound (m/s), comma separated (not used by iisph). Default 10,20,30,60; with
+    /// --boundary 3.5,5,7,10,14,20,28,40,56.
+    #[arg(long = "c", value_delimiter = ',')]
     pub c: Vec<f32>,
     /// Time steps (s), comma separated.
     #[arg(long, value_delimiter = ',', default_values_t = vec![1e-4f64, 2e-4, 4e-4])]
@@ -56,6 +61,37 @@ pub struct SweepArgs {
     /// charts.
     #[arg(long, value_name = "DIR", num_args = 1.., requires = "out")]
     pub merge: Vec<PathBuf>,
+    /// Find the largest stable (and accurate) dt of each --settings entry at each --c by
+    /// bisection, instead of running the --dt grid: boundary.csv, boundary.json, trials.csv,
+    /// boundary.png.
+    #[arg(long)]
+    pub boundary: bool,
+    /// With --boundary: method settings METHOD[:kK][:betaB][:deltaD], comma separated.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        requires = "boundary",
+        default_values = ["wcsph", "bao2009:k1", "bao2009:k5", "bao2009:k20", "bao2009:k5:beta1:delta0.1", "iisph"]
+    )]
+    pub settings: Vec<String>,
+    /// With --boundary: bisect until failed dt / passed dt ≤ 1 + this.
+    #[arg(long, default_value_t = 0.05, requires = "boundary")]
+    pub tolerance: f64,
+    /// With --boundary: the accuracy limit on max |ρ/ρ0 − 1| over the run.
+    #[arg(long, default_value_t = 0.05, requires = "boundary")]
+    pub accuracy_density: f64,
+    /// With --boundary: the accuracy limit on |V_end − V_0|/V_0.
+    #[arg(long, default_value_t = 0.02, requires = "boundary")]
+    pub accuracy_volume: f64,
+    /// With --boundary: the density guard's limit in every run (instead of the scene's
+    /// [guard] max_density_error), so that it stops only compressions far beyond the accuracy
+    /// limit.
+    #[arg(long, default_value_t = 1.0, requires = "boundary")]
+    pub guard_density: f32,
+    /// With --boundary: run correction settings the κ bound refuses at load, to measure where
+    /// the loop really fails.
+    #[arg(long, requires = "boundary")]
+    pub beyond_kappa: bool,
 }
 
 fn bad(flag: &str, v: &str, fix: &str) -> crate::Error {
@@ -83,8 +119,19 @@ pub fn spec(a: &SweepArgs) -> crate::Result<SweepSpec> {
             v => Err(bad("--eos", v, "use ideal_gas and/or tait")),
         })
         .collect::<crate::Result<Vec<_>>>()?;
+    let c = if !a.c.is_empty() {
+        a.c.clone()
+    } else if a.boundary {
+        vec![3.5, 5.0, 7.0, 10.0, 14.0, 20.0, 28.0, 40.0, 56.0]
+    } else {
+        vec![10.0, 20.0, 30.0, 60.0]
+    };
     for (flag, ok) in [
-        ("--c", a.c.iter().all(|c| *c > 0.0 && c.is_finite())),
+        ("--c", c.iter().all(|c| *c > 0.0 && c.is_finite())),
+        ("--tolerance", a.tolerance > 0.0 && a.tolerance.is_finite()),
+        ("--accuracy-density", a.accuracy_density > 0.0),
+        ("--accuracy-volume", a.accuracy_volume > 0.0),
+        ("--guard-density", a.guard_density > 0.0),
         ("--dt", a.dt.iter().all(|d| *d > 0.0 && d.is_finite())),
         (
             "--spacing",
@@ -105,7 +152,7 @@ pub fn spec(a: &SweepArgs) -> crate::Result<SweepSpec> {
     Ok(SweepSpec {
         methods,
         eos,
-        c: a.c.clone(),
+        c,
         dt: a.dt.clone(),
         iterations: a.iterations.clone(),
         spacing: a.spacing,
@@ -118,6 +165,113 @@ pub fn spec(a: &SweepArgs) -> crate::Result<SweepSpec> {
     })
 }
 
+/// Parse the arguments of `--boundary` into a [`BoundarySpec`].
+pub fn boundary_spec(a: &SweepArgs) -> crate::Result<BoundarySpec> {
+    let grid = spec(a)?;
+    let settings = a
+        .settings
+        .iter()
+        .map(|s| Setting::parse(s))
+        .collect::<crate::Result<Vec<_>>>()?;
+    if grid.eos.len() != 1 {
+        return Err(crate::Error::input(
+            "--eos",
+            "",
+            "--boundary takes one equation of state",
+            "give one of ideal_gas, tait",
+        ));
+    }
+    Ok(BoundarySpec {
+        settings,
+        c: grid.c,
+        eos: grid.eos[0],
+        tolerance: a.tolerance,
+        checks: CellChecks {
+            skip_kappa_check: a.beyond_kappa,
+            accuracy: AccuracyLimits {
+                density_error: Some(a.accuracy_density),
+                volume_drift: Some(a.accuracy_volume),
+            },
+        },
+        guard_density_error: Some(a.guard_density),
+        spacing: grid.spacing,
+        until: grid.until,
+        jobs: grid.jobs,
+    })
+}
+
+fn print_result(k: usize, n: usize, r: &boundary::BoundaryResult) {
+    let e = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.3e}"));
+    eprintln!(
+        "[{k}/{n}] {:<32} stable {} (fails {} {}), accurate {} ({} runs)",
+        r.job.label(),
+        e(r.stable.passed_dt),
+        e(r.stable.failed_dt),
+        r.stable.failure_class.clone().unwrap_or_default(),
+        e(r.accurate.passed_dt),
+        r.trials.len()
+    );
+}
+
+/// `--boundary`: the plan, one cell, or every bisection and the merge.
+fn run_boundary(a: &SweepArgs, setup: &crate::scene::Setup) -> crate::Result<()> {
+    let spec = boundary_spec(a)?;
+    if a.plan {
+        let plan = boundary::plan(setup, &spec)?;
+        return write_plan(&plan, a.json, a.out.as_ref(), |p| {
+            println!(
+                "{}: {} bisections, {} particles at {} m, to {} s",
+                p.scene,
+                p.cells.len(),
+                p.particles,
+                p.spacing,
+                p.until
+            );
+            for c in &p.cells {
+                println!("  {:>4}  {:<34} ~{:>8} steps", c.index, c.label, c.steps);
+            }
+        });
+    }
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out/boundary").join(&setup.name));
+    let all = boundary::jobs(&spec);
+    if let Some(k) = a.cell {
+        let job = *all.get(k).ok_or_else(|| {
+            crate::Error::input(
+                "--cell",
+                "",
+                format!("cell {k} is not in the plan (0..{})", all.len()),
+                "give an index listed by `pcsph sweep SCENE --boundary ... --plan`",
+            )
+        })?;
+        let base = boundary::boundary_setup(setup, &spec)?;
+        let r = sweep::on_one_thread(|| boundary::run_job(&base, &spec, job));
+        print_result(k, all.len(), &r);
+        boundary::write_cell(&out, setup, &spec, k, &r)?;
+        println!(
+            "cell {k} -> {}",
+            out.join(sweep_cells::cell_file(k)).display()
+        );
+        return Ok(());
+    }
+    sweep_cells::clear_cells(&out)?;
+    let written = std::sync::Mutex::new(Ok(()));
+    boundary::run(setup, &spec, |d, n, k, r| {
+        print_result(d, n, r);
+        let res = boundary::write_cell(&out, setup, &spec, k, r);
+        let mut w = written.lock().expect("no worker panicked");
+        if w.is_ok() {
+            *w = res;
+        }
+    })?;
+    written.into_inner().expect("no worker panicked")?;
+    let m = boundary::merge(std::slice::from_ref(&out), &out)?;
+    println!("{} bisections -> {}", m.rows.len(), out.display());
+    Ok(())
+}
+
 fn print_row(k: usize, n: usize, r: &sweep::SweepRow) {
     eprintln!(
         "[{k}/{n}] {:<34} {:<9} {}",
@@ -127,17 +281,32 @@ fn print_row(k: usize, n: usize, r: &sweep::SweepRow) {
     );
 }
 
-fn print_plan(plan: &sweep_cells::Plan, json: bool, out: Option<&PathBuf>) -> crate::Result<()> {
-    let text = serde_json::to_string_pretty(plan).expect("a plan serialises") + "\n";
+/// Write `plan` to DIR/plan.json (with --out) and print it as JSON or as `text` does.
+fn write_plan<P: serde::Serialize>(
+    plan: &P,
+    json: bool,
+    out: Option<&PathBuf>,
+    text: impl FnOnce(&P),
+) -> crate::Result<()> {
+    let body = serde_json::to_string_pretty(plan).expect("a plan serialises") + "\n";
     if let Some(dir) = out {
         std::fs::create_dir_all(dir).map_err(|e| crate::Error::io(dir, e))?;
         let p = dir.join("plan.json");
-        std::fs::write(&p, &text).map_err(|e| crate::Error::io(&p, e))?;
+        std::fs::write(&p, &body).map_err(|e| crate::Error::io(&p, e))?;
     }
     if json {
-        print!("{text}");
-        return Ok(());
+        print!("{body}");
+    } else {
+        text(plan);
     }
+    Ok(())
+}
+
+fn print_plan(plan: &sweep_cells::Plan, json: bool, out: Option<&PathBuf>) -> crate::Result<()> {
+    write_plan(plan, json, out, print_plan_text)
+}
+
+fn print_plan_text(plan: &sweep_cells::Plan) {
     println!(
         "{}: {} cells, {} particles at {} m, to {} s",
         plan.scene,
@@ -149,19 +318,27 @@ fn print_plan(plan: &sweep_cells::Plan, json: bool, out: Option<&PathBuf>) -> cr
     for c in &plan.cells {
         println!("  {:>4}  {:<34} {:>8} steps", c.index, c.label, c.steps);
     }
-    Ok(())
 }
 
 /// Run the sweep (or its plan, one cell, or the merge) and write its CSV and charts.
 pub fn run(a: &SweepArgs) -> crate::Result<()> {
     if !a.merge.is_empty() {
         let out = a.out.as_ref().expect("clap requires --out");
-        let m = sweep_cells::merge(&a.merge, out)?;
-        println!("{} cells merged -> {}", m.rows.len(), out.display());
+        let n = if sweep_cells::first_cell_format(&a.merge)?.as_deref()
+            == Some(boundary::BOUNDARY_CELL_FORMAT)
+        {
+            boundary::merge(&a.merge, out)?.rows.len()
+        } else {
+            sweep_cells::merge(&a.merge, out)?.rows.len()
+        };
+        println!("{n} cells merged -> {}", out.display());
         return Ok(());
     }
     let scene = a.scene.as_ref().expect("clap requires SCENE");
     let setup = crate::scene::load(scene)?;
+    if a.boundary {
+        return run_boundary(a, &setup);
+    }
     let spec = spec(a)?;
     if a.plan {
         return print_plan(&sweep_cells::plan(&setup, &spec)?, a.json, a.out.as_ref());
@@ -203,12 +380,21 @@ pub fn run(a: &SweepArgs) -> crate::Result<()> {
     written.into_inner().expect("no worker panicked")?;
     let rows = sweep_cells::merge(std::slice::from_ref(&out), &out)?.rows;
     println!(
-        "{} runs ({} completed, {} failed, {} rejected) -> {}",
+        "{} runs ({} completed, {} failed, {} rejected; {} blow-ups, {} κ refusals, {} beyond an accuracy limit) -> {}",
         rows.len(),
         rows.iter().filter(|r| r.status == "completed").count(),
         rows.iter().filter(|r| r.status == "failed").count(),
         rows.iter().filter(|r| r.status == "rejected").count(),
+        class_count(&rows, FailureClass::BlowUp),
+        class_count(&rows, FailureClass::KappaRefused),
+        class_count(&rows, FailureClass::AccuracyLimit),
         out.display()
     );
     Ok(())
+}
+
+fn class_count(rows: &[sweep::SweepRow], class: FailureClass) -> usize {
+    rows.iter()
+        .filter(|r| r.failure_class.as_deref() == Some(class.name()))
+        .count()
 }

@@ -90,6 +90,10 @@ pub struct RunManifest {
     pub wall_guard_hits: u64,
     /// On failure: what stopped the run.
     pub failure: Option<Diagnostic>,
+    /// On failure: `blow_up` or `accuracy_limit` (the density guard), from the failed check
+    /// (`crate::validate::failure`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub failure_class: Option<String>,
     /// The scene's `[[probe]]` gauges and their file (absent without probes).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub probes: Option<crate::probes::ProbeManifest>,

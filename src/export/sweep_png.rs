@@ -268,6 +268,213 @@ pub fn write_stability_png(path: &Path, title: &str, panels: &[MapPanel]) -> Res
     })
 }
 
+/// One point of a boundary curve: the largest passing dt at a speed of sound, and the class
+/// of the failure just above it (None: nothing failed up to the search's ceiling).
+#[derive(Debug, Clone)]
+pub struct BoundaryPoint {
+    /// Speed of sound (m/s).
+    pub c: f64,
+    /// Largest passing dt (s).
+    pub dt: f64,
+    /// `blow_up`, `accuracy_limit` or `kappa_refused`.
+    pub class: Option<String>,
+}
+
+/// One curve of a boundary chart (a method setting's stable or accurate boundary).
+#[derive(Debug, Clone)]
+pub struct BoundaryCurve {
+    /// Legend name.
+    pub name: String,
+    /// Dashed (the accuracy boundary) or solid (the stability boundary).
+    pub dashed: bool,
+    /// Points (c, dt).
+    pub points: Vec<BoundaryPoint>,
+    /// A dt that does not depend on c (IISPH), drawn as a horizontal line.
+    pub level: Option<f64>,
+}
+
+/// A reference line dt = cdt / c.
+#[derive(Debug, Clone)]
+pub struct RefLine {
+    /// Legend name.
+    pub name: String,
+    /// c·dt (m).
+    pub cdt: f64,
+}
+
+/// A labelled point (the paper's claim).
+#[derive(Debug, Clone)]
+pub struct BoundaryMark {
+    /// Speed of sound (m/s).
+    pub c: f64,
+    /// dt (s).
+    pub dt: f64,
+    /// Label.
+    pub label: String,
+}
+
+/// The marker of a boundary point by the class of the failure above it: a filled circle for
+/// `blow_up`, a filled triangle for `accuracy_limit`, a cross for `kappa_refused`, a ring
+/// where nothing failed.
+fn class_marker<DB: DrawingBackend>(
+    q: (f64, f64),
+    class: Option<&str>,
+    col: RGBColor,
+) -> DynElement<'static, DB, (f64, f64)> {
+    match class {
+        Some("blow_up") => Circle::new(q, 5, col.filled()).into_dyn(),
+        Some("accuracy_limit") => TriangleMarker::new(q, 7, col.filled()).into_dyn(),
+        Some("kappa_refused") => Cross::new(q, 6, col.stroke_width(2)).into_dyn(),
+        _ => Circle::new(q, 5, col.stroke_width(2)).into_dyn(),
+    }
+}
+
+/// Largest stable dt against c, log-log: a colour per setting (curves in pairs: stable
+/// solid, accurate dashed), markers by failure class, reference lines dt = cdt/c in black
+/// (dashed) and grey, the marks as black diamonds with their labels.
+pub fn write_boundary_png(
+    path: &Path,
+    title: &str,
+    curves: &[BoundaryCurve],
+    lines: &[RefLine],
+    marks: &[BoundaryMark],
+    c_range: &[f64],
+) -> Result<u64> {
+    let cs: Vec<f64> = c_range
+        .iter()
+        .copied()
+        .chain(marks.iter().map(|m| m.c))
+        .collect();
+    let xr = log_range(cs.iter().copied());
+    let (c_lo, c_hi) = (10f64.powf(xr.start), 10f64.powf(xr.end));
+    let dts = curves
+        .iter()
+        .flat_map(|c| c.points.iter().map(|p| p.dt).chain(c.level))
+        .chain(marks.iter().map(|m| m.dt))
+        .chain(lines.iter().flat_map(|l| [l.cdt / c_lo, l.cdt / c_hi]));
+    let yr = log_range(dts);
+    render_png(path, (1100, 800), |root| {
+        let mut chart = ChartBuilder::on(root)
+            .caption(title, ("sans-serif", 17))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(75)
+            .build_cartesian_2d(xr.clone(), yr.clone())
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .x_desc("speed of sound c (m/s)")
+            .y_desc("largest stable time step δt (s)")
+            .x_label_formatter(&|v| format!("{:.3}", 10f64.powf(*v)))
+            .y_label_formatter(&|v| format!("{:.2e}", 10f64.powf(*v)))
+            .label_style(("sans-serif", 14))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        let (x0, x1) = (xr.start, xr.end);
+        for (k, l) in lines.iter().enumerate() {
+            let pts = vec![lg((c_lo, l.cdt / c_lo)), lg((c_hi, l.cdt / c_hi))];
+            let col = if k == 0 {
+                BLACK
+            } else {
+                RGBColor(130, 130, 130)
+            };
+            chart
+                .draw_series(DashedLineSeries::new(pts, 8, 5, col.stroke_width(2)))
+                .map_err(|e| e.to_string())?
+                .label(l.name.clone())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x - 10, y), (x + 10, y)], col.stroke_width(2))
+                });
+        }
+        for (k, cv) in curves.iter().enumerate() {
+            let col = PALETTE[(k / 2) % PALETTE.len()];
+            let mut pts: Vec<&BoundaryPoint> = cv.points.iter().collect();
+            pts.sort_by(|a, b| a.c.total_cmp(&b.c));
+            let mut line: Vec<(f64, f64)> = pts.iter().map(|p| lg((p.c, p.dt))).collect();
+            if let Some(dt) = cv.level {
+                line = vec![(x0, dt.log10()), (x1, dt.log10())];
+            }
+            if line.is_empty() {
+                continue;
+            }
+            let style = col.stroke_width(if cv.dashed { 1 } else { 2 });
+            let drawn = if cv.dashed {
+                chart.draw_series(DashedLineSeries::new(line.clone(), 6, 4, style))
+            } else {
+                chart.draw_series(LineSeries::new(line.clone(), style))
+            }
+            .map_err(|e| e.to_string())?;
+            if !cv.dashed {
+                drawn.label(cv.name.clone()).legend(move |(x, y)| {
+                    PathElement::new(vec![(x - 10, y), (x + 10, y)], col.stroke_width(2))
+                });
+            }
+            chart
+                .draw_series(
+                    pts.iter()
+                        .map(|p| class_marker(lg((p.c, p.dt)), p.class.as_deref(), col)),
+                )
+                .map_err(|e| e.to_string())?;
+        }
+        for (class, text) in [
+            (Some("blow_up"), "● blow-up just above"),
+            (Some("accuracy_limit"), "▲ accuracy limit just above"),
+            (Some("kappa_refused"), "✕ κ refusal just above"),
+            (None, "○ nothing failed up to 1/fps"),
+        ] {
+            chart
+                .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+                .map_err(|e| e.to_string())?
+                .label(text)
+                .legend(move |(x, y)| match class {
+                    Some("blow_up") => Circle::new((x, y), 5, BLACK.filled()).into_dyn(),
+                    Some("accuracy_limit") => {
+                        TriangleMarker::new((x, y), 7, BLACK.filled()).into_dyn()
+                    }
+                    Some(_) => Cross::new((x, y), 6, BLACK.stroke_width(2)).into_dyn(),
+                    None => Circle::new((x, y), 5, BLACK.stroke_width(2)).into_dyn(),
+                });
+        }
+        chart
+            .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+            .map_err(|e| e.to_string())?
+            .label("dashed: largest accurate δt where below the stable one")
+            .legend(|(x, y)| PathElement::new(vec![(x - 10, y), (x + 10, y)], BLACK));
+        for m in marks {
+            let q = lg((m.c, m.dt));
+            chart
+                .draw_series([
+                    Polygon::new(
+                        vec![
+                            (q.0 - 0.012, q.1),
+                            (q.0, q.1 + 0.025),
+                            (q.0 + 0.012, q.1),
+                            (q.0, q.1 - 0.025),
+                        ],
+                        BLACK.filled(),
+                    )
+                    .into_dyn(),
+                    Text::new(
+                        m.label.clone(),
+                        (q.0 + 0.02, q.1),
+                        ("sans-serif", 13).into_font(),
+                    )
+                    .into_dyn(),
+                ])
+                .map_err(|e| e.to_string())?;
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerLeft)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 13))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        Ok(())
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

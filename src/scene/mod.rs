@@ -720,10 +720,17 @@ impl Setup {
     /// The same scene with another pressure method (its correction or IISPH settings follow;
     /// the Ω check is repeated).
     pub fn with_method(&self, method: Method) -> Result<Setup> {
-        let mut s = self.clone();
-        s.params.method = method;
+        let s = self.with_method_unchecked(method);
         s.check_stability()?;
         Ok(s)
+    }
+
+    /// [`Setup::with_method`] without the stability checks at load: for measuring where a
+    /// configuration the checks refuse really fails.
+    pub fn with_method_unchecked(&self, method: Method) -> Setup {
+        let mut s = self.clone();
+        s.params.method = method;
+        s
     }
 
     /// The same scene with the density-invariant correction's β (`[solver.correction]

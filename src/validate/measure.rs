@@ -13,18 +13,32 @@ pub fn run_frames(
     fps: f64,
     end: f64,
     mut on_step: impl FnMut(&Solver),
+    on_frame: impl FnMut(&Solver, f64),
+) -> Result<(), Box<Diagnostic>> {
+    run_frames_checked(
+        solver,
+        fps,
+        end,
+        |s| {
+            on_step(s);
+            Ok(())
+        },
+        on_frame,
+    )
+}
+
+/// [`run_frames`] with a check after every step: its diagnostic stops the run as the solver's
+/// guard does.
+pub fn run_frames_checked(
+    solver: &mut Solver,
+    fps: f64,
+    end: f64,
+    mut on_step: impl FnMut(&Solver) -> Result<(), Box<Diagnostic>>,
     mut on_frame: impl FnMut(&Solver, f64),
 ) -> Result<(), Box<Diagnostic>> {
     for k in 0..=crate::sph::advance::frame_count(end, fps) {
         let t_frame = crate::sph::advance::frame_time(k, fps);
-        solver.advance_to(
-            t_frame,
-            |_| Ok(()),
-            |s, _| {
-                on_step(s);
-                Ok::<(), Box<Diagnostic>>(())
-            },
-        )?;
+        solver.advance_to(t_frame, |_| Ok(()), |s, _| on_step(s))?;
         solver.time = t_frame;
         on_frame(solver, t_frame);
     }

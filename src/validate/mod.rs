@@ -1,8 +1,10 @@
 //! The paper's experiments and physics checks as library functions behind `pcsph validate`.
 
+pub mod boundary;
 pub mod dambreak;
 pub mod divergence;
 pub mod drop;
+pub mod failure;
 pub mod hydrostatic;
 pub mod measure;
 pub mod reference;

@@ -20,10 +20,13 @@
 //!   cost; the wall time depends on the machine's load);
 //! * `mean_iterations`: correction iterations (`bao2009`) or Jacobi sweeps (`iisph`) per step.
 //!
-//! Status: `completed`; `failed` (the stability guard stopped it: `failed_check`,
-//! `failed_time`); `rejected` (the scene check refused the configuration at load, e.g. the κ
-//! bound of the correction loop). Runs go on `jobs` worker threads, each run on its own
-//! one-thread pool, so results do not depend on `jobs` (only the wall times do).
+//! Status: `completed`; `failed` (the stability guard stopped it, or the kinetic energy grew
+//! without a physical source: `failed_check`, `failed_time`); `rejected` (the scene check
+//! refused the configuration at load, e.g. the κ bound of the correction loop).
+//! `failure_class` (`super::failure`): `blow_up`, `kappa_refused` or `accuracy_limit` (the
+//! density guard, or with [`CellChecks::accuracy`] a completed run beyond a limit, named in
+//! `failed_check`); empty for a usable run. Runs go on `jobs` worker threads, each run on its
+//! own one-thread pool, so results do not depend on `jobs` (only the wall times do).
 
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -33,8 +36,9 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use super::dambreak::FrontProbe;
+use super::failure::{AccuracyLimits, EnergyBudget, FailureClass};
 use super::measure::PressureAverage;
-use super::measure::{pressure_noise, run_frames};
+use super::measure::{pressure_noise, run_frames_checked};
 use crate::error::{Error, Result};
 use crate::export::sweep_png::{self, CostPoint, MapCell, MapPanel};
 use crate::pipeline::build_solver;
@@ -43,7 +47,7 @@ use crate::sph::params::{Eos, Method, TimeStep};
 use crate::sph::solver::det_sum;
 
 /// The CSV header (the documented columns, in order).
-pub const CSV_HEADER: &str = "method,eos,c,dt,iterations,particles,steps,wall_s_per_sim_s,status,failed_check,failed_time,max_density_error,mean_density_error,volume_drift,hydrostatic_error,front_error,pressure_noise,mean_iterations,cpu_s_per_sim_s";
+pub const CSV_HEADER: &str = "method,eos,c,dt,iterations,particles,steps,wall_s_per_sim_s,status,failed_check,failed_time,max_density_error,mean_density_error,volume_drift,hydrostatic_error,front_error,pressure_noise,mean_iterations,cpu_s_per_sim_s,failure_class";
 
 /// CPU seconds of the calling thread (Linux `/proc/thread-self/stat`, 10 ms ticks); None
 /// elsewhere.
@@ -133,6 +137,18 @@ pub struct SweepRow {
     pub pressure_noise: Option<f64>,
     /// See the module documentation.
     pub mean_iterations: Option<f64>,
+    /// `blow_up`, `kappa_refused` or `accuracy_limit` (see the module documentation).
+    #[serde(default)]
+    pub failure_class: Option<String>,
+}
+
+/// What a cell checks besides the configuration's own guard.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct CellChecks {
+    /// Run configurations the κ bound refuses at load (to measure where they really fail).
+    pub skip_kappa_check: bool,
+    /// Limits a completed run must meet (`accuracy_limit` otherwise).
+    pub accuracy: AccuracyLimits,
 }
 
 /// The CSV name of an equation of state.
@@ -203,6 +219,12 @@ pub fn configs(spec: &SweepSpec) -> Vec<Config> {
 
 /// The scene changed to `cfg` (see the module documentation); fails as the scene check does.
 pub fn configure(setup: &Setup, cfg: &Config) -> Result<Setup> {
+    configure_checked(setup, cfg, true)
+}
+
+/// [`configure`]; with `kappa_check` false the κ bound is not applied (the capillary bound
+/// still is).
+pub fn configure_checked(setup: &Setup, cfg: &Config, kappa_check: bool) -> Result<Setup> {
     let mut s = setup.clone();
     let p = &mut s.params;
     if let Some(c) = cfg.c {
@@ -216,7 +238,17 @@ pub fn configure(setup: &Setup, cfg: &Config) -> Result<Setup> {
     if let Some(k) = cfg.iterations {
         p.correction.iterations = k;
     }
-    s.with_method(cfg.method)
+    if kappa_check {
+        return s.with_method(cfg.method);
+    }
+    let s = s.with_method_unchecked(cfg.method);
+    s.check_capillary_stability()?;
+    Ok(s)
+}
+
+/// Is `cfg` refused by the κ bound of the correction loop (rather than another load check)?
+fn kappa_refuses(setup: &Setup, cfg: &Config) -> bool {
+    configure_checked(setup, cfg, false).is_ok_and(|s| s.check_correction_stability().is_err())
 }
 
 fn empty_row(cfg: Config, status: &str) -> SweepRow {
@@ -237,29 +269,50 @@ fn empty_row(cfg: Config, status: &str) -> SweepRow {
         front_error: None,
         pressure_noise: None,
         mean_iterations: None,
+        failure_class: None,
     }
 }
 
 /// Run one configuration (never fails: failures become the row's status).
 pub fn run_config(setup: &Setup, cfg: Config, until: Option<f64>) -> SweepRow {
-    let s = match configure(setup, &cfg) {
+    run_config_with(setup, cfg, until, &CellChecks::default())
+}
+
+/// [`run_config`] with `checks`.
+pub fn run_config_with(
+    setup: &Setup,
+    cfg: Config,
+    until: Option<f64>,
+    checks: &CellChecks,
+) -> SweepRow {
+    let rejected = |e: Error, kappa: bool| {
+        let mut r = empty_row(cfg, "rejected");
+        r.failed_check = Some("load".into());
+        r.message = Some(e.to_string());
+        r.failure_class = kappa.then(|| FailureClass::KappaRefused.name().to_string());
+        r
+    };
+    let s = match configure_checked(setup, &cfg, !checks.skip_kappa_check) {
         Ok(s) => s,
         Err(e) => {
-            let mut r = empty_row(cfg, "rejected");
-            r.failed_check = Some("load".into());
-            r.message = Some(e.to_string());
-            return r;
+            let kappa = !checks.skip_kappa_check && kappa_refuses(setup, &cfg);
+            return rejected(e, kappa);
         }
     };
-    match measure(&s, cfg, until) {
+    let mut row = match measure(&s, cfg, until) {
         Ok(r) => r,
-        Err(e) => {
-            let mut r = empty_row(cfg, "rejected");
-            r.failed_check = Some("load".into());
-            r.message = Some(e.to_string());
-            r
+        Err(e) => return rejected(e, false),
+    };
+    if row.status == "completed" {
+        if let Some(limit) = checks
+            .accuracy
+            .exceeded(row.max_density_error, row.volume_drift)
+        {
+            row.failed_check = Some(limit.into());
+            row.failure_class = Some(FailureClass::AccuracyLimit.name().into());
         }
     }
+    row
 }
 
 fn measure(s: &Setup, cfg: Config, until: Option<f64>) -> Result<SweepRow> {
@@ -283,9 +336,10 @@ fn measure(s: &Setup, cfg: Config, until: Option<f64>) -> Result<SweepRow> {
     let mut profile = PressureAverage::new(solver.particles.len(), up);
     let (mut max_de, mut mean_de, mut frames) = (0.0f64, 0.0f64, 0usize);
     let mut noise = Vec::new();
+    let energy = EnergyBudget::new(&solver);
     let started = Instant::now();
     let cpu0 = thread_cpu_seconds();
-    let res = run_frames(
+    let res = run_frames_checked(
         &mut solver,
         s.fps,
         end,
@@ -294,6 +348,7 @@ fn measure(s: &Setup, cfg: Config, until: Option<f64>) -> Result<SweepRow> {
             if kind == ValidateKind::Hydrostatic && sv.time >= 0.75 * end {
                 profile.add(sv);
             }
+            energy.check(sv)
         },
         |sv, t| {
             let ps = &sv.particles;
@@ -325,6 +380,7 @@ fn measure(s: &Setup, cfg: Config, until: Option<f64>) -> Result<SweepRow> {
         row.failed_check = Some(d.check.clone());
         row.failed_time = Some(d.time);
         row.message = Some(d.message.clone());
+        row.failure_class = Some(FailureClass::of_check(&d.check).name().into());
         return Ok(row);
     }
     row.max_density_error = Some(max_de);
@@ -370,11 +426,16 @@ pub fn sweep_setup(setup: &Setup, spec: &SweepSpec) -> Result<Setup> {
 /// every cell of a sweep runs: its CPU time is then the calling thread's, and its results do
 /// not depend on how many cells run beside it or where.
 pub fn run_cell(setup: &Setup, cfg: Config, until: Option<f64>) -> SweepRow {
+    on_one_thread(|| run_config(setup, cfg, until))
+}
+
+/// Run `f` on its own one-thread pool (see [`run_cell`]).
+pub fn on_one_thread<T: Send>(f: impl FnOnce() -> T + Send) -> T {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
         .expect("a one-thread pool");
-    pool.install(|| run_config(setup, cfg, until))
+    pool.install(f)
 }
 
 /// Run the whole grid on `spec.jobs` workers (rows in [`configs`] order). `progress` is called
@@ -452,6 +513,7 @@ pub fn csv(rows: &[SweepRow]) -> String {
             r.cpu_s_per_sim_s
                 .map(|x| format!("{x:.4}"))
                 .unwrap_or_default(),
+            cell(r.failure_class.clone()),
         ];
         out += &fields.join(",");
         out.push('\n');
@@ -586,11 +648,14 @@ pub fn write(dir: &Path, name: &str, kind: ValidateKind, rows: &[SweepRow]) -> R
                                 r.max_density_error.unwrap_or(f64::NAN)
                             ),
                             "failed" => format!(
-                                "{}\nt = {:.3} s",
+                                "{}\n{}\nt = {:.3} s",
+                                r.failure_class.clone().unwrap_or_default(),
                                 r.failed_check.clone().unwrap_or_default(),
                                 r.failed_time.unwrap_or(f64::NAN)
                             ),
-                            _ => "rejected".into(),
+                            _ => {
+                                format!("rejected\n{}", r.failure_class.clone().unwrap_or_default())
+                            }
                         },
                     })
                     .collect(),

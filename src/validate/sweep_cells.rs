@@ -9,6 +9,7 @@
 
 use std::path::{Path, PathBuf};
 
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use super::sweep::{self, configs, Config, SweepRow, SweepSpec};
@@ -57,22 +58,23 @@ pub struct Plan {
 }
 
 /// A cell file: one finished configuration, with what the merge needs to place and chart it.
+/// `G` is the grid (a sweep's [`SweepSpec`]), `R` the measured result (a [`SweepRow`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct CellFile {
-    /// Always [`CELL_FORMAT`].
+pub struct CellFile<G = SweepSpec, R = SweepRow> {
+    /// Always [`CELL_FORMAT`] for a sweep (another format for other cell kinds).
     pub format: String,
     /// The scene's name.
     pub scene: String,
     /// The scene kind.
     pub validate: ValidateKind,
     /// The grid the cell belongs to.
-    pub grid: SweepSpec,
+    pub grid: G,
     /// Cells in the grid.
     pub cells: usize,
     /// This cell's index.
     pub index: usize,
     /// The measured row.
-    pub row: SweepRow,
+    pub row: R,
 }
 
 /// The cell file name of cell `k`, relative to a sweep's directory.
@@ -122,20 +124,31 @@ pub fn write_cell(
     k: usize,
     row: &SweepRow,
 ) -> Result<()> {
-    let cell = CellFile {
-        format: CELL_FORMAT.into(),
-        scene: setup.name.clone(),
-        validate: setup.validate,
-        grid: spec.clone(),
-        cells: configs(spec).len(),
-        index: k,
-        row: row.clone(),
-    };
+    write_cell_file(
+        dir,
+        &CellFile {
+            format: CELL_FORMAT.into(),
+            scene: setup.name.clone(),
+            validate: setup.validate,
+            grid: spec.clone(),
+            cells: configs(spec).len(),
+            index: k,
+            row: row.clone(),
+        },
+    )
+}
+
+/// Write `cell` to `dir/cells/cell_K.json` (temp file and rename).
+pub fn write_cell_file<G: Serialize, R: Serialize>(
+    dir: &Path,
+    cell: &CellFile<G, R>,
+) -> Result<()> {
+    let k = cell.index;
     let path = dir.join(cell_file(k));
     let parent = path.parent().expect("a cell file has a directory");
     std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;
     let tmp = path.with_extension("json.tmp");
-    let text = serde_json::to_string_pretty(&cell).expect("a cell serialises");
+    let text = serde_json::to_string_pretty(cell).expect("a cell serialises");
     std::fs::write(&tmp, text + "\n").map_err(|e| Error::io(&tmp, e))?;
     std::fs::rename(&tmp, &path).map_err(|e| Error::io(&path, e))
 }
@@ -150,7 +163,9 @@ pub fn clear_cells(dir: &Path) -> Result<()> {
     Ok(())
 }
 
-fn cell_paths(dir: &Path) -> Result<Vec<PathBuf>> {
+/// The cell files in `dir` (a sweep directory with `cells/`, a directory of cell files, or a
+/// cell file).
+pub fn cell_paths(dir: &Path) -> Result<Vec<PathBuf>> {
     if dir.is_file() {
         return Ok(vec![dir.to_path_buf()]);
     }
@@ -168,9 +183,23 @@ fn cell_paths(dir: &Path) -> Result<Vec<PathBuf>> {
     Ok(out)
 }
 
-fn read_cell(path: &Path) -> Result<CellFile> {
+fn read_cell<G: DeserializeOwned, R: DeserializeOwned>(
+    path: &Path,
+    format: &str,
+) -> Result<CellFile<G, R>> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    let cell: CellFile = serde_json::from_str(&text).map_err(|e| {
+    let format_of: serde_json::Value = serde_json::from_str(&text).unwrap_or_default();
+    if let Some(f) = format_of.get("format").and_then(|f| f.as_str()) {
+        if f != format {
+            return Err(Error::input(
+                path,
+                "format",
+                format!("'{f}' is not {format}"),
+                "give directories written by `pcsph sweep --cell K --out DIR`, of one kind of sweep",
+            ));
+        }
+    }
+    let cell: CellFile<G, R> = serde_json::from_str(&text).map_err(|e| {
         Error::input(
             path,
             "",
@@ -178,11 +207,11 @@ fn read_cell(path: &Path) -> Result<CellFile> {
             "give directories written by `pcsph sweep --cell K --out DIR`",
         )
     })?;
-    if cell.format != CELL_FORMAT {
+    if cell.format != format {
         return Err(Error::input(
             path,
             "format",
-            format!("'{}' is not {CELL_FORMAT}", cell.format),
+            format!("'{}' is not {format}", cell.format),
             "give directories written by `pcsph sweep --cell K --out DIR`",
         ));
     }
@@ -191,22 +220,45 @@ fn read_cell(path: &Path) -> Result<CellFile> {
 
 /// The merged sweep: scene name, kind and the rows in CSV order.
 #[derive(Debug, Clone)]
-pub struct Merged {
+pub struct Merged<G = SweepSpec, R = SweepRow> {
     /// The scene's name.
     pub scene: String,
     /// The scene kind.
     pub validate: ValidateKind,
+    /// The grid.
+    pub grid: G,
     /// Every cell's row, in CSV order.
-    pub rows: Vec<SweepRow>,
+    pub rows: Vec<R>,
+}
+
+/// The `format` of the first cell file in `dirs` (to tell a sweep's cells from other kinds).
+pub fn first_cell_format(dirs: &[PathBuf]) -> Result<Option<String>> {
+    for d in dirs {
+        if let Some(p) = cell_paths(d)?.first() {
+            let text = std::fs::read_to_string(p).map_err(|e| Error::io(p, e))?;
+            let v: serde_json::Value = serde_json::from_str(&text).unwrap_or_default();
+            return Ok(v.get("format").and_then(|f| f.as_str()).map(String::from));
+        }
+    }
+    Ok(None)
 }
 
 /// Read the cell files in `dirs` (each a sweep directory with `cells/`, a directory of cell
 /// files, or a cell file): every cell of one grid, each exactly once.
 pub fn read_cells(dirs: &[PathBuf]) -> Result<Merged> {
-    let mut cells: Vec<(PathBuf, CellFile)> = Vec::new();
+    read_cells_of(dirs, CELL_FORMAT)
+}
+
+/// [`read_cells`] for cell files of `format` (grid `G`, rows `R`).
+pub fn read_cells_of<G, R>(dirs: &[PathBuf], format: &str) -> Result<Merged<G, R>>
+where
+    G: DeserializeOwned + PartialEq + Clone,
+    R: DeserializeOwned + Clone,
+{
+    let mut cells: Vec<(PathBuf, CellFile<G, R>)> = Vec::new();
     for d in dirs {
         for p in cell_paths(d)? {
-            let c = read_cell(&p)?;
+            let c = read_cell(&p, format)?;
             cells.push((p, c));
         }
     }
@@ -218,7 +270,7 @@ pub fn read_cells(dirs: &[PathBuf]) -> Result<Merged> {
             "run `pcsph sweep SCENE ... --cell K --out DIR` for every cell of the plan first",
         ));
     };
-    let mut rows: Vec<Option<SweepRow>> = vec![None; first.cells];
+    let mut rows: Vec<Option<R>> = vec![None; first.cells];
     for (p, c) in cells {
         if c.scene != first.scene || c.grid != first.grid || c.cells != first.cells {
             return Err(Error::input(
@@ -267,6 +319,7 @@ pub fn read_cells(dirs: &[PathBuf]) -> Result<Merged> {
     Ok(Merged {
         scene: first.scene,
         validate: first.validate,
+        grid: first.grid,
         rows: rows.into_iter().flatten().collect(),
     })
 }
