@@ -84,9 +84,9 @@ pub struct SweepArgs {
     #[arg(long, default_value_t = 0.02, requires = "boundary")]
     pub accuracy_volume: f64,
     /// With --boundary: the density guard's limit in every run (instead of the scene's
-    /// [guard] max_density_error), so that it stops only compressions far beyond the accuracy
-    /// limit.
-    #[arg(long, default_value_t = 1.0, requires = "boundary")]
+    /// [guard] max_density_error). The default, 10 (1000 %), leaves compression to the
+    /// accuracy limit: a blow-up is caught by the speed, domain, wall and energy checks.
+    #[arg(long, default_value_t = 10.0, requires = "boundary")]
     pub guard_density: f32,
     /// With --boundary: run correction settings the κ bound refuses at load, to measure where
     /// the loop really fails.

@@ -10,14 +10,16 @@
 //! A bisection starts at the CFL step [`CFL_ALPHA`]·h/c, doubles (up to the frame interval)
 //! or halves (at most [`MAX_HALVINGS`] times) until it has a passing dt below a failing one,
 //! then halves the bracket geometrically until failed/passed ≤ 1 + tolerance.
-//! * `stable`: passes unless the run blew up or was refused at load (`blow_up`,
-//!   `kappa_refused`, or another load check); an `accuracy_limit` run is stable.
+//! * `stable`: passes a run that reached the end time, however inaccurate. The density guard
+//!   is set far above any accuracy limit (`--guard-density`, 1000 % by default) so that a
+//!   compressed but bounded run completes and is classed by the accuracy limits, while a
+//!   blow-up is caught by the speed, domain, wall and energy checks (`blow_up`).
 //! * `accurate`: passes only a completed run within the accuracy limits. Searched below the
-//!   stable boundary; when the stable boundary's passing run is accurate, the two coincide.
+//!   stable boundary (at most [`ACCURATE_HALVINGS`] halvings); when the stable boundary's
+//!   passing run is accurate, the two coincide.
 
 use serde::{Deserialize, Serialize};
 
-use super::failure::FailureClass;
 use super::sweep::{self, eos_name, CellChecks, Config, SweepRow};
 use super::sweep_cells::{self, CellFile};
 use crate::error::{Error, Result};
@@ -34,8 +36,13 @@ pub const BOUNDARY_CELL_FORMAT: &str = "pcsph-boundary-cell";
 /// CFL line dt = α h / c.
 pub const CFL_ALPHA: f64 = 0.4;
 
-/// How far below its first trial a bisection looks for a passing dt: 2^-8.
+/// How far below its first trial (the CFL step) the stable search looks for a passing dt:
+/// 2^-8.
 pub const MAX_HALVINGS: u32 = 8;
+
+/// How far below the largest stable dt the accurate search looks: 2^-4 (an accuracy limit
+/// that a 16 times smaller step does not meet is set by c, not by dt).
+pub const ACCURATE_HALVINGS: u32 = 4;
 
 /// The paper's divergence test (section 5): c = 5 m/s with δt = 0.008 s behaves as c = 40 m/s
 /// with δt = 0.001 s (the same c·δt = 0.04 m). Marked on the charts as (c, dt).
@@ -238,16 +245,16 @@ pub struct BoundaryResult {
 }
 
 /// Bisection in dt from `start`: (largest passing, smallest failing) with
-/// failing/passing ≤ 1 + `tolerance`, searched within [`start`·2^-[`MAX_HALVINGS`], `max_dt`].
-/// `passes` is called at most once per dt.
+/// failing/passing ≤ 1 + `tolerance`, searched within [`start`·2^-`halvings`, `max_dt`].
 pub fn bisect(
     start: f64,
     max_dt: f64,
     tolerance: f64,
+    halvings: u32,
     mut passes: impl FnMut(f64) -> bool,
 ) -> (Option<f64>, Option<f64>) {
     let start = start.min(max_dt);
-    let floor = start / 2f64.powi(MAX_HALVINGS as i32);
+    let floor = start / 2f64.powi(halvings as i32);
     let (mut lo, mut hi);
     if passes(start) {
         lo = start;
@@ -288,9 +295,9 @@ pub fn bisect(
     (Some(lo), Some(hi))
 }
 
-/// Does the run count as stable (not blown up, not refused)?
+/// Does the run count as stable (reached its end time, whatever its accuracy)?
 pub fn is_stable(r: &SweepRow) -> bool {
-    r.status != "rejected" && r.failure_class.as_deref() != Some(FailureClass::BlowUp.name())
+    r.status == "completed"
 }
 
 /// Does the run count as accurate (completed within the limits)?
@@ -360,7 +367,9 @@ pub fn run_job(base: &Setup, spec: &BoundarySpec, job: Job) -> BoundaryResult {
         trials.push(r.clone());
         r
     };
-    let (passed, failed) = bisect(cfl_dt, max_dt, spec.tolerance, |dt| is_stable(&run(dt)));
+    let (passed, failed) = bisect(cfl_dt, max_dt, spec.tolerance, MAX_HALVINGS, |dt| {
+        is_stable(&run(dt))
+    });
     let bracket =
         |passed: Option<f64>, failed: Option<f64>, run: &mut dyn FnMut(f64) -> SweepRow| {
             let f = failed.map(&mut *run);
@@ -375,7 +384,9 @@ pub fn run_job(base: &Setup, spec: &BoundarySpec, job: Job) -> BoundaryResult {
     let accurate = match passed {
         Some(p) if is_accurate(&run(p)) => stable.clone(),
         Some(p) => {
-            let (a, b) = bisect(p, p, spec.tolerance, |dt| is_accurate(&run(dt)));
+            let (a, b) = bisect(p, p, spec.tolerance, ACCURATE_HALVINGS, |dt| {
+                is_accurate(&run(dt))
+            });
             bracket(a, b, &mut run)
         }
         None => Bracket::default(),
@@ -467,11 +478,12 @@ pub struct BoundaryPlan {
 }
 
 /// The files [`write`] writes.
-pub const OUTPUT_FILES: [&str; 4] = [
+pub const OUTPUT_FILES: [&str; 5] = [
     "boundary.csv",
     "boundary.json",
     "trials.csv",
     "boundary.png",
+    "summary.md",
 ];
 
 /// The plan of `spec` over `setup`.
@@ -588,6 +600,124 @@ pub fn trials_csv(results: &[BoundaryResult]) -> String {
     out
 }
 
+fn dt_cell(b: &Bracket) -> String {
+    match (b.passed_dt, b.failed_dt) {
+        (Some(p), Some(_)) => format!("{p:.2e}"),
+        (Some(p), None) => format!("≥ {p:.2e}"),
+        (None, Some(f)) => format!("< {f:.2e}"),
+        (None, None) => "–".into(),
+    }
+}
+
+type Pick = fn(&BoundaryResult) -> &Bracket;
+
+/// `summary.md`: the tables the docs quote. Largest stable dt per setting and c with its
+/// ratio to WCSPH's at the same c; the same for the accurate dt; the lowest c with an
+/// accurate dt; the measured stable dt of each correction setting against the κ bound's.
+pub fn summary_markdown(name: &str, spec: &BoundarySpec, results: &[BoundaryResult]) -> String {
+    let find = |st: &Setting, c: Option<f32>| {
+        results
+            .iter()
+            .find(|r| r.job.setting == *st && (r.job.c == c || r.job.c.is_none()))
+    };
+    let wcsph = spec.settings.iter().find(|s| s.method == Method::Wcsph);
+    let lim = spec.checks.accuracy;
+    let mut out = format!(
+        "# {name}: stability boundary\n\n{} particles at dx = {} m; accurate: max |ρ/ρ0 − 1| ≤ {}, |ΔV/V| ≤ {}; bisection to {} %. Written by `pcsph sweep --boundary` (boundary.csv, trials.csv).\n",
+        results.first().map_or(0, |r| r.particles),
+        results.first().map_or(0.0, |r| r.spacing),
+        lim.density_error.map_or("–".into(), |v| v.to_string()),
+        lim.volume_drift.map_or("–".into(), |v| v.to_string()),
+        spec.tolerance * 100.0
+    );
+    let tables: [(&str, Pick); 2] = [
+        (
+            "Largest stable δt (s) and its ratio to WCSPH's at the same c",
+            |r| &r.stable,
+        ),
+        (
+            "Largest accurate δt (s) and its ratio to WCSPH's at the same c",
+            |r| &r.accurate,
+        ),
+    ];
+    for (title, pick) in tables {
+        out += &format!("\n## {title}\n\n| c (m/s) |");
+        for st in &spec.settings {
+            out += &format!(" {} |", st.name());
+        }
+        out += "\n|---|";
+        out += &"---|".repeat(spec.settings.len());
+        out.push('\n');
+        for &c in &spec.c {
+            out += &format!("| {c} |");
+            let base = wcsph
+                .and_then(|w| find(w, Some(c)))
+                .and_then(|r| pick(r).passed_dt);
+            for st in &spec.settings {
+                let cell = match find(st, Some(c)) {
+                    Some(r) => {
+                        let b = pick(r);
+                        let ratio = match (b.passed_dt, base) {
+                            (Some(d), Some(w)) if st.method != Method::Wcsph => {
+                                format!(" (×{:.2})", d / w)
+                            }
+                            _ => String::new(),
+                        };
+                        format!("{}{ratio}", dt_cell(b))
+                    }
+                    None => "–".into(),
+                };
+                out += &format!(" {cell} |");
+            }
+            out.push('\n');
+        }
+    }
+    out += "\n## Lowest c with an accurate δt\n\n| setting | lowest c (m/s) | its largest accurate δt (s) | lowest stable c |\n|---|---|---|---|\n";
+    for st in &spec.settings {
+        let mine: Vec<&BoundaryResult> = results.iter().filter(|r| r.job.setting == *st).collect();
+        let low = |pick: Pick| {
+            mine.iter()
+                .filter(|r| pick(r).passed_dt.is_some())
+                .min_by(|a, b| a.job.c.partial_cmp(&b.job.c).expect("finite c"))
+                .copied()
+        };
+        let acc = low(|r| &r.accurate);
+        let stab = low(|r| &r.stable);
+        let c_text = |r: Option<&BoundaryResult>| match r {
+            Some(r) => r.job.c.map_or("any (c not used)".into(), |c| c.to_string()),
+            None => "none in the list".into(),
+        };
+        out += &format!(
+            "| {} | {} | {} | {} |\n",
+            st.name(),
+            c_text(acc),
+            acc.and_then(|r| r.accurate.passed_dt)
+                .map_or("–".into(), |d| format!("{d:.2e}")),
+            c_text(stab)
+        );
+    }
+    out += "\n## Correction settings: measured stable δt against the κ = 2 bound\n\n| setting | c (m/s) | κ bound δt (s) | stable δt (s) | measured / bound | κ at the failing δt | failure above |\n|---|---|---|---|---|---|---|\n";
+    for r in results.iter().filter(|r| r.kappa_dt.is_some()) {
+        let (Some(k), Some(c)) = (r.kappa_dt, r.job.c) else {
+            continue;
+        };
+        out += &format!(
+            "| {} | {c} | {k:.2e} | {} | {} | {} | {} |\n",
+            r.job.setting.name(),
+            dt_cell(&r.stable),
+            r.stable
+                .passed_dt
+                .map_or("–".into(), |d| format!("{:.2}", d / k)),
+            r.kappa_at_failed.map_or("–".into(), |x| format!("{x:.2}")),
+            match (&r.stable.failure_class, &r.stable.failed_check) {
+                (Some(a), Some(b)) => format!("{a} ({b})"),
+                _ => "none up to 1/fps".into(),
+            }
+        );
+    }
+    out
+}
+
 /// The chart: largest stable dt (solid) and largest accurate dt (dashed) against c per
 /// setting, markers by the class of the failure above, the κ = 2 and CFL lines and the
 /// paper's claim.
@@ -693,6 +823,7 @@ pub fn write(
     };
     put("boundary.csv", boundary_csv(results))?;
     put("trials.csv", trials_csv(results))?;
+    put("summary.md", summary_markdown(name, spec, results))?;
     let json = serde_json::json!({
         "scene": name,
         "eos": eos_name(spec.eos),
