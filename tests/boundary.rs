@@ -4,6 +4,9 @@
 
 use std::path::Path;
 
+mod common;
+use common::TINY_TANK;
+
 use pcsph::pipeline::{self, RunOptions};
 use pcsph::scene;
 use pcsph::sph::params::{Eos, Method};
@@ -11,34 +14,11 @@ use pcsph::validate::boundary::{self, BoundarySpec, Setting};
 use pcsph::validate::failure::{AccuracyLimits, EnergyBudget, FailureClass};
 use pcsph::validate::sweep::{self, CellChecks, Config};
 
-/// 10 × 10 particles at rest in a tank (ρ0 g H / c² = 0.5 % compression at c = 30 m/s).
-const TINY_TANK: &str = r#"
-name = "tiny_tank"
-dim = 2
-[domain]
-min = [0.0, 0.0]
-max = [0.5, 1.0]
-[[fluid]]
-min = [0.0, 0.0]
-max = [0.5, 0.5]
-[[boundary]]
-type = "tank"
-min = [0.0, 0.0]
-max = [0.5, 1.0]
-[physics]
-sound_speed = 30
-artificial_viscosity = 0.02
-[solver]
-method = "wcsph"
-spacing = 0.05
-dt = 2e-4
-[frames]
-fps = 50
-end = 0.2
-"#;
-
+/// The shared tiny tank (ρ0 g H / c² = 0.5 % compression at c = 30 m/s) run to 0.2 s.
 fn tank() -> scene::Setup {
-    scene::parse(Path::new("tiny_tank.toml"), TINY_TANK).unwrap()
+    let mut s = scene::parse(Path::new("tiny_tank.toml"), TINY_TANK).unwrap();
+    s.end = 0.2;
+    s
 }
 
 const LIMITS: AccuracyLimits = AccuracyLimits {

@@ -144,6 +144,56 @@ fn workflow_sweep_gives_the_rows_of_pcsph_sweep() {
     }
 }
 
+/// The workflow's boundary search (one job per bisection, then the merge) writes the same
+/// boundary.csv, summary.md and chart as `pcsph sweep --boundary` in one process (the
+/// bisections are deterministic; only trials.csv and boundary.json carry timings).
+#[test]
+fn workflow_boundary_gives_the_bisections_of_pcsph_sweep() {
+    let Some(sm) = snakemake() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let scene = repo().join("scenes/hydrostatic2d.toml");
+    let direct = dir.path().join("direct");
+    let flags = [
+        "--boundary",
+        "--settings",
+        "wcsph,bao2009:k5",
+        "--c",
+        "20,40",
+        "--spacing",
+        "0.05",
+        "--until",
+        "0.1",
+        "--beyond-kappa",
+    ];
+    run_ok(
+        pcsph()
+            .arg("sweep")
+            .arg(&scene)
+            .args(flags)
+            .arg("--out")
+            .arg(&direct),
+    );
+    let config = format!(
+        "pcsph: {}\nresults: res\nboundaries:\n  tank:\n    scene: {}\n    settings: [wcsph, \"bao2009:k5\"]\n    c: [20, 40]\n    spacing: 0.05\n    until: 0.1\n    beyond_kappa: true\n",
+        env!("CARGO_BIN_EXE_pcsph"),
+        scene.display()
+    );
+    workflow(&sm, dir.path(), &config, &["-j", "2"]);
+    let flowed = dir.path().join("res/boundaries/tank");
+    let names: Vec<String> = ["boundary.csv", "summary.md", "boundary.png"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    same_files(&direct, &flowed, &names);
+    let csv = std::fs::read_to_string(flowed.join("boundary.csv")).unwrap();
+    // wcsph and bao2009:k5 at c = 20 and 40, each bracketed by a blow-up.
+    assert_eq!(csv.lines().count(), 5, "{csv}");
+    assert!(
+        csv.lines().skip(1).all(|l| l.contains(",blow_up,")),
+        "{csv}"
+    );
+}
+
 fn files(dir: &Path) -> Vec<String> {
     let mut v: Vec<String> = std::fs::read_dir(dir)
         .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))

@@ -2,6 +2,9 @@
 
 use std::path::Path;
 
+mod common;
+use common::TINY_TANK;
+
 use pcsph::export::sweep_png::{status_colour, PALETTE};
 use pcsph::scene::{self, ValidateKind};
 use pcsph::sph::params::{Eos, Method};
@@ -22,30 +25,6 @@ fn iisph_keeps_a_hydrostatic_tank() {
     assert!(r.pressure_bias.abs() < 0.02, "{r:?}");
     assert!(r.drift_dx < 4.0, "{r:?}");
 }
-
-const TINY_TANK: &str = r#"
-name = "tiny_tank"
-dim = 2
-[domain]
-min = [0.0, 0.0]
-max = [0.5, 1.0]
-[[fluid]]
-min = [0.0, 0.0]
-max = [0.5, 0.5]
-[[boundary]]
-type = "tank"
-min = [0.0, 0.0]
-max = [0.5, 1.0]
-[physics]
-sound_speed = 30
-artificial_viscosity = 0.02
-[solver]
-spacing = 0.05
-dt = 2e-4
-[frames]
-fps = 50
-end = 0.06
-"#;
 
 fn tiny_spec(jobs: usize) -> SweepSpec {
     SweepSpec {

@@ -219,17 +219,8 @@ fn run_boundary(a: &SweepArgs, setup: &crate::scene::Setup) -> crate::Result<()>
     if a.plan {
         let plan = boundary::plan(setup, &spec)?;
         return write_plan(&plan, a.json, a.out.as_ref(), |p| {
-            println!(
-                "{}: {} bisections, {} particles at {} m, to {} s",
-                p.scene,
-                p.cells.len(),
-                p.particles,
-                p.spacing,
-                p.until
-            );
-            for c in &p.cells {
-                println!("  {:>4}  {:<34} ~{:>8} steps", c.index, c.label, c.steps);
-            }
+            let rows = p.cells.iter().map(|c| (c.index, c.label.as_str(), c.steps));
+            print_plan_lines(p, "bisections", "~", rows)
         });
     }
     let out = a
@@ -257,16 +248,12 @@ fn run_boundary(a: &SweepArgs, setup: &crate::scene::Setup) -> crate::Result<()>
         return Ok(());
     }
     sweep_cells::clear_cells(&out)?;
-    let written = std::sync::Mutex::new(Ok(()));
+    let written = FirstError::default();
     boundary::run(setup, &spec, |d, n, k, r| {
         print_result(d, n, r);
-        let res = boundary::write_cell(&out, setup, &spec, k, r);
-        let mut w = written.lock().expect("no worker panicked");
-        if w.is_ok() {
-            *w = res;
-        }
+        written.keep(boundary::write_cell(&out, setup, &spec, k, r));
     })?;
-    written.into_inner().expect("no worker panicked")?;
+    written.into_result()?;
     let m = boundary::merge(std::slice::from_ref(&out), &out)?;
     println!("{} bisections -> {}", m.rows.len(), out.display());
     Ok(())
@@ -307,16 +294,30 @@ fn print_plan(plan: &sweep_cells::Plan, json: bool, out: Option<&PathBuf>) -> cr
 }
 
 fn print_plan_text(plan: &sweep_cells::Plan) {
+    let rows = plan
+        .cells
+        .iter()
+        .map(|c| (c.index, c.label.as_str(), c.steps));
+    print_plan_lines(plan, "cells", "", rows);
+}
+
+/// A plan as text: the head line, then (index, label, steps) per cell.
+fn print_plan_lines<'a, G, C>(
+    plan: &sweep_cells::Plan<G, C>,
+    noun: &str,
+    about: &str,
+    rows: impl Iterator<Item = (usize, &'a str, u64)>,
+) {
     println!(
-        "{}: {} cells, {} particles at {} m, to {} s",
+        "{}: {} {noun}, {} particles at {} m, to {} s",
         plan.scene,
         plan.cells.len(),
         plan.particles,
         plan.spacing,
         plan.until
     );
-    for c in &plan.cells {
-        println!("  {:>4}  {:<34} {:>8} steps", c.index, c.label, c.steps);
+    for (k, label, steps) in rows {
+        println!("  {k:>4}  {label:<34} {about}{steps:>8} steps");
     }
 }
 
@@ -368,16 +369,12 @@ pub fn run(a: &SweepArgs) -> crate::Result<()> {
         return Ok(());
     }
     sweep_cells::clear_cells(&out)?;
-    let written = std::sync::Mutex::new(Ok(()));
+    let written = FirstError::default();
     sweep::run(&setup, &spec, |d, n, k, r| {
         print_row(d, n, r);
-        let res = sweep_cells::write_cell(&out, &setup, &spec, k, r);
-        let mut w = written.lock().expect("no worker panicked");
-        if w.is_ok() {
-            *w = res;
-        }
+        written.keep(sweep_cells::write_cell(&out, &setup, &spec, k, r));
     })?;
-    written.into_inner().expect("no worker panicked")?;
+    written.into_result()?;
     let rows = sweep_cells::merge(std::slice::from_ref(&out), &out)?.rows;
     println!(
         "{} runs ({} completed, {} failed, {} rejected; {} blow-ups, {} κ refusals, {} beyond an accuracy limit) -> {}",
@@ -397,4 +394,26 @@ fn class_count(rows: &[sweep::SweepRow], class: FailureClass) -> usize {
     rows.iter()
         .filter(|r| r.failure_class.as_deref() == Some(class.name()))
         .count()
+}
+
+/// The first error of the cell writes that workers report (later ones are dropped).
+struct FirstError(std::sync::Mutex<crate::Result<()>>);
+
+impl Default for FirstError {
+    fn default() -> Self {
+        FirstError(std::sync::Mutex::new(Ok(())))
+    }
+}
+
+impl FirstError {
+    fn keep(&self, res: crate::Result<()>) {
+        let mut w = self.0.lock().expect("no worker panicked");
+        if w.is_ok() {
+            *w = res;
+        }
+    }
+
+    fn into_result(self) -> crate::Result<()> {
+        self.0.into_inner().expect("no worker panicked")
+    }
 }

@@ -24,7 +24,7 @@ use super::sweep::{self, eos_name, CellChecks, Config, SweepRow};
 use super::sweep_cells::{self, CellFile};
 use crate::error::{Error, Result};
 use crate::export::sweep_png::{self, BoundaryCurve, BoundaryMark, BoundaryPoint, RefLine};
-use crate::scene::{Setup, ValidateKind};
+use crate::scene::Setup;
 use crate::sph::kernel::CubicSpline;
 use crate::sph::params::{Eos, Method, TimeStep};
 use crate::sph::stability::correction_eigen_bound;
@@ -161,12 +161,8 @@ pub struct BoundarySpec {
     /// End time override.
     pub until: Option<f64>,
     /// Parallel bisections.
-    #[serde(skip, default = "one_job")]
+    #[serde(skip, default = "sweep::one_job")]
     pub jobs: usize,
-}
-
-fn one_job() -> usize {
-    1
 }
 
 /// One bisection: a setting at a speed of sound (None for `iisph`).
@@ -457,25 +453,7 @@ pub struct BoundaryPlanCell {
 }
 
 /// What `pcsph sweep SCENE --boundary ... --plan --json` prints.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct BoundaryPlan {
-    /// The scene's name.
-    pub scene: String,
-    /// The scene kind.
-    pub validate: ValidateKind,
-    /// Particle spacing (m).
-    pub spacing: f32,
-    /// Simulated time of every run (s).
-    pub until: f64,
-    /// Particles.
-    pub particles: usize,
-    /// The search.
-    pub grid: BoundarySpec,
-    /// The cells.
-    pub cells: Vec<BoundaryPlanCell>,
-    /// The files the merge writes, relative to its `--out`.
-    pub files: Vec<String>,
-}
+pub type BoundaryPlan = sweep_cells::Plan<BoundarySpec, BoundaryPlanCell>;
 
 /// The files [`write`] writes.
 pub const OUTPUT_FILES: [&str; 5] = [

@@ -67,7 +67,7 @@ impl AccuracyLimits {
         max_density_error: Option<f64>,
         volume_drift: Option<f64>,
     ) -> Option<&'static str> {
-        let over = |lim: Option<f64>, v: Option<f64>| matches!((lim, v), (Some(l), Some(v)) if !(v.abs() <= l));
+        let over = |lim: Option<f64>, v: Option<f64>| matches!((lim, v), (Some(l), Some(v)) if v.is_nan() || v.abs() > l);
         if over(self.density_error, max_density_error) {
             Some("density_error")
         } else if over(self.volume_drift, volume_drift) {

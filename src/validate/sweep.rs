@@ -82,7 +82,8 @@ pub struct SweepSpec {
     pub jobs: usize,
 }
 
-fn one_job() -> usize {
+/// The default of a spec's skipped `jobs`.
+pub fn one_job() -> usize {
     1
 }
 

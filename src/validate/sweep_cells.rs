@@ -36,9 +36,10 @@ pub struct PlanCell {
     pub file: String,
 }
 
-/// What `pcsph sweep SCENE ... --plan --json` prints.
+/// What `pcsph sweep SCENE ... --plan --json` prints: `G` is the grid (a sweep's
+/// [`SweepSpec`]), `C` a cell ([`PlanCell`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Plan {
+pub struct Plan<G = SweepSpec, C = PlanCell> {
     /// The scene's name (charts' titles, default output directory).
     pub scene: String,
     /// The scene kind, which chooses the error measures.
@@ -50,9 +51,9 @@ pub struct Plan {
     /// Particles of every cell (the seeding does not depend on the configuration).
     pub particles: usize,
     /// The grid.
-    pub grid: SweepSpec,
+    pub grid: G,
     /// The cells, in CSV order.
-    pub cells: Vec<PlanCell>,
+    pub cells: Vec<C>,
     /// The files the merge writes, relative to its `--out`.
     pub files: Vec<String>,
 }

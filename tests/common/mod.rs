@@ -1,4 +1,4 @@
-//! Synthetic frames shared by the export tests.
+//! Synthetic frames shared by the export tests, and a tiny scene shared by the sweep tests.
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
@@ -129,3 +129,29 @@ pub fn run_ok(cmd: &mut std::process::Command) -> String {
     assert!(out.status.success(), "{cmd:?} failed:\n{text}");
     text
 }
+
+/// 10 × 10 particles at rest in a 0.5 m tank (2D, dx = 0.05 m, c = 30 m/s, bao2009, dt = 2e-4 s,
+/// to 0.06 s): the smallest scene a sweep runs in a second.
+pub const TINY_TANK: &str = r#"
+name = "tiny_tank"
+dim = 2
+[domain]
+min = [0.0, 0.0]
+max = [0.5, 1.0]
+[[fluid]]
+min = [0.0, 0.0]
+max = [0.5, 0.5]
+[[boundary]]
+type = "tank"
+min = [0.0, 0.0]
+max = [0.5, 1.0]
+[physics]
+sound_speed = 30
+artificial_viscosity = 0.02
+[solver]
+spacing = 0.05
+dt = 2e-4
+[frames]
+fps = 50
+end = 0.06
+"#;
