@@ -24,8 +24,8 @@ use super::sweep::{self, eos_name, CellChecks, Config, SweepRow};
 use super::sweep_cells::{self, CellFile};
 use crate::error::{Error, Result};
 use crate::export::sweep_png::{self, BoundaryCurve, BoundaryMark, BoundaryPoint, RefLine};
+use crate::kernel::CubicSpline;
 use crate::scene::Setup;
-use crate::sph::kernel::CubicSpline;
 use crate::sph::params::{Eos, Method, TimeStep};
 use crate::sph::stability::correction_eigen_bound;
 
@@ -340,7 +340,9 @@ pub fn run_job(base: &Setup, spec: &BoundarySpec, job: Job) -> BoundaryResult {
     let correction = st.method == Method::Bao2009 && st.iterations.unwrap_or(0) > 0;
     let kappa = |dt: f64| {
         correction.then(|| {
-            setup.correction.relax_velocity as f64 * (c as f64 * dt).powi(2) * eigen_bound(&setup)
+            setup.params.correction.relax_velocity as f64
+                * (c as f64 * dt).powi(2)
+                * eigen_bound(&setup)
         })
     };
     let mut trials: Vec<SweepRow> = Vec::new();
@@ -392,7 +394,7 @@ pub fn run_job(base: &Setup, spec: &BoundarySpec, job: Job) -> BoundaryResult {
         job,
         particles,
         spacing: setup.params.spacing,
-        relax_velocity: setup.correction.relax_velocity,
+        relax_velocity: setup.params.correction.relax_velocity,
         kappa_dt: kappa(1.0).map(|k1| (2.0 / k1).sqrt()),
         kappa_at_failed: stable.failed_dt.and_then(kappa),
         kappa_at_passed: stable.passed_dt.and_then(kappa),
