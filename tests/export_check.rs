@@ -93,6 +93,7 @@ fn write_run(dir: &Path, frames: usize) -> RunManifest {
         mean_iterations: 0.0,
         wall_guard_hits: 0,
         failure: None,
+        failure_class: None,
         probes: None,
     };
     save(dir, &m);

@@ -1,9 +1,11 @@
 //! The paper's experiments and physics checks as library functions behind `pcsph validate`.
 
 pub mod all;
+pub mod boundary;
 pub mod dambreak;
 pub mod divergence;
 pub mod drop;
+pub mod failure;
 pub mod hydrostatic;
 pub mod measure;
 pub mod reference;
