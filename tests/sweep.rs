@@ -106,21 +106,17 @@ fn sweep_writes_csv_and_charts_and_survives_failures() {
         assert!(r.hydrostatic_error.unwrap().is_finite() && r.front_error.is_none());
         assert!(r.max_density_error.unwrap() < 0.1);
     }
-    // The charts, decoded: the cost/error chart has each method's legend dot (a filled dot of
-    // radius 5 is 81 pixels) and its point. Series are drawn in name order (bao2009, iisph,
-    // wcsph), so an earlier method's point can hide under a later one's when their cost and
-    // error nearly coincide (measured 97 to 124 pixels for bao2009, 162 for iisph), while
-    // wcsph's point is drawn last and stays whole (135 measured). Each stability map fills
-    // one cell per configuration in its status's colour (measured ~22,400 pixels a cell;
-    // 5 grey pixels of the axes where no cell is grey).
+    // The charts, decoded: the cost/error chart has each method's legend dot in its colour (a
+    // filled dot of radius 5 is 81 pixels). Where each run's own point lands depends on its
+    // measured wall time: it can hide under another method's point or under the legend's
+    // translucent box (measured 81 to 162 pixels a colour), so the points themselves are
+    // checked by the chart's unit test on fixed data (`export::sweep_png`). Each stability
+    // map fills one cell per configuration in its status's colour (measured ~22,400 pixels a
+    // cell; 5 grey pixels of the axes where no cell is grey).
     let counts = png_colour_counts(&dir.path().join("pareto.png"), (1000, 700), &PALETTE[..3]);
     eprintln!("pareto.png: pixels of bao2009, iisph, wcsph colours {counts:?}");
-    for ((m, n), least) in ["bao2009", "iisph", "wcsph"]
-        .iter()
-        .zip(&counts)
-        .zip([78, 78, 125])
-    {
-        assert!(*n >= least, "pareto.png: {n} pixels of {m}'s colour");
+    for (m, n) in ["bao2009", "iisph", "wcsph"].iter().zip(&counts) {
+        assert!(*n >= 78, "pareto.png: {n} pixels of {m}'s colour");
     }
     for m in [Method::Wcsph, Method::Bao2009, Method::Iisph] {
         let path = dir.path().join(format!("stability_{}.png", m.name()));
