@@ -27,36 +27,16 @@ const MAGIC: &[u8; 8] = b"PCSPHCK1";
 pub struct CheckpointHeader {
     /// The last frame written (its files and its `run.json` record are on disk).
     pub frame: usize,
-    /// Simulated time (s), that frame's time.
-    pub time: f64,
-    /// Steps taken.
-    pub steps: u64,
     /// Particles in the arrays.
     pub particles: usize,
     /// Particle spacing of the run (m): a resume at another spacing is refused.
     pub spacing: f32,
-    /// Kinematic wall guard activations so far.
-    pub wall_guard_hits: u64,
-    /// Particles removed through open sides so far.
-    pub removed_particles: u64,
     /// Wall-clock seconds the run had taken.
     pub wall_s: f64,
-    /// The Verlet lists' last measured displacement per step (m), which decides whether the
-    /// skin pays.
-    pub verlet_per_step: Option<f32>,
-}
-
-impl CheckpointHeader {
-    /// The solver counters the header holds.
-    pub fn counters(&self) -> Counters {
-        Counters {
-            time: self.time,
-            steps: self.steps,
-            wall_guard_hits: self.wall_guard_hits,
-            removed_particles: self.removed_particles,
-            verlet_per_step: self.verlet_per_step,
-        }
-    }
+    /// The solver's counters at that frame (time, steps, wall guard hits, removed particles,
+    /// the Verlet lists' measured displacement), as top-level keys of the header.
+    #[serde(flatten)]
+    pub counters: Counters,
 }
 
 /// A checkpoint read back.
@@ -74,17 +54,12 @@ const PARTICLE_BYTES: usize = 12 + 12 + 4 + 4 + 4;
 /// Write the solver's state after frame `frame` to `path`, atomically.
 pub fn write(path: &Path, solver: &Solver, frame: usize, wall_s: f64) -> Result<()> {
     let ps = &solver.particles;
-    let c = solver.counters();
     let header = CheckpointHeader {
         frame,
-        time: c.time,
-        steps: c.steps,
         particles: ps.len(),
         spacing: solver.params.spacing,
-        wall_guard_hits: c.wall_guard_hits,
-        removed_particles: c.removed_particles,
         wall_s,
-        verlet_per_step: c.verlet_per_step,
+        counters: solver.counters(),
     };
     let json = serde_json::to_vec(&header).expect("header serialises");
     crate::export::io::write_atomic(path, |w| {
@@ -245,11 +220,11 @@ pub fn resume(out: &Path, setup: &crate::scene::Setup, solver: &mut Solver) -> R
     manifest.status = "running".into();
     manifest.failure = None;
     remove_frames_after(out, h.frame)?;
-    truncate_stats(&out.join("stats.csv"), h.steps)?;
+    truncate_stats(&out.join("stats.csv"), h.counters.steps)?;
     if manifest.probes.is_some() {
-        crate::probes::table::keep_rows_until(&out.join(crate::probes::FILE), h.time)?;
+        crate::probes::table::keep_rows_until(&out.join(crate::probes::FILE), h.counters.time)?;
     }
-    solver.restore(cp.particles, h.counters());
+    solver.restore(cp.particles, h.counters);
     Ok(Resumed {
         manifest,
         next_frame: h.frame + 1,

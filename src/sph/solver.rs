@@ -98,7 +98,7 @@ pub struct StepReport {
 }
 
 /// A run's counters besides the particle state: what a resumed run restores.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Counters {
     /// Simulated time (s).
     pub time: f64,
