@@ -54,7 +54,7 @@ fn run(setup: &Setup, until: f64, at_rest: Option<(f64, f64)>) -> Measured {
         .map(|x| x[up])
         .fold(f32::MAX, f32::min) as f64;
     let mut deepest = f32::MAX;
-    let frames = (until * setup.fps).round() as usize;
+    let frames = pcsph::sph::advance::frame_count(until, setup.fps);
     // The exact solid, not the solver's grid of it (the grid rounds edges and corners).
     let solid = pcsph::pipeline::build_solid(setup).unwrap().unwrap();
     let sample = |s: &Solver| {
@@ -66,14 +66,19 @@ fn run(setup: &Setup, until: f64, at_rest: Option<(f64, f64)>) -> Measured {
             / dx
     };
     for k in 1..=frames {
-        let t = k as f64 / setup.fps;
-        while solver.time < t - 1e-9 {
-            let dt = solver.preferred_dt().min(t - solver.time);
-            solver.step(dt).unwrap();
-            if solver.time >= avg_from {
-                avg.add(&solver);
-            }
-        }
+        let t = pcsph::sph::advance::frame_time(k, setup.fps);
+        solver
+            .advance_to(
+                t,
+                |_| Ok(()),
+                |s, _| {
+                    if s.time >= avg_from {
+                        avg.add(s);
+                    }
+                    Ok::<(), Box<pcsph::Diagnostic>>(())
+                },
+            )
+            .unwrap();
         deepest = deepest.min(sample(&solver));
     }
     let pressure = at_rest.map(|(surface, _)| {
