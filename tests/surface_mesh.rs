@@ -189,8 +189,16 @@ fn fast_sparse_particles_are_foam_when_foam_is_on() {
     assert!(slow.foam.is_empty());
 }
 
+/// The files are compared vertex by vertex with a second reconstruction of the same
+/// particles, so both run on one thread: splashsurf's parallel reconstruction numbers the
+/// vertices in the order its threads finish (the same reason `pcsph export` is byte-exact
+/// only on one thread, tests/reexport.rs).
 #[test]
 fn surface_files_read_back_with_other_readers() {
+    pcsph::validate::sweep::on_one_thread(surface_files_read_back);
+}
+
+fn surface_files_read_back() {
     let mut p = noisy_ball(5.0, Vec3A::splat(0.2));
     p.push(Vec3A::new(0.5, 0.2, 0.2)); // one droplet
     let dir = tempfile::tempdir().unwrap();
