@@ -53,6 +53,8 @@ fn config(method: Method, c: f32, dt: f64, iterations: Option<u32>) -> Config {
         c: Some(c),
         dt,
         iterations,
+        density_error: None,
+        density_diffusion: None,
     }
 }
 

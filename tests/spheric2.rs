@@ -13,7 +13,15 @@ fn onset(t: &[f64], v: &[f64], level: f64) -> Option<f64> {
 #[test]
 fn coarse_spheric2_hits_the_box_when_the_experiment_does() {
     let dir = tempfile::tempdir().unwrap();
-    let run = spheric2::run(Some(0.06), Some(0.6), true).unwrap();
+    let run = spheric2::run(
+        &spheric2::Spheric2Options {
+            spacing: Some(0.06),
+            until: Some(0.6),
+            ..Default::default()
+        },
+        true,
+    )
+    .unwrap();
     let json = serde_json::to_value(&run.report).unwrap();
     let keys: Vec<&str> = json
         .as_object()
@@ -24,6 +32,8 @@ fn coarse_spheric2_hits_the_box_when_the_experiment_does() {
     assert_eq!(
         keys,
         [
+            "density_diffusion",
+            "density_error",
             "levels",
             "method",
             "particles",

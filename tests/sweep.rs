@@ -36,6 +36,8 @@ fn tiny_spec(jobs: usize) -> SweepSpec {
         c: vec![1.0, 30.0, 1000.0],
         dt: vec![2e-4],
         iterations: vec![2],
+        density_error: vec![],
+        density_diffusion: vec![],
         spacing: None,
         until: None,
         jobs,
@@ -263,4 +265,85 @@ fn sweep_plan_cells_and_merge_reproduce_the_in_process_sweep() {
     assert_eq!(e.status.code(), Some(1), "{err}");
     assert!(err.contains("belongs to another sweep"), "{err}");
     assert!(!dir.path().join("m3/sweep.csv").exists());
+}
+
+/// `--density-error` and `--density-diffusion` are grid axes: every method gets each δ, bao2009
+/// each β as well, each combination its own CSV values and chart series; the values 0 give the
+/// rows of a grid without the axes bit for bit (the tiny tank's options are off), and δ = 0.1
+/// changes the density the run measures.
+#[test]
+fn density_options_are_sweep_axes() {
+    let setup = scene::parse(Path::new("tiny_tank.toml"), TINY_TANK).unwrap();
+    let plain = SweepSpec {
+        methods: vec![Method::Wcsph, Method::Bao2009],
+        c: vec![30.0],
+        ..tiny_spec(2)
+    };
+    let axes = SweepSpec {
+        density_error: vec![0.0, 1.0],
+        density_diffusion: vec![0.0, 0.1],
+        ..plain.clone()
+    };
+    let configs = sweep::configs(&axes);
+    // wcsph × 2 δ, bao2009 × 2 δ × 2 β.
+    assert_eq!(configs.len(), 2 + 4);
+    let series: std::collections::BTreeSet<String> = configs.iter().map(|c| c.series()).collect();
+    assert_eq!(
+        series.into_iter().collect::<Vec<_>>(),
+        [
+            "bao2009 β0 δ0",
+            "bao2009 β0 δ0.1",
+            "bao2009 β1 δ0",
+            "bao2009 β1 δ0.1",
+            "wcsph δ0",
+            "wcsph δ0.1"
+        ]
+    );
+    let rows = sweep::run(&setup, &axes, |_, _, _, _| {}).unwrap();
+    let base = sweep::run(&setup, &plain, |_, _, _, _| {}).unwrap();
+    let find = |m: Method, b: Option<f32>, d: f32| {
+        rows.iter()
+            .find(|r| {
+                r.config.method == m
+                    && r.config.density_error == b
+                    && r.config.density_diffusion == Some(d)
+            })
+            .unwrap()
+    };
+    for (m, b) in [(Method::Wcsph, None), (Method::Bao2009, Some(0.0))] {
+        let off = find(m, b, 0.0);
+        let same = base.iter().find(|r| r.config.method == m).unwrap();
+        assert_eq!(off.status, "completed", "{off:?}");
+        assert_eq!(
+            (off.steps, off.max_density_error, off.hydrostatic_error),
+            (same.steps, same.max_density_error, same.hydrostatic_error)
+        );
+        let diffused = find(m, b, 0.1);
+        assert_eq!(diffused.status, "completed", "{diffused:?}");
+        assert_ne!(diffused.mean_density_error, off.mean_density_error);
+    }
+    let csv = sweep::csv(&rows);
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (be, dd) = (col("density_error"), col("density_diffusion"));
+    let cells: Vec<(String, String)> = csv
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f[be].to_string(), f[dd].to_string())
+        })
+        .collect();
+    assert_eq!(
+        cells,
+        [
+            ("", "0"),
+            ("", "0.1"),
+            ("0", "0"),
+            ("1", "0"),
+            ("0", "0.1"),
+            ("1", "0.1")
+        ]
+        .map(|(a, b)| (a.to_string(), b.to_string()))
+    );
 }

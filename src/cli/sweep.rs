@@ -35,6 +35,14 @@ pub struct SweepArgs {
     /// Equations of state (ideal_gas, tait), comma separated.
     #[arg(long, value_delimiter = ',', default_values = ["ideal_gas"])]
     pub eos: Vec<String>,
+    /// `[solver.correction] density_error` β values (bao2009), comma separated (default: the
+    /// scene's); each becomes its own series on the cost chart.
+    #[arg(long = "density-error", value_delimiter = ',')]
+    pub density_error: Vec<f32>,
+    /// `[physics] density_diffusion` δ values (every method), comma separated (default: the
+    /// scene's); each becomes its own series on the cost chart.
+    #[arg(long = "density-diffusion", value_delimiter = ',')]
+    pub density_diffusion: Vec<f32>,
     /// Particle spacing override (m).
     #[arg(long)]
     pub spacing: Option<f32>,
@@ -149,12 +157,27 @@ pub fn spec(a: &SweepArgs) -> crate::Result<SweepSpec> {
             ));
         }
     }
+    for (flag, values) in [
+        ("--density-error", &a.density_error),
+        ("--density-diffusion", &a.density_diffusion),
+    ] {
+        if let Some(v) = values.iter().find(|v| !(0.0..=1.0).contains(*v)) {
+            return Err(crate::Error::input(
+                flag,
+                "",
+                format!("{v} is not a fraction"),
+                "give values from 0 to 1, e.g. 0,0.1",
+            ));
+        }
+    }
     Ok(SweepSpec {
         methods,
         eos,
         c,
         dt: a.dt.clone(),
         iterations: a.iterations.clone(),
+        density_error: a.density_error.clone(),
+        density_diffusion: a.density_diffusion.clone(),
         spacing: a.spacing,
         until: a.until,
         jobs: a.jobs.unwrap_or_else(|| {

@@ -149,12 +149,19 @@ pub enum Case {
     /// SPHERIC Test 2: the 3D dam break against a box, water levels H1–H4 and pressures P1–P8
     /// against the MARIN experiment.
     Spheric2 {
+        /// A variant of scenes/spheric2.toml (its probes named as the sensors; default: the
+        /// shipped scene).
+        #[arg(long)]
+        scene: Option<PathBuf>,
         /// Spacing (default the scene's 0.02 m; the time step scales with it).
         #[arg(long)]
         spacing: Option<f32>,
         /// End time (default 6 s).
         #[arg(long)]
         until: Option<f64>,
+        /// Pressure options (default: the scene's).
+        #[command(flatten)]
+        density: DensityOptions,
         /// Write the report as JSON.
         #[arg(long)]
         json: Option<PathBuf>,
@@ -491,8 +498,10 @@ pub fn run(a: &ValidateArgs) -> crate::Result<()> {
             write_json(json, rep)
         }
         Case::Spheric2 {
+            scene,
             spacing,
             until,
+            density,
             json,
             png,
         } => {
@@ -507,11 +516,20 @@ pub fn run(a: &ValidateArgs) -> crate::Result<()> {
                     ));
                 }
             }
-            let r = spheric2::run(*spacing, *until, false)?;
+            let opts = spheric2::Spheric2Options {
+                scene: scene.clone(),
+                spacing: *spacing,
+                until: *until,
+                density: spheric2::DensityChoice {
+                    density_error: density.density_error,
+                    density_diffusion: density.density_diffusion,
+                },
+            };
+            let r = spheric2::run(&opts, false)?;
             let rep = &r.report;
             println!(
-                "SPHERIC Test 2: {} particles, dx {} m, {}, c = {} m/s, dt = {:.2e} s, {} steps to {} s, {} threads, {:.1} s wall, volume change {:+.2e}",
-                rep.particles, rep.spacing, rep.method, r.c, r.dt, r.steps, r.end,
+                "SPHERIC Test 2: {} particles, dx {} m, {} (β = {}, δ = {}), c = {} m/s, dt = {:.2e} s, {} steps to {} s, {} threads, {:.1} s wall, volume change {:+.2e}",
+                rep.particles, rep.spacing, rep.method, rep.density_error, rep.density_diffusion, r.c, r.dt, r.steps, r.end,
                 rayon::current_num_threads(), rep.wall_s, rep.volume_change
             );
             println!(
@@ -525,13 +543,26 @@ pub fn run(a: &ValidateArgs) -> crate::Result<()> {
                 );
             }
             println!(
-                "{:>5} {:>10} {:>12} {:>12} {:>10} {:>10}",
-                "probe", "rms Pa", "exp peak Pa", "sim peak Pa", "exp t s", "sim t s"
+                "{:>5} {:>10} {:>12} {:>12} {:>10} {:>10} {:>10} {:>10}",
+                "probe",
+                "rms Pa",
+                "exp peak Pa",
+                "sim peak Pa",
+                "exp t s",
+                "sim t s",
+                "exp spikes",
+                "sim spikes"
             );
             for (name, p) in &rep.pressures {
                 println!(
-                    "{name:>5} {:>10.1} {:>12.1} {:>12.1} {:>10.4} {:>10.4}",
-                    p.rms_pa, p.exp_peak_pa, p.sim_peak_pa, p.exp_peak_t, p.sim_peak_t
+                    "{name:>5} {:>10.1} {:>12.1} {:>12.1} {:>10.4} {:>10.4} {:>10} {:>10}",
+                    p.rms_pa,
+                    p.exp_peak_pa,
+                    p.sim_peak_pa,
+                    p.exp_peak_t,
+                    p.sim_peak_t,
+                    p.exp_spikes,
+                    p.sim_spikes
                 );
             }
             if let Some(p) = png {

@@ -372,11 +372,12 @@ fn variants_item(sizes: &Sizes, dir: &Path) -> Result<(Value, Vec<String>, Vec<M
 }
 
 fn spheric2_item(sizes: &Sizes, dir: &Path) -> Result<(Value, Vec<String>, Vec<Metric>)> {
-    let r = spheric2::run(
-        Some(sizes.spheric2_spacing),
-        Some(sizes.spheric2_until),
-        false,
-    )?;
+    let opts = spheric2::Spheric2Options {
+        spacing: Some(sizes.spheric2_spacing),
+        until: Some(sizes.spheric2_until),
+        ..Default::default()
+    };
+    let r = spheric2::run(&opts, false)?;
     let rep = &r.report;
     spheric2::write_png(&dir.join("spheric2.png"), &r)?;
     let files = vec![

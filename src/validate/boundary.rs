@@ -309,6 +309,8 @@ pub fn boundary_setup(setup: &Setup, spec: &BoundarySpec) -> Result<Setup> {
         c: vec![],
         dt: vec![],
         iterations: vec![],
+        density_error: vec![],
+        density_diffusion: vec![],
         spacing: spec.spacing,
         until: spec.until,
         jobs: 1,
@@ -360,6 +362,8 @@ pub fn run_job(base: &Setup, spec: &BoundarySpec, job: Job) -> BoundaryResult {
             } else {
                 None
             },
+            density_error: None,
+            density_diffusion: None,
         };
         let r = sweep::run_config_with(&setup, cfg, spec.until, &spec.checks);
         trials.push(r.clone());

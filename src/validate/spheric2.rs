@@ -24,6 +24,7 @@ use crate::error::{Error, Result};
 use crate::pipeline::{build_solver, scaled_setup, Progress};
 use crate::probes::ProbeKind;
 use crate::scene;
+use crate::sph::advance::frame_count;
 
 /// The shipped scene (embedded so the command works from any directory).
 pub const SCENE: &str = include_str!("../../scenes/spheric2.toml");
@@ -74,6 +75,37 @@ pub struct PressureScore {
     pub exp_peak_t: f64,
     /// Time of the simulated peak (s).
     pub sim_peak_t: f64,
+    /// Separate rises above half the measured peak within [`IMPACT_WINDOW_S`] of the first
+    /// (1: the impact is one event).
+    pub exp_spikes: usize,
+    /// The same count for the simulation: more than the measurement's is a train of spikes
+    /// (acoustic ringing) instead of one impact.
+    pub sim_spikes: usize,
+}
+
+/// How long after a sensor first exceeds half its peak further rises count as the same impact's
+/// ringing (s): the pressure pulse of the first impact on the box lasts about 0.1 s.
+pub const IMPACT_WINDOW_S: f64 = 0.2;
+
+/// Rises of `v` above half its peak `peak` (upward crossings, the first included) within
+/// [`IMPACT_WINDOW_S`] of the first; 0 for a series that never reaches it.
+pub fn spikes(t: &[f64], v: &[f64], peak: f64) -> usize {
+    let half = 0.5 * peak;
+    let mut first = None;
+    let mut above = false;
+    let mut count = 0;
+    for (&t, &v) in t.iter().zip(v) {
+        if first.is_some_and(|t0| t > t0 + IMPACT_WINDOW_S) {
+            break;
+        }
+        let now = v > half;
+        if now && !above {
+            first.get_or_insert(t);
+            count += 1;
+        }
+        above = now;
+    }
+    count
 }
 
 /// The JSON report of `pcsph validate spheric2` (keys as documented).
@@ -85,6 +117,10 @@ pub struct Spheric2Report {
     pub particles: usize,
     /// Pressure method (`bao2009`).
     pub method: String,
+    /// `[solver.correction] density_error` β of the run (0: the paper's form).
+    pub density_error: f32,
+    /// `[physics] density_diffusion` δ of the run (0: off).
+    pub density_diffusion: f32,
     /// H1–H4.
     pub levels: BTreeMap<String, LevelScore>,
     /// P1–P8.
@@ -112,10 +148,37 @@ pub struct Spheric2Run {
     pub end: f64,
 }
 
-/// Run the scene at `spacing` (default the scene's 0.02 m; a fixed dt scales with it, keeping
-/// c·δt/h) up to `until` (default the scene's 6 s) and score it.
-pub fn run(spacing: Option<f32>, until: Option<f64>, quiet: bool) -> Result<Spheric2Run> {
-    let base = scene::parse(Path::new("scenes/spheric2.toml"), SCENE)?;
+/// The density options of a run: `None` keeps the scene's value.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct DensityChoice {
+    /// `[solver.correction] density_error` β.
+    pub density_error: Option<f32>,
+    /// `[physics] density_diffusion` δ.
+    pub density_diffusion: Option<f32>,
+}
+
+/// Which scene a run starts from, and what it overrides.
+#[derive(Debug, Clone, Default)]
+pub struct Spheric2Options {
+    /// A variant of `scenes/spheric2.toml` (its probes keep the sensors' names); `None`: the
+    /// shipped scene.
+    pub scene: Option<std::path::PathBuf>,
+    /// Spacing (default the scene's; a fixed dt scales with it, keeping c·δt/h).
+    pub spacing: Option<f32>,
+    /// End time (default the scene's 6 s).
+    pub until: Option<f64>,
+    /// Density options over the scene's.
+    pub density: DensityChoice,
+}
+
+/// Run the scene of `opts` and score it against the experiment.
+pub fn run(opts: &Spheric2Options, quiet: bool) -> Result<Spheric2Run> {
+    let base = match &opts.scene {
+        Some(path) => scene::load(path)?,
+        None => scene::parse(Path::new("scenes/spheric2.toml"), SCENE)?,
+    }
+    .with_density_options(opts.density.density_error, opts.density.density_diffusion);
+    let (spacing, until) = (opts.spacing, opts.until);
     let dx = spacing.unwrap_or(base.params.spacing);
     let mut setup = scaled_setup(&base, dx)?;
     for p in &mut setup.probes.probes {
@@ -141,8 +204,7 @@ pub fn run(spacing: Option<f32>, until: Option<f64>, quiet: bool) -> Result<Sphe
         }
     };
     record(&solver, &mut sim);
-    let nframes = (end * setup.fps).round() as usize;
-    let mut progress = Progress::new(nframes, quiet);
+    let mut progress = Progress::new(frame_count(end, setup.fps), quiet);
     let mut t_prev = 0.0;
     run_frames(
         &mut solver,
@@ -203,6 +265,8 @@ pub fn run(spacing: Option<f32>, until: Option<f64>, quiet: bool) -> Result<Sphe
                         sim_peak_pa: c.sim_peak.0,
                         exp_peak_t: c.exp_peak.1,
                         sim_peak_t: c.sim_peak.1,
+                        exp_spikes: c.exp_spikes,
+                        sim_spikes: c.sim_spikes,
                     },
                 );
             }
@@ -214,6 +278,8 @@ pub fn run(spacing: Option<f32>, until: Option<f64>, quiet: bool) -> Result<Sphe
             spacing: format!("{dx}").parse().unwrap_or(dx as f64),
             particles,
             method: setup.params.method.name().into(),
+            density_error: setup.params.correction.density_error,
+            density_diffusion: setup.params.density_diffusion,
             levels,
             pressures,
             volume_change,
@@ -240,6 +306,10 @@ pub struct Comparison {
     pub exp_peak: (f64, f64),
     /// Largest simulated sample in the range, and its time.
     pub sim_peak: (f64, f64),
+    /// [`spikes`] of the measurement.
+    pub exp_spikes: usize,
+    /// [`spikes`] of the simulation.
+    pub sim_spikes: usize,
 }
 
 /// Compare the measured series (`et`, `ev`) with the simulated one (`st`, `sv`); NaN where the
@@ -270,12 +340,20 @@ pub fn compare(et: &[f64], ev: &[f64], st: &[f64], sv: &[f64]) -> Comparison {
                 }
             })
     };
+    let spikes_in_range = |t: &[f64], v: &[f64], peak: f64| {
+        let (t, v): (Vec<f64>, Vec<f64>) =
+            t.iter().zip(v).filter(|(&t, _)| t >= lo && t <= hi).unzip();
+        spikes(&t, &v, peak)
+    };
+    let (exp_peak, sim_peak) = (peak(et, ev), peak(st, sv));
     Comparison {
         rms: mean(|(e, s)| (s - e) * (s - e)).sqrt(),
         exp_mean: mean(|p| p.0),
         sim_mean: mean(|p| p.1),
-        exp_peak: peak(et, ev),
-        sim_peak: peak(st, sv),
+        exp_peak,
+        sim_peak,
+        exp_spikes: spikes_in_range(et, ev, exp_peak.0),
+        sim_spikes: spikes_in_range(st, sv, sim_peak.0),
     }
 }
 
@@ -377,5 +455,41 @@ mod tests {
         assert_eq!((c.exp_mean, c.sim_mean), (2.5, 3.5));
         assert_eq!(c.exp_peak, (4.0, 2.0));
         assert_eq!(c.sim_peak, (5.0, 2.0));
+    }
+
+    #[test]
+    fn one_impact_is_one_spike_and_ringing_is_counted() {
+        let t: Vec<f64> = (0..400).map(|k| k as f64 * 1e-3).collect();
+        // One pulse at 0.1 s, decaying: one rise above half its peak.
+        let pulse: Vec<f64> = t
+            .iter()
+            .map(|&t| {
+                if t < 0.1 {
+                    0.0
+                } else {
+                    10.0 * (-(t - 0.1) / 0.02).exp()
+                }
+            })
+            .collect();
+        assert_eq!(spikes(&t, &pulse, 10.0), 1);
+        // The same pulse ringing at 50 Hz with a slow decay: at 0.1, 0.12, ... a rise above 5
+        // every 0.02 s while the envelope 10 e^{-(t-0.1)/0.1} stays above 5 (to 0.169 s).
+        let ringing: Vec<f64> = t
+            .iter()
+            .map(|&t| {
+                let s = t - 0.1;
+                if s < 0.0 {
+                    0.0
+                } else {
+                    10.0 * (-s / 0.1).exp() * (2.0 * std::f64::consts::PI * 50.0 * s).cos()
+                }
+            })
+            .collect();
+        assert_eq!(spikes(&t, &ringing, 10.0), 4);
+        // A later rise beyond the window is another event, not ringing.
+        let mut two = pulse.clone();
+        two[390] = 9.0;
+        assert_eq!(spikes(&t, &two, 10.0), 1);
+        assert_eq!(spikes(&t, &[0.0; 400], 10.0), 0);
     }
 }

@@ -47,7 +47,7 @@ use crate::sph::params::{Eos, Method, TimeStep};
 use crate::sph::solver::det_sum;
 
 /// The CSV header (the documented columns, in order).
-pub const CSV_HEADER: &str = "method,eos,c,dt,iterations,particles,steps,wall_s_per_sim_s,status,failed_check,failed_time,max_density_error,mean_density_error,volume_drift,hydrostatic_error,front_error,pressure_noise,mean_iterations,cpu_s_per_sim_s,failure_class";
+pub const CSV_HEADER: &str = "method,eos,c,dt,iterations,particles,steps,wall_s_per_sim_s,status,failed_check,failed_time,max_density_error,mean_density_error,volume_drift,hydrostatic_error,front_error,pressure_noise,mean_iterations,cpu_s_per_sim_s,failure_class,density_error,density_diffusion";
 
 /// CPU seconds of the calling thread (Linux `/proc/thread-self/stat`, 10 ms ticks); None
 /// elsewhere.
@@ -73,6 +73,12 @@ pub struct SweepSpec {
     pub dt: Vec<f64>,
     /// Correction iterations (bao2009).
     pub iterations: Vec<u32>,
+    /// `[solver.correction] density_error` β values (bao2009); empty: the scene's.
+    #[serde(default)]
+    pub density_error: Vec<f32>,
+    /// `[physics] density_diffusion` δ values (every method); empty: the scene's.
+    #[serde(default)]
+    pub density_diffusion: Vec<f32>,
     /// Spacing override.
     pub spacing: Option<f32>,
     /// End time override.
@@ -100,6 +106,12 @@ pub struct Config {
     pub dt: f64,
     /// Correction iterations.
     pub iterations: Option<u32>,
+    /// `[solver.correction] density_error` β (bao2009; None: the scene's).
+    #[serde(default)]
+    pub density_error: Option<f32>,
+    /// `[physics] density_diffusion` δ (None: the scene's).
+    #[serde(default)]
+    pub density_diffusion: Option<f32>,
 }
 
 /// One row of `sweep.csv`.
@@ -174,7 +186,33 @@ impl Config {
         if let Some(k) = self.iterations {
             s += &format!(" k{k}");
         }
+        s + &self.density_suffix()
+    }
+
+    /// The chart series: the method, with its density options when the grid sets them
+    /// (`bao2009 β1 δ0.1`).
+    pub fn series(&self) -> String {
+        self.method.name().to_string() + &self.density_suffix()
+    }
+
+    fn density_suffix(&self) -> String {
+        let mut s = String::new();
+        if let Some(b) = self.density_error {
+            s += &format!(" β{b}");
+        }
+        if let Some(d) = self.density_diffusion {
+            s += &format!(" δ{d}");
+        }
         s
+    }
+}
+
+/// `values` as options, or one `None` (the scene's value) when empty.
+fn axis(values: &[f32]) -> Vec<Option<f32>> {
+    if values.is_empty() {
+        vec![None]
+    } else {
+        values.iter().map(|&v| Some(v)).collect()
     }
 }
 
@@ -182,14 +220,32 @@ impl Config {
 pub fn configs(spec: &SweepSpec) -> Vec<Config> {
     let mut out = Vec::new();
     for &method in &spec.methods {
+        let betas = if method == Method::Bao2009 {
+            axis(&spec.density_error)
+        } else {
+            vec![None]
+        };
+        let mut push = |base: Config| {
+            for &density_diffusion in &axis(&spec.density_diffusion) {
+                for &density_error in &betas {
+                    out.push(Config {
+                        density_error,
+                        density_diffusion,
+                        ..base
+                    });
+                }
+            }
+        };
         if method == Method::Iisph {
             for &dt in &spec.dt {
-                out.push(Config {
+                push(Config {
                     method,
                     eos: None,
                     c: None,
                     dt,
                     iterations: None,
+                    density_error: None,
+                    density_diffusion: None,
                 });
             }
             continue;
@@ -203,12 +259,14 @@ pub fn configs(spec: &SweepSpec) -> Vec<Config> {
                         vec![None]
                     };
                     for iterations in its {
-                        out.push(Config {
+                        push(Config {
                             method,
                             eos: Some(eos),
                             c: Some(c),
                             dt,
                             iterations,
+                            density_error: None,
+                            density_diffusion: None,
                         });
                     }
                 }
@@ -238,6 +296,12 @@ pub fn configure_checked(setup: &Setup, cfg: &Config, kappa_check: bool) -> Resu
     p.time_step = TimeStep::Fixed { dt: cfg.dt };
     if let Some(k) = cfg.iterations {
         p.correction.iterations = k;
+    }
+    if let Some(b) = cfg.density_error {
+        p.correction.density_error = b;
+    }
+    if let Some(d) = cfg.density_diffusion {
+        p.density_diffusion = d;
     }
     if kappa_check {
         return s.with_method(cfg.method);
@@ -515,6 +579,8 @@ pub fn csv(rows: &[SweepRow]) -> String {
                 .map(|x| format!("{x:.4}"))
                 .unwrap_or_default(),
             cell(r.failure_class.clone()),
+            cell(c.density_error),
+            cell(c.density_diffusion),
         ];
         out += &fields.join(",");
         out.push('\n');
@@ -588,7 +654,7 @@ pub fn write(dir: &Path, name: &str, kind: ValidateKind, rows: &[SweepRow]) -> R
                 Some(CostPoint {
                     cost: r.cpu_s_per_sim_s.or(r.wall_s_per_sim_s)?,
                     error: get(r)?,
-                    series: r.config.method.name().into(),
+                    series: r.config.series(),
                     label: r.config.label(),
                 })
             })
