@@ -4,12 +4,14 @@
 # speed and a larger artificial viscosity. Writes docs/results/spheric2_variants/NAME.json and
 # prints the table of docs/results/spheric2_variants.md:
 #   scripts/spheric2_variants.sh [SPACING] [UNTIL] > docs/results/spheric2_variants.md
+# With TABLE_ONLY=1 it prints the table from the JSON files already there.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 DX=${1:-0.04}
 UNTIL=${2:-1.0}
 OUT=docs/results/spheric2_variants
 mkdir -p "$OUT"
+if [ -z "${TABLE_ONLY:-}" ]; then
 BIN=${PCSPH:-target/release/pcsph}
 [ -x "$BIN" ] || cargo build --release --quiet
 TMP=$(mktemp -d)
@@ -33,19 +35,22 @@ wait
 run diffusion_c40 --scene "$TMP/c40.toml" --density-error 0 &
 run diffusion_av01 --scene "$TMP/av01.toml" --density-error 0 &
 wait
+fi
 python3 - "$OUT" "$DX" "$UNTIL" <<'PY'
 import json, sys, os
 out, dx, until = sys.argv[1:4]
 rows = [
     ("paper", "the paper's correction (c = 20 m/s, α = 0.02)"),
-    ("diffusion", "+ density diffusion δ = 0.1 (shipped)"),
+    ("diffusion", "+ density diffusion δ = 0.1"),
     ("diffusion_beta05", "+ δ = 0.1, density term β = 0.5"),
-    ("diffusion_beta1", "+ δ = 0.1, density term β = 1"),
+    ("diffusion_beta1", "+ δ = 0.1, density term β = 1 (shipped)"),
     ("diffusion_c40", "δ = 0.1, c = 40 m/s, dt halved"),
     ("diffusion_av01", "δ = 0.1, α = 0.1"),
 ]
-print(f"SPHERIC Test 2, dx = {dx} m, to {until} s, 1 thread per run "
-      f"(`scripts/spheric2_variants.sh {dx} {until}`). Measured P1: peak 11239 Pa at 0.415 s, 1 spike.\n")
+first = json.load(open(os.path.join(out, rows[0][0] + ".json")))["pressures"]["P1"]
+print(f"SPHERIC Test 2, dx = {dx} m, to {until} s, 1 thread per run, two runs at a time "
+      f"(`scripts/spheric2_variants.sh {dx} {until}`). Measured P1: peak {first['exp_peak_pa']:.0f} Pa "
+      f"at {first['exp_peak_t']:.3f} s, {first['exp_spikes']} spike(s) above half of it.\n")
 print("| variant | particles | H1 / H2 / H3 / H4 RMS (m) | P1 RMS (Pa) | P1 peak (Pa) | P1 peak t (s) | P1 spikes | P3 peak (Pa) | ΔV/V | wall s |")
 print("|---|---|---|---|---|---|---|---|---|---|")
 for name, what in rows:

@@ -412,10 +412,23 @@ fn spheric2_item(sizes: &Sizes, dir: &Path) -> Result<(Value, Vec<String>, Vec<M
             )
             .against(format!("measured {:.3} s", p.exp_peak_t)),
         );
+        m.push(
+            metric("P1_peak_pa", "pressure P1: peak (Pa)", p.sim_peak_pa)
+                .against(format!("measured {:.0} Pa", p.exp_peak_pa)),
+        );
+        m.push(
+            metric(
+                "P1_spikes",
+                "pressure P1: rises above half its peak within 0.2 s of the first",
+                p.sim_spikes as f64,
+            )
+            .against(format!("measured {}", p.exp_spikes)),
+        );
     }
     m.push(metric("volume_change", "ΔV/V at the end", rep.volume_change).against("0"));
     let params = json!({ "spacing": sizes.spheric2_spacing, "until": sizes.spheric2_until,
-        "c": r.c, "dt": r.dt, "steps": r.steps });
+        "c": r.c, "dt": r.dt, "steps": r.steps, "density_error": rep.density_error,
+        "density_diffusion": rep.density_diffusion });
     Ok((params, files, m))
 }
 
