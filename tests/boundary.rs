@@ -192,7 +192,7 @@ fn failures_are_classified_and_recorded() {
     }
     assert!(budget.check(&solver).is_ok());
 
-    // sweep.csv: the class is the last column.
+    // sweep.csv: the class in its column.
     let text = sweep::csv(&[
         guard.clone(),
         refused.clone(),
@@ -200,12 +200,15 @@ fn failures_are_classified_and_recorded() {
         fine.clone(),
     ]);
     let lines: Vec<&str> = text.lines().collect();
-    assert!(lines[0].ends_with(",failure_class"), "{}", lines[0]);
-    let last: Vec<&str> = lines[1..]
+    let column = lines[0]
+        .split(',')
+        .position(|h| h == "failure_class")
+        .unwrap_or_else(|| panic!("no failure_class column: {}", lines[0]));
+    let classes: Vec<&str> = lines[1..]
         .iter()
-        .map(|l| l.rsplit(',').next().unwrap())
+        .map(|l| l.split(',').nth(column).unwrap())
         .collect();
-    assert_eq!(last, ["accuracy_limit", "kappa_refused", "blow_up", ""]);
+    assert_eq!(classes, ["accuracy_limit", "kappa_refused", "blow_up", ""]);
 
     // run.json of a run the density guard stopped.
     let dir = tempfile::tempdir().unwrap();
@@ -262,7 +265,7 @@ fn failures_are_classified_and_recorded() {
     assert!(trials
         .lines()
         .skip(1)
-        .any(|l| l.ends_with(",accuracy_limit")));
+        .any(|l| l.split(',').any(|cell| cell == "accuracy_limit")));
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("boundary.json")).unwrap()).unwrap();
     assert_eq!(

@@ -70,8 +70,11 @@ fn coarse_spheric2_hits_the_box_when_the_experiment_does() {
             );
         }
     }
+    // The scene's pressure options: the density term and density diffusion.
+    assert_eq!(json["density_error"], 1.0);
+    assert!((json["density_diffusion"].as_f64().unwrap() - 0.1).abs() < 1e-6);
     // The measured P1 passes 1 kPa at 0.394 s (peak 11.2 kPa at 0.415 s). Measured here: the
-    // simulated P1 passes 1 kPa at 0.440 s, 0.046 s late (the box is 2.7 particles wide at
+    // simulated P1 passes 1 kPa at 0.435 s, 0.041 s late (the box is 2.7 particles wide at
     // this spacing). Within 0.06 s of the experiment.
     let exp = spheric2_pressure();
     let exp_onset = onset(&exp.times, exp.column("P1").unwrap(), 1000.0).unwrap();
@@ -88,7 +91,7 @@ fn coarse_spheric2_hits_the_box_when_the_experiment_does() {
         .iter()
         .all(|&p| p == 0.0));
     // H4: the water at rest (measured here 0.5400 m at t = 0: 9 layers of 0.06 m fit in the
-    // 0.55 m column), falling to 0.391 m at 0.6 s (experiment: 0.396 m); RMS measured 0.003 m.
+    // 0.55 m column), falling to 0.389 m at 0.6 s (experiment: 0.396 m); RMS measured 0.003 m.
     let h4 = run.sim.column("H4").unwrap();
     println!(
         "H4: {:.4} m at 0, {:.4} m at {} s",
