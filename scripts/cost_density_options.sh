@@ -1,0 +1,27 @@
+#!/bin/bash
+# The wet-bed preview (9,540 particles, to 0.72 s) with the shipped pressure options (density
+# term β = 1, diffusion δ = 0.1) and with the paper's correction alone, side by side: both runs
+# at once, one thread each, with their CPU seconds.
+#   scripts/cost_density_options.sh > docs/results/cost_density_options.txt
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BIN=${PCSPH:-target/release/pcsph}
+[ -x "$BIN" ] || cargo build --release --quiet
+TMP=$(mktemp -d)
+trap 'rm -rf "$TMP"' EXIT
+sed 's/^density_diffusion = 0.1/density_diffusion = 0.0/; s/^density_error = 1.0/density_error = 0.0/' scenes/wetbed.toml > "$TMP/wetbed_paper.toml"
+grep -q '^density_error = 0.0' "$TMP/wetbed_paper.toml" && grep -q '^density_diffusion = 0.0' "$TMP/wetbed_paper.toml"
+shot() {
+  /usr/bin/time -f "cpu_user_s %U cpu_sys_s %S wall_s %e" "$BIN" --threads 1 bench --shot "$1" --preview > "$2" 2>&1
+}
+shot "$TMP/wetbed_paper.toml" "$TMP/paper.txt" &
+shot scenes/wetbed.toml "$TMP/shipped.txt" &
+wait
+echo "# $(date -u +%F), commit $(git rev-parse --short HEAD), $(nproc) cores"
+echo "## the paper's correction alone (density_error = 0, density_diffusion = 0)"
+cat "$TMP/paper.txt"
+echo "## shipped (density_error = 1, density_diffusion = 0.1)"
+cat "$TMP/shipped.txt"
+cpu() { awk '/^cpu_user_s/ {print $2 + $4}' "$1"; }
+awk -v a="$(cpu "$TMP/paper.txt")" -v b="$(cpu "$TMP/shipped.txt")" \
+  'BEGIN { printf "CPU seconds: paper %.2f, shipped %.2f, ratio %.3f\n", a, b, b / a }'
