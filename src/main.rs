@@ -43,7 +43,20 @@ enum Cmd {
     Bench(cli::bench::BenchArgs),
 }
 
+/// A reader that closes the pipe early (`pcsph validate ... | head`) ends the output quietly, as
+/// Unix tools do, instead of a panic at the next print.
+#[cfg(unix)]
+fn restore_default_sigpipe() {
+    // SAFETY: called first thing in main, before any other thread exists; SIG_DFL is a valid
+    // disposition for SIGPIPE.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn main() {
+    #[cfg(unix)]
+    restore_default_sigpipe();
     let args = Cli::parse();
     if let Some(n) = args.threads {
         if n == 0 {
