@@ -1,31 +1,47 @@
-//! Surface tension as the exact gradient of a discrete surface energy: the energy of the
-//! normalised colour gradient, in the spirit of He, Wang, Zhang, Liu & Wang (2014), who take
-//! the surface energy from |∇c|² so that the force is its derivative.
+//! Surface tension as the exact gradient of a discrete surface energy: σ times the area that
+//! the colour gradient measures, so that the force is the energy's derivative (in the spirit of
+//! He, Wang, Zhang, Liu & Wang 2014, who take the surface energy from the colour gradient).
 //!
 //! Per particle, with the kernel sums (j over neighbours, i itself included in d_i)
-//! `d_i = Σ_j W_ij` (number density, 1/m^d) and `g_i = Σ_j ∇_i W_ij`, the normal is the
-//! Shepard-normalised colour gradient `n_i = g_i / d_i` and the particle's volume `1/d_i`. The
-//! energy is
+//! `d_i = V0 Σ_j W_ij` (≈ 1 in the bulk, ≈ ½ on a face) and `g_i = V0 Σ_j ∇_i W_ij` (1/m, the
+//! colour gradient, pointing into the fluid), V0 = m/ρ0, the energy is
 //!
-//! `E = (k/2) Σ_i |n_i|² / d_i = (k/2) Σ_i |g_i|² / d_i³ ≈ (k/2) ∫ |n|² dV`.
+//! `E = k Σ_i φ(|g_i|) / d_i + k_core Σ_pairs w(r_ij)`, `φ(s) = √(s² + ε²) − ε`.
 //!
-//! In the bulk n = 0, so the bulk holds no energy and feels no force (no virial, no cohesive
-//! pressure); n and the volume 1/d are unchanged by a uniform compression, so E is σ × area
-//! for a fixed k, with σ = (k/2) ∫|n|² dz across the surface. That integral, for the cubic
-//! spline at the run's h/dx, is summed on the lattice's flat face ([`flat_face_integral`]), so
-//! `k = 2σ / ∫|n|² dz`; the static ball (unit test) checks the Laplace jump it gives.
+//! * `Σ_i V0 |g_i| / d_i` is `∫ |∇c| dV` with each particle's volume V0/d_i. By the co-area
+//!   formula that is the interface's area times the colour's jump, whatever the interface's
+//!   width: the energy is homogeneous of degree one in the gradient, so spreading the surface
+//!   over more particles does not lower it. (The earlier form of this model,
+//!   `Σ |g|² / d³`, fell as 1/width, and the drop lowered it that way instead of by rounding
+//!   off; its 1/d³ also made the cube's corners 10× stiffer than its faces.)
+//! * `k = σ V0 / I`, with I = `Σ φ(|g|) dx / d` summed through the layers of the lattice's flat
+//!   face ([`flat_face_integral`]; 0.57 in 2D at h = 1.3 dx).
+//! * ε = [`EPSILON_H`]/h rounds |g| off in the bulk, where g is only the lattice's disorder
+//!   (|g| h ≈ 0.01–0.05, against 0.59 in a flat face's outer layer and 0.06–0.07 in the next):
+//!   φ is smooth there, and the normal `u = g/√(|g|² + ε²)` fades to 0 instead of being a unit
+//!   vector of noise.
+//! * The core `w(r) = (1 − r/r_c)³` for r < r_c = [`CORE_REACH`] dx, with
+//!   `k_core = `[`CORE_STIFFNESS`]` k/h`: zero on the lattice, it stops the pairing of
+//!   particles that the colour energy otherwise drives (a merged pair raises d and so lowers
+//!   |g|/d), against which the cubic spline's pressure force, zero at r = 0, does not push back.
 //!
-//! The force is `F_k = −∂E/∂x_k`. With `a_i = g_i/d_i³`, `b_i = (3/2)|g_i|²/d_i⁴` and the
-//! kernel's Hessian H_kj = ∇∇W(x_k − x_j) (even in x_kj, while ∇W is odd):
+//! The force is `F_k = −∂E/∂x_k`. With `a_i = u_i/d_i`, `b_i = φ(|g_i|)/d_i²`, the kernel's
+//! Hessian H_kj = ∇∇W(x_k − x_j) (even in x_kj, while ∇W is odd),
+//! `∂g_i/∂x_k = V0 (δ_ik Σ_j H_ij − H_ik)` and `∂d_i/∂x_k = V0 (δ_ik Σ_j ∇_k W_kj + ∇_k W_ki)`:
 //!
-//! `F_k = −k Σ_j [ H_kj (a_k − a_j) − (b_k + b_j) ∇_k W_kj ]`.
+//! `F_k = −k V0 Σ_j [ H_kj (a_k − a_j) − (b_k + b_j) ∇_k W_kj ] − k_core Σ_j w'(r_kj) x̂_kj`.
 //!
 //! Each pair's term is antisymmetric, so the forces sum to zero; E does not change under a
 //! rotation, so neither does the angular momentum. The H term is the energy-consistent form of
 //! Akinci et al.'s (2013) curvature force `−γ m (n_k − n_j)` (there with the identity in place
-//! of H, which is no energy's gradient); the b term, a negative pressure ∝ |n|² in the surface
-//! layer, is the tangential tension. Two gathers over the neighbour lists, so the result does
-//! not depend on the thread count.
+//! of H, which is no energy's gradient). In the bulk u ≈ 0 and d ≈ 1: no bulk pressure or
+//! virial. Two gathers over the neighbour lists, so the result does not depend on the thread
+//! count.
+//!
+//! What it does not yet do (docs/surface_tension.md): on a flat lattice face the energy's
+//! derivative by each layer's normal position is not zero (≈ σ/dx per layer, outward on the
+//! second layer and inward on the third and fourth), so the surface layers stretch apart, the
+//! drop's interior goes into tension and the discrete energy falls below σ × the sphere's area.
 
 use glam::Vec3A;
 use rayon::prelude::*;
@@ -34,21 +50,34 @@ use super::solver::det_sum;
 use super::terms::PairCtx;
 use crate::kernel::CubicSpline;
 
-/// Lower bound on d̂ = V0 Σ_j W_ij in the energy: a flat surface has d̂ ≈ 0.5, a cube's edge
-/// and corner 0.3–0.4 and less (as [`super::surface_tension::SHEPARD_FLOOR`] for the colour);
-/// a sparser particle's volume 1/d̂, and with it its energy share, is not let grow further.
-pub const DENSITY_FLOOR: f32 = 0.3;
+/// ε h: where |g| h is well below this, the energy is a smooth quadratic in g and the normal
+/// fades to 0.
+pub const EPSILON_H: f32 = 0.05;
 
-/// Per-particle sums of the first gather, in units of the particle volume V0 = m/ρ0 (the
-/// sums d and g scaled by V0, ĝ = V0 g and d̂ = V0 d ≈ 1 in the bulk; d⁴ itself overflows f32
-/// in 3D).
+/// The core's stiffness k_core h / k. Without the core the 3D cube at 0.5 mm tripped the
+/// density guard at t = 0.085 s; with 2 it runs (docs/surface_tension.md).
+pub const CORE_STIFFNESS: f32 = 2.0;
+/// The core's reach r_c / dx: inside the lattice's nearest-neighbour distance, so that the
+/// core holds no energy on the lattice.
+pub const CORE_REACH: f32 = 0.75;
+
+/// The repulsive core `w(r) = (1 − r/r_c)³` (r < r_c) and −dw/dr.
+fn core(r: f32, rc: f32) -> (f32, f32) {
+    if r >= rc {
+        return (0.0, 0.0);
+    }
+    let t = 1.0 - r / rc;
+    (t * t * t, 3.0 * t * t / rc)
+}
+
+/// Per-particle results of the first gather.
 #[derive(Debug, Clone, Default)]
 pub struct EnergyScratch {
-    /// â_i = ĝ_i / d̂_i³ = a_i / V0².
+    /// a_i = u_i / d_i, with the rounded-off normal u_i = g_i / √(|g_i|² + ε²) (|u| < 1).
     pub a: Vec<Vec3A>,
-    /// b̂_i = (3/2)|ĝ_i|² / d̂_i⁴ = b_i / V0².
+    /// b_i = φ(|g_i|) / d_i² (1/m).
     pub b: Vec<f32>,
-    /// |ĝ_i|² / d̂_i³: particle i's share of E/(k V0/2).
+    /// φ(|g_i|) / d_i (1/m): particle i's share of E/k.
     pub share: Vec<f32>,
 }
 
@@ -60,22 +89,30 @@ impl EnergyScratch {
     }
 }
 
-/// `∫ |n|² dz` across a flat free surface of the lattice (1/m): the sum over the lattice's
-/// layers parallel to a face, `Σ_layers |n_l|² / (d_l dx^(d−1))`, each layer's particles
-/// carrying the area dx^(d−1) and the volume 1/d_l.
+/// φ(s) = √(s² + ε²) − ε and the normal's scale 1/√(s² + ε²), for s² = `s2`.
+fn rounded_norm(s2: f32, eps: f32) -> (f32, f32) {
+    let root = (s2 + eps * eps).sqrt();
+    // s²/(root + ε) = root − ε without the cancellation at small s.
+    (s2 / (root + eps), 1.0 / root)
+}
+
+/// I = Σ_layers φ(|g_l|) dx across a flat free surface of the lattice (dimensionless, ≈ ½):
+/// the sum over the lattice's layers parallel to a face, each layer's particles carrying the
+/// area dx^(d−1) and the volume dx^d.
 pub fn flat_face_integral(kernel: &CubicSpline, dx: f32) -> f64 {
     let dim = kernel.dim();
     let reach = (kernel.support() / dx).ceil() as i32;
     let zr = if dim == 3 { reach } else { 0 };
+    let v0 = (dx as f64).powi(dim as i32);
+    let eps = EPSILON_H / kernel.h();
     let mut total = 0.0f64;
     // Layer l lies l spacings inside; the half space is the layers at depth ≥ 0, along y.
     for l in 0..=reach {
-        let (mut d, mut g) = (kernel.w(0.0) as f64, 0.0f64);
+        let (mut g, mut d) = (0.0f64, kernel.w(0.0) as f64);
         for z in -zr..=zr {
             for y in -reach..=reach {
                 for x in -reach..=reach {
-                    let depth = l + y;
-                    if depth < 0 || (x, y, z) == (0, 0, 0) {
+                    if l + y < 0 || (x, y, z) == (0, 0, 0) {
                         continue;
                     }
                     let r = Vec3A::new(x as f32, y as f32, z as f32) * dx;
@@ -85,25 +122,36 @@ pub fn flat_face_integral(kernel: &CubicSpline, dx: f32) -> f64 {
                 }
             }
         }
-        total += g * g / (d * d * d);
+        let g = (v0 * g) as f32;
+        total += rounded_norm(g * g, eps).0 as f64 / (v0 * d) * dx as f64;
     }
-    total / (dx as f64).powi(dim as i32 - 1)
+    total
 }
 
-/// The energy model for one run: k and the kernel.
+/// The energy model for one run: k, ε and the kernel.
 #[derive(Debug, Clone, Copy)]
 pub struct SurfaceEnergy {
-    /// Stiffness k (N): σ = (k/2) ∫|n|² dz.
+    /// k = σ V0 / I (J m): E = k Σ φ(|g|).
     pub k: f32,
+    eps: f32,
+    v0: f32,
+    /// Repulsive core: k_core / k (1/m) and its reach r_c (m).
+    core_ratio: f32,
+    rc: f32,
     kernel: CubicSpline,
 }
 
 impl SurfaceEnergy {
-    /// The model that gives surface tension `sigma` (N/m) on a lattice of spacing `dx`.
-    pub fn new(sigma: f32, kernel: CubicSpline, dx: f32) -> Self {
-        let k = 2.0 * sigma as f64 / flat_face_integral(&kernel, dx);
+    /// The model that gives surface tension `sigma` (N/m) for particles of volume `v0` on a
+    /// lattice of spacing `dx`.
+    pub fn new(sigma: f32, kernel: CubicSpline, dx: f32, v0: f32) -> Self {
+        let k = sigma as f64 * v0 as f64 / flat_face_integral(&kernel, dx);
         SurfaceEnergy {
             k: k as f32,
+            eps: EPSILON_H / kernel.h(),
+            core_ratio: CORE_STIFFNESS / kernel.h(),
+            rc: CORE_REACH * dx,
+            v0,
             kernel,
         }
     }
@@ -111,12 +159,11 @@ impl SurfaceEnergy {
     /// First gather: a, b and the energy shares of every particle.
     pub fn gather(&self, ctx: &PairCtx, s: &mut EnergyScratch) {
         let n = ctx.x.len();
-        let v0 = ctx.params.mass / ctx.params.rest_density;
         let w0 = self.kernel.w(0.0);
         let mut sums = vec![(Vec3A::ZERO, 0.0f32, 0.0f32); n];
         sums.par_iter_mut().enumerate().for_each(|(i, out)| {
             let xi = ctx.x[i];
-            let (mut g, mut d) = (Vec3A::ZERO, w0);
+            let (mut g, mut d, mut c) = (Vec3A::ZERO, w0, 0.0f32);
             // F_ij from r here rather than the list's: E is then a function of the positions
             // alone, whatever state the list's factors are in.
             for &j in ctx.nl.of(i).j {
@@ -124,34 +171,26 @@ impl SurfaceEnergy {
                 let r = xij.length();
                 g += self.kernel.grad_factor(r) * xij;
                 d += self.kernel.w(r);
+                c += core(r, self.rc).0;
             }
-            let (g, d) = (v0 * g, v0 * d);
-            let g2 = g.length_squared();
-            // Below the floor the volume 1/d̂ stops growing: E = |ĝ|²/floor³ there, whose
-            // derivative has no d term (b = 0). Continuous in the positions.
-            let (d, bd) = if d > DENSITY_FLOOR {
-                (d, 1.0)
-            } else {
-                (DENSITY_FLOOR, 0.0)
-            };
-            let d3 = d * d * d;
-            *out = (g / d3, bd * 1.5 * g2 / (d3 * d), g2 / d3);
+            let (g, d) = (self.v0 * g, self.v0 * d);
+            let (phi, scale) = rounded_norm(g.length_squared(), self.eps);
+            *out = (g * (scale / d), phi / (d * d), phi / d + 0.5 * self.core_ratio * c);
         });
         s.a = sums.iter().map(|t| t.0).collect();
         s.b = sums.iter().map(|t| t.1).collect();
         s.share = sums.iter().map(|t| t.2).collect();
     }
 
-    /// The energy E (J) of the last [`SurfaceEnergy::gather`] for particle volume `v0`.
-    pub fn energy(&self, s: &EnergyScratch, v0: f32) -> f64 {
-        0.5 * self.k as f64 * v0 as f64 * det_sum(s.share.len(), |i| s.share[i] as f64)
+    /// The energy E (J) of the last [`SurfaceEnergy::gather`].
+    pub fn energy(&self, s: &EnergyScratch) -> f64 {
+        self.k as f64 * det_sum(s.share.len(), |i| s.share[i] as f64)
     }
 
     /// Add `F_k / m` to `acc` (runs [`SurfaceEnergy::gather`] first).
     pub fn add_acceleration(&self, ctx: &PairCtx, s: &mut EnergyScratch, acc: &mut [Vec3A]) {
         self.gather(ctx, s);
-        let v0 = ctx.params.mass / ctx.params.rest_density;
-        let scale = self.k * v0 * v0 / ctx.params.mass;
+        let scale = self.k * self.v0 / ctx.params.mass;
         let (a, b) = (&s.a, &s.b);
         acc.par_iter_mut().enumerate().for_each(|(k, out)| {
             let xk = ctx.x[k];
@@ -162,6 +201,10 @@ impl SurfaceEnergy {
                 let r = xkj.length();
                 let fkj = self.kernel.grad_factor(r);
                 f += self.kernel.hessian_dot(xkj, r, a[k] - a[j]) - ((b[k] + b[j]) * fkj) * xkj;
+                let push = core(r, self.rc).1;
+                if push > 0.0 {
+                    f -= (self.core_ratio / self.v0 * push / r.max(1e-30)) * xkj;
+                }
             }
             *out -= scale * f;
         });
@@ -185,7 +228,8 @@ mod tests {
                 let g = (i as f32 * 0.414_213).fract() - 0.5;
                 *p += Vec3A::new(h, g, if dim == 3 { h * g } else { 0.0 }) * (0.2 * dx);
             }
-            let model = SurfaceEnergy::new(0.0728, ball.kernel, dx);
+            let v0 = ball.params.mass / ball.params.rest_density;
+            let model = SurfaceEnergy::new(0.0728, ball.kernel, dx, v0);
             let mut s = EnergyScratch::default();
             let mut acc = vec![Vec3A::ZERO; ball.x.len()];
             model.add_acceleration(&ball.ctx(), &mut s, &mut acc);
@@ -194,6 +238,10 @@ mod tests {
             let net = acc.iter().fold(Vec3A::ZERO, |s, a| s + *a);
             let total = acc.iter().map(|a| a.length()).sum::<f32>();
             assert!(net.length() < 1e-5 * total, "{dim}D: net {net} of {total}");
+            // E is unchanged by a rotation, so the forces have no net torque either.
+            let torque = ball.x.iter().zip(&acc).fold(Vec3A::ZERO, |s, (x, a)| s + x.cross(*a));
+            let arm = ball.x.iter().zip(&acc).map(|(x, a)| x.length() * a.length()).sum::<f32>();
+            assert!(torque.length() < 1e-5 * arm, "{dim}D: torque {torque} of {arm}");
             let e = 1e-3 * dx;
             for i in [0, ball.x.len() / 2, ball.x.len() - 1] {
                 for axis in 0..dim {
@@ -203,7 +251,7 @@ mod tests {
                         let mut s = EnergyScratch::default();
                         model.gather(&ball.ctx(), &mut s);
                         ball.x[i] = keep;
-                        model.energy(&s, m / ball.params.rest_density)
+                        model.energy(&s)
                     };
                     let fd = -(energy_at(e) - energy_at(-e)) / (2.0 * e as f64);
                     let f = (m * acc[i][axis]) as f64;

@@ -61,10 +61,10 @@ pub enum Model {
     /// energy-consistent, but on the particle lattice its bulk virial is not zero and the
     /// static ball holds 8–21× Laplace's jump (docs/surface_tension.md).
     PairPotential,
-    /// The gradient of the colour-gradient energy ([`SurfaceEnergy`]): momentum- and
-    /// energy-consistent, no bulk pressure; but the energy has no term that holds the
-    /// interface's width, and a drop lowers it by spreading its surface
-    /// (docs/surface_tension.md).
+    /// The gradient of a colour-gradient area energy σ ∫|∇c| dV ([`SurfaceEnergy`]):
+    /// momentum- and energy-consistent, no bulk pressure, runs the cube without injecting
+    /// energy; but its discrete energy is lowered by stretching the surface layers apart, and
+    /// the drop's interior ends in tension (docs/surface_tension.md).
     SurfaceEnergy,
 }
 
@@ -114,7 +114,8 @@ pub fn add_model_acceleration(
 
 /// The [`SurfaceEnergy`] of a run with surface tension `sigma` on `kernel`.
 pub fn surface_energy(sigma: f32, ctx: &PairCtx, kernel: &CubicSpline) -> SurfaceEnergy {
-    SurfaceEnergy::new(sigma, *kernel, ctx.params.spacing)
+    let p = ctx.params;
+    SurfaceEnergy::new(sigma, *kernel, p.spacing, p.mass / p.rest_density)
 }
 
 /// The [`PairPotential`] of a run with surface tension `sigma` on `kernel`'s support.
@@ -521,11 +522,12 @@ pub(crate) mod tests {
         );
     }
 
-    /// The energy-based models on the same ball (R = 8 dx). Measured: the colour-gradient
-    /// energy holds 1.86× Laplace's jump (R = 6, 8, 10 dx: 1.97, 1.86, 1.78×; in 2D at 8, 12,
-    /// 20 dx: 1.60, 1.69, 1.58×), although its stiffness is summed exactly on the lattice's flat
-    /// face; the pair potential holds 11.6× (R = 6, 8, 10 dx: 9.0, 11.6, 14.2×), nearly the
-    /// same 1,000–1,100 Pa at every radius: the lattice's bulk virial, which the continuum
+    /// The energy-based models on the same ball (R = 8 dx). Measured: the colour-gradient area
+    /// energy holds 1.225× Laplace's jump (R = 6, 8, 10 dx: 1.243, 1.225, 1.217×; in 2D at 8,
+    /// 12, 20 dx: 1.201, 1.213, 1.190×; the colour field on the same balls 1.056, 0.995, 0.974×
+    /// and 1.066, 1.039, 1.163×), although its stiffness is summed exactly on the lattice's
+    /// flat face; the pair potential holds 11.6× (R = 6, 8, 10 dx: 9.0, 11.6, 14.2×), nearly
+    /// the same 1,000–1,100 Pa at every radius: the lattice's bulk virial, which the continuum
     /// offset does not cancel (docs/surface_tension.md).
     #[test]
     fn energy_models_on_a_ball_measured() {
@@ -533,7 +535,7 @@ pub(crate) mod tests {
         let exact = ball.laplace(0.0728);
         let energy = ball.model_jump(Model::SurfaceEnergy, 0.0728) / exact;
         assert!(
-            energy > 1.80 && energy < 1.92,
+            energy > 1.20 && energy < 1.25,
             "surface energy: {energy}× Laplace"
         );
         let pair = ball.model_jump(Model::PairPotential, 0.0728) / exact;

@@ -311,7 +311,7 @@ fn surface_energy_now(s: &Solver, model: Model, colour_area: (f64, f64)) -> f64 
             let e = surface_energy(sigma, &ctx, &s.kernel);
             let mut sc = Default::default();
             e.gather(&ctx, &mut sc);
-            e.energy(&sc, s.params.mass / s.params.rest_density)
+            e.energy(&sc)
         }
         Model::PairPotential => pair_potential(sigma, &ctx, &s.kernel).energy(&ctx),
         Model::ColourField => {
