@@ -175,7 +175,11 @@ impl SurfaceEnergy {
             }
             let (g, d) = (self.v0 * g, self.v0 * d);
             let (phi, scale) = rounded_norm(g.length_squared(), self.eps);
-            *out = (g * (scale / d), phi / (d * d), phi / d + 0.5 * self.core_ratio * c);
+            *out = (
+                g * (scale / d),
+                phi / (d * d),
+                phi / d + 0.5 * self.core_ratio * c,
+            );
         });
         s.a = sums.iter().map(|t| t.0).collect();
         s.b = sums.iter().map(|t| t.1).collect();
@@ -239,9 +243,21 @@ mod tests {
             let total = acc.iter().map(|a| a.length()).sum::<f32>();
             assert!(net.length() < 1e-5 * total, "{dim}D: net {net} of {total}");
             // E is unchanged by a rotation, so the forces have no net torque either.
-            let torque = ball.x.iter().zip(&acc).fold(Vec3A::ZERO, |s, (x, a)| s + x.cross(*a));
-            let arm = ball.x.iter().zip(&acc).map(|(x, a)| x.length() * a.length()).sum::<f32>();
-            assert!(torque.length() < 1e-5 * arm, "{dim}D: torque {torque} of {arm}");
+            let torque = ball
+                .x
+                .iter()
+                .zip(&acc)
+                .fold(Vec3A::ZERO, |s, (x, a)| s + x.cross(*a));
+            let arm = ball
+                .x
+                .iter()
+                .zip(&acc)
+                .map(|(x, a)| x.length() * a.length())
+                .sum::<f32>();
+            assert!(
+                torque.length() < 1e-5 * arm,
+                "{dim}D: torque {torque} of {arm}"
+            );
             let e = 1e-3 * dx;
             for i in [0, ball.x.len() / 2, ball.x.len() - 1] {
                 for axis in 0..dim {

@@ -564,4 +564,43 @@ mod tests {
         let ys: Vec<f64> = ts.iter().map(|t| (40.0 * t).sin()).collect();
         assert!(settling(&ts, &ys, 0.1).1.is_nan());
     }
+
+    /// The 2D square (625 particles, the paper's spacing and step) under the surface-energy
+    /// model to 0.15 s, about 2 s of one core. Measured (commit of this test): no particle
+    /// lost; energy injected 5.9e-8 J/m (0.04 % of σΔA = 1.66e-4 J/m; the target 1 % is met);
+    /// l = 4 period +10.2 % against Lamb's; the model's energy from 1.418e-3 to 9.17e-4 J/m,
+    /// 0.71 of the circle's σ 2πR = 1.29e-3 J/m; inside pressure −27.5 Pa against σ/R =
+    /// +25.8 Pa (rel. error −2.07): the interior ends in tension (docs/surface_tension.md).
+    /// The last two are the model's known gap, asserted at their measured values.
+    #[test]
+    fn the_surface_energy_square_keeps_its_particles_and_injects_no_energy() {
+        let opts = DropOptions {
+            dim: Some(2),
+            model: Some(Model::SurfaceEnergy),
+            until: Some(0.15),
+            ..Default::default()
+        };
+        let rep = run(&opts).unwrap().report;
+        assert_eq!(rep.particles_lost, 0);
+        let injected = rep.energy_injected_j / rep.releasable_surface_energy_j;
+        assert!(injected < 0.01, "energy injected: {injected:.4} of σΔA");
+        assert!(
+            rep.l4_period_rel_error.abs() < 0.15,
+            "l = 4 period error {}",
+            rep.l4_period_rel_error
+        );
+        let circle = 0.0728 * 2.0 * std::f64::consts::PI * (25e-6f64 / std::f64::consts::PI).sqrt();
+        let end = rep.surface_energy_end_j / circle;
+        assert!(
+            rep.surface_energy_end_j < rep.surface_energy_start_j && end > 0.65 && end < 0.77,
+            "surface energy {:.3e} -> {:.3e} J/m ({end:.3} of the circle's)",
+            rep.surface_energy_start_j,
+            rep.surface_energy_end_j
+        );
+        assert!(
+            rep.laplace_rel_error > -2.3 && rep.laplace_rel_error < -1.8,
+            "Laplace rel. error {}",
+            rep.laplace_rel_error
+        );
+    }
 }
