@@ -251,10 +251,12 @@ fn time_export(setup: &Setup, solver: &Solver) -> Result<ExportTimes> {
 }
 
 fn write_timed(setup: &Setup, solver: &Solver, dir: &Path) -> Result<ExportTimes> {
-    let fields: Vec<String> = ["velocity", "pressure", "density"]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+    use crate::export::spec::OutputField;
+    let fields = [
+        OutputField::Velocity,
+        OutputField::Pressure,
+        OutputField::Density,
+    ];
     let view = FrameView {
         index: 0,
         time: solver.time,
@@ -287,7 +289,7 @@ fn write_timed(setup: &Setup, solver: &Solver, dir: &Path) -> Result<ExportTimes
 /// written pressure includes the correction loop's δp), else ρ0 (frames carry only the fields
 /// a scene asked for); the lists are rebuilt for the new state.
 fn load_frame_state(solver: &mut Solver, file: &Path) -> Result<()> {
-    let frame = crate::export::check::read_frame(file)?;
+    let frame = crate::run_dir::read_frame(file)?;
     let n = frame.positions.len();
     let Some(FieldValues::Vector(v)) = frame.field("velocity") else {
         return Err(Error::input(

@@ -7,6 +7,9 @@
 //! atomically after the frame's files and `run.json`, so it never names a frame that is not on
 //! disk.
 //!
+//! This module encodes and decodes the file only; [`crate::run_dir::resume`] cuts a run
+//! directory back to its checkpoint.
+//!
 //! Every run re-sorts its particles and rebuilds its neighbour lists right after writing a
 //! checkpoint, and a resumed run does the same after loading it: so a resumed run goes on bit
 //! for bit as the uninterrupted one.
@@ -144,128 +147,6 @@ pub fn read(path: &Path) -> Result<Checkpoint> {
         return Err(bad("non-finite positions, velocities or densities".into()));
     }
     Ok(Checkpoint { header, particles })
-}
-
-/// Where a resumed run picks up.
-#[derive(Debug)]
-pub struct Resumed {
-    /// `run.json` with the records of the frames after the checkpoint dropped.
-    pub manifest: crate::export::manifest::RunManifest,
-    /// The first frame still to write.
-    pub next_frame: usize,
-    /// Wall-clock seconds the run had taken before.
-    pub wall_s: f64,
-}
-
-/// Continue the run in `out`: check that it was made from `setup` at its spacing, load
-/// `checkpoint.bin` into `solver`, and remove what was written after the checkpoint (frame
-/// files, their `run.json` records, `stats.csv` and `probes.csv` rows).
-pub fn resume(out: &Path, setup: &crate::scene::Setup, solver: &mut Solver) -> Result<Resumed> {
-    let afresh = "start the run afresh without --resume";
-    let manifest_path = out.join("run.json");
-    if !manifest_path.exists() {
-        return Err(Error::input(
-            out,
-            "run.json",
-            "no run to resume in this directory",
-            afresh,
-        ));
-    }
-    let mut manifest = crate::export::check::read_manifest(out)?;
-    if manifest.scene != setup.text {
-        return Err(Error::input(
-            &manifest_path,
-            "scene",
-            format!(
-                "the run was made from another scene text than {}",
-                setup.path.display()
-            ),
-            format!(
-                "resume with the scene file it was started from ({}), or {afresh}",
-                manifest.scene_file
-            ),
-        ));
-    }
-    let cp_path = out.join("checkpoint.bin");
-    if !cp_path.exists() {
-        return Err(Error::input(
-            out,
-            "checkpoint.bin",
-            "the run left no checkpoint (it was written by an older pcsph, or stopped before its first frame)",
-            afresh,
-        ));
-    }
-    let cp = read(&cp_path)?;
-    let h = &cp.header;
-    if h.spacing != setup.params.spacing {
-        return Err(Error::input(
-            &cp_path,
-            "spacing",
-            format!(
-                "the run has spacing {} m, this one {} m",
-                h.spacing, setup.params.spacing
-            ),
-            "give the same --spacing / --preview as the run was started with",
-        ));
-    }
-    manifest.frames.retain(|f| f.index <= h.frame);
-    if manifest.frames.last().map(|f| f.index) != Some(h.frame) {
-        return Err(Error::input(
-            &manifest_path,
-            "frames",
-            format!("has no record of the checkpoint's frame {}", h.frame),
-            afresh,
-        ));
-    }
-    manifest.status = "running".into();
-    manifest.failure = None;
-    remove_frames_after(out, h.frame)?;
-    truncate_stats(&out.join("stats.csv"), h.counters.steps)?;
-    if manifest.probes.is_some() {
-        crate::probes::table::keep_rows_until(&out.join(crate::probes::FILE), h.counters.time)?;
-    }
-    solver.restore(cp.particles, h.counters);
-    Ok(Resumed {
-        manifest,
-        next_frame: h.frame + 1,
-        wall_s: h.wall_s,
-    })
-}
-
-/// Delete `frame_NNNNN.*` files numbered above `last` in the frame directories.
-fn remove_frames_after(out: &Path, last: usize) -> Result<()> {
-    for sub in ["vtk", "ply", "pov", "png"] {
-        let dir = out.join(sub);
-        let Ok(entries) = std::fs::read_dir(&dir) else {
-            continue;
-        };
-        for e in entries.flatten() {
-            let name = e.file_name().to_string_lossy().into_owned();
-            let index = name
-                .strip_prefix("frame_")
-                .and_then(|r| r.split('.').next())
-                .and_then(|n| n.parse::<usize>().ok());
-            if index.is_some_and(|i| i > last) {
-                std::fs::remove_file(e.path()).map_err(|err| Error::io(e.path(), err))?;
-            }
-        }
-    }
-    Ok(())
-}
-
-/// Keep the header and the rows of steps up to `steps` (a step is the first column).
-fn truncate_stats(path: &Path, steps: u64) -> Result<()> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    let mut kept = String::with_capacity(text.len());
-    for (i, line) in text.lines().enumerate() {
-        let step = line.split(',').next().and_then(|s| s.parse::<u64>().ok());
-        if i == 0 || step.is_some_and(|s| s <= steps) {
-            kept.push_str(line);
-            kept.push('\n');
-        }
-    }
-    crate::export::io::write_bytes_atomic(path, kept.as_bytes())?;
-    Ok(())
 }
 
 #[cfg(test)]

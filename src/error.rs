@@ -10,6 +10,90 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+/// The check a [`Diagnostic`] names, written to run.json and sweep.csv as `non_finite`,
+/// `density`, `speed`, `left_domain`, `entered_solid`, `correction_diverged` or
+/// `energy_growth`.
+#[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(from = "String", into = "String")]
+pub enum FailedCheck {
+    /// NaN or infinity in a position, velocity or density.
+    NonFinite,
+    /// The density guard: a density too far from rest (a compression limit).
+    Density,
+    /// A particle faster than the speed limit.
+    Speed,
+    /// A particle out of the domain.
+    LeftDomain,
+    /// A particle deeper in a solid than the wall guard repairs.
+    EnteredSolid,
+    /// The correction loop grew instead of converging.
+    CorrectionDiverged,
+    /// The kinetic energy grew beyond what gravity and the initial compression supply.
+    EnergyGrowth,
+    /// A name this version does not know (kept as written, e.g. in an older run.json).
+    Other(String),
+}
+
+impl FailedCheck {
+    /// The known checks.
+    pub const KNOWN: [FailedCheck; 7] = [
+        FailedCheck::NonFinite,
+        FailedCheck::Density,
+        FailedCheck::Speed,
+        FailedCheck::LeftDomain,
+        FailedCheck::EnteredSolid,
+        FailedCheck::CorrectionDiverged,
+        FailedCheck::EnergyGrowth,
+    ];
+
+    /// The name in run.json and sweep.csv.
+    pub fn name(&self) -> &str {
+        match self {
+            FailedCheck::NonFinite => "non_finite",
+            FailedCheck::Density => "density",
+            FailedCheck::Speed => "speed",
+            FailedCheck::LeftDomain => "left_domain",
+            FailedCheck::EnteredSolid => "entered_solid",
+            FailedCheck::CorrectionDiverged => "correction_diverged",
+            FailedCheck::EnergyGrowth => "energy_growth",
+            FailedCheck::Other(s) => s,
+        }
+    }
+}
+
+impl From<&str> for FailedCheck {
+    fn from(s: &str) -> FailedCheck {
+        Self::KNOWN
+            .into_iter()
+            .find(|c| c.name() == s)
+            .unwrap_or_else(|| FailedCheck::Other(s.to_string()))
+    }
+}
+
+impl From<String> for FailedCheck {
+    fn from(s: String) -> FailedCheck {
+        FailedCheck::from(s.as_str())
+    }
+}
+
+impl From<FailedCheck> for String {
+    fn from(c: FailedCheck) -> String {
+        c.name().to_string()
+    }
+}
+
+impl std::fmt::Display for FailedCheck {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl PartialEq<&str> for FailedCheck {
+    fn eq(&self, other: &&str) -> bool {
+        self.name() == *other
+    }
+}
+
 /// Where and why a simulation stopped being trustworthy.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct Diagnostic {
@@ -17,9 +101,8 @@ pub struct Diagnostic {
     pub step: u64,
     /// Simulated time in seconds at that step.
     pub time: f64,
-    /// Which check failed: `non_finite`, `density`, `speed`, `left_domain`, `entered_solid`,
-    /// `correction_diverged`.
-    pub check: String,
+    /// Which check failed.
+    pub check: FailedCheck,
     /// Index (original particle id) of the worst particle.
     pub particle: u32,
     /// Its position.

@@ -14,9 +14,14 @@ use crate::boundary::shapes::{HalfSpace, SolidBox, Tank};
 use crate::boundary::{SignedDistance, Union};
 use crate::error::{Error, Result};
 use crate::export::frame::{Field, FieldData, FrameView, RunInfo};
-use crate::export::manifest::{FrameRecord, RunManifest};
+use crate::export::manifest::{FrameRecord, RunManifest, RunStatus};
+use crate::export::spec::{OutputField, OutputFormat};
 use crate::kernel::CubicSpline;
 use crate::lattice::SeedLattice;
+use crate::run_dir::{
+    self,
+    layout::{CHECKPOINT_BIN, OBSTACLES_VTP, POV_DIR, PROBES_CSV, STATS_CSV, TERRAIN_VTP},
+};
 use crate::scene::{BoundarySpec, Setup};
 use crate::sph::solver::{Particles, Solver};
 
@@ -288,33 +293,20 @@ pub fn build_solver_cached(
 }
 
 /// The requested fields of the solver's current state.
-pub fn frame_fields<'a>(solver: &'a Solver, names: &'a [String]) -> Vec<Field<'a>> {
+pub fn frame_fields<'a>(solver: &'a Solver, fields: &[OutputField]) -> Vec<Field<'a>> {
     let ps = &solver.particles;
-    names
+    fields
         .iter()
-        .filter_map(|n| {
-            let data = match n.as_str() {
-                "velocity" => FieldData::Vector(&ps.v),
-                "pressure" => FieldData::Scalar(&ps.p),
-                "density" => FieldData::Scalar(&ps.rho),
-                "id" => FieldData::UInt(&ps.id),
-                _ => return None,
-            };
-            Some(Field { name: n, data })
+        .map(|&f| Field {
+            name: f.name(),
+            data: match f {
+                OutputField::Velocity => FieldData::Vector(&ps.v),
+                OutputField::Pressure => FieldData::Scalar(&ps.p),
+                OutputField::Density => FieldData::Scalar(&ps.rho),
+                OutputField::Id => FieldData::UInt(&ps.id),
+            },
         })
         .collect()
-}
-
-/// Write run.json atomically (a reader never sees a half-written manifest).
-pub(crate) fn write_manifest(out: &Path, manifest: &RunManifest) -> Result<()> {
-    let text = serde_json::to_string_pretty(manifest).expect("manifest serialises");
-    write_atomic(&out.join("run.json"), text.as_bytes())
-}
-
-fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, bytes).map_err(|e| Error::io(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
 }
 
 /// Progress reporting: a bar on a terminal, a line every 10 % otherwise.
@@ -387,73 +379,120 @@ pub fn scaled_setup(setup: &Setup, dx: f32) -> Result<Setup> {
 /// Run a scene into a run directory. Returns the manifest; on instability the manifest is
 /// written with the diagnostic and `Error::Unstable` is returned.
 pub fn run(setup: &Setup, opts: &RunOptions) -> Result<RunManifest> {
-    let setup = match (opts.spacing, opts.preview) {
-        (Some(dx), _) => setup.with_spacing(dx)?,
-        (None, true) => preview_setup(setup)?,
-        _ => setup.clone(),
-    };
-    let end = opts.until.unwrap_or(setup.end);
     let started = Instant::now();
-    let cache_dir = opts
-        .cache_dir
-        .clone()
-        .unwrap_or_else(crate::boundary::cache::default_dir);
-    crate::workflow::cost::check_memory(&setup)?;
-    let (mut solver, boundary_build) = build_solver_cached(&setup, &cache_dir)?;
-    let out = opts
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("out").join(&setup.name));
-    let _lock = crate::run_lock::RunLock::acquire(&out)?;
-    let resumed = if opts.resume {
-        Some(crate::checkpoint::resume(&out, &setup, &mut solver)?)
-    } else {
-        prepare_out_dir(&out)?;
-        None
-    };
-    let info = RunInfo {
-        out_dir: out.clone(),
-        dim: setup.params.dim,
-        spacing: setup.params.spacing,
-        fps: setup.fps,
-        domain: setup.domain,
-        rest_density: setup.params.rest_density,
-        scene_name: setup.name.clone(),
-    };
-    let mut sinks = crate::export::make_sinks(&setup.output, &info)?;
-    write_solid_surfaces(&setup, &out)?;
-    if setup.output.formats.iter().any(|f| f == "pov") {
-        crate::export::shot::write_scene_pov(
-            &info,
-            setup.output.shot.as_deref().unwrap_or("wetbed"),
-            &out,
-        )?;
-    }
-    for s in sinks.iter_mut() {
-        match &resumed {
-            Some(r) => s.resume(&info, &r.manifest.frames)?,
-            None => s.begin(&info)?,
-        }
-    }
-    let nframes = crate::sph::advance::frame_count(end, setup.fps);
-    let mut progress = Progress::new(nframes, opts.quiet);
-    let stats_path = out.join("stats.csv");
-    let mut stats = crate::stats_csv::StatsCsv::open(&stats_path, resumed.is_none())?;
-    let (mut manifest, first_frame, wall_before) = match resumed {
-        Some(r) => (r.manifest, r.next_frame, r.wall_s),
-        None => (new_manifest(&setup, &solver, boundary_build), 0, 0.0),
-    };
-    let mut probes = ProbeSampler::open(&setup, &out, &solver, first_frame > 0)?;
-    // Wall time counts on from where a resumed run left off.
-    let started = started
-        .checked_sub(std::time::Duration::from_secs_f64(wall_before))
-        .unwrap_or(started);
-    let checkpoint_path = out.join("checkpoint.bin");
-
+    let setup = run_setup(setup, opts)?;
+    let mut live = LiveRun::open(&setup, opts, started)?;
+    // A failure while stepping stops the run and is recorded in run.json; one while writing a
+    // frame's files returns at once.
     let mut result = Ok(());
-    'frames: for k in first_frame..=nframes {
-        let t_frame = crate::sph::advance::frame_time(k, setup.fps);
-        let advanced = solver.advance_to(
+    for k in live.first_frame..=live.nframes {
+        if let Err(e) = live.advance_to_frame(k) {
+            result = Err(e);
+            break;
+        }
+        live.record_frame(k)?;
+    }
+    live.finish(result)
+}
+
+/// The scene at the spacing the options ask for.
+fn run_setup(setup: &Setup, opts: &RunOptions) -> Result<Setup> {
+    match (opts.spacing, opts.preview) {
+        (Some(dx), _) => setup.with_spacing(dx),
+        (None, true) => preview_setup(setup),
+        _ => Ok(setup.clone()),
+    }
+}
+
+/// A run under way: its solver, sinks, stats and probe files, and its manifest.
+struct LiveRun<'a> {
+    setup: &'a Setup,
+    out: PathBuf,
+    _lock: crate::run_lock::RunLock,
+    solver: Solver,
+    sinks: Vec<Box<dyn crate::export::frame::FrameSink>>,
+    stats: crate::stats_csv::StatsCsv<std::fs::File>,
+    probes: Option<ProbeSampler<'a>>,
+    manifest: RunManifest,
+    /// When the run started, moved back by the wall time a resumed run had taken.
+    started: Instant,
+    first_frame: usize,
+    nframes: usize,
+    progress: Progress,
+}
+
+impl<'a> LiveRun<'a> {
+    /// Build the solver, take the directory's lock, start it afresh or resume it, and open
+    /// the sinks, `stats.csv` and `probes.csv`.
+    fn open(setup: &'a Setup, opts: &RunOptions, started: Instant) -> Result<Self> {
+        let end = opts.until.unwrap_or(setup.end);
+        let cache_dir = opts
+            .cache_dir
+            .clone()
+            .unwrap_or_else(crate::boundary::cache::default_dir);
+        crate::workflow::cost::check_memory(setup)?;
+        let (mut solver, boundary_build) = build_solver_cached(setup, &cache_dir)?;
+        let out = opts
+            .out
+            .clone()
+            .unwrap_or_else(|| PathBuf::from("out").join(&setup.name));
+        let lock = crate::run_lock::RunLock::acquire(&out)?;
+        let resumed = if opts.resume {
+            Some(run_dir::resume::resume(&out, setup, &mut solver)?)
+        } else {
+            run_dir::resume::start_fresh(&out)?;
+            None
+        };
+        let info = run_info(setup, &out);
+        let mut sinks = crate::export::make_sinks(&setup.output, &info)?;
+        write_solid_surfaces(setup, &out)?;
+        if setup.output.has(OutputFormat::Pov) {
+            crate::export::shot::write_scene_pov(
+                &info,
+                setup.output.shot.as_deref().unwrap_or("wetbed"),
+                &out,
+            )?;
+        }
+        for s in sinks.iter_mut() {
+            match &resumed {
+                Some(r) => s.resume(&info, &r.manifest.frames)?,
+                None => s.begin(&info)?,
+            }
+        }
+        let nframes = crate::sph::advance::frame_count(end, setup.fps);
+        let progress = Progress::new(nframes, opts.quiet);
+        let stats = crate::stats_csv::StatsCsv::open(&out.join(STATS_CSV), resumed.is_none())?;
+        let (manifest, first_frame, wall_before) = match resumed {
+            Some(r) => (r.manifest, r.next_frame, r.wall_s),
+            None => (new_manifest(setup, &solver, boundary_build), 0, 0.0),
+        };
+        let probes = ProbeSampler::open(setup, &out, &solver, first_frame > 0)?;
+        // Wall time counts on from where a resumed run left off.
+        let started = started
+            .checked_sub(std::time::Duration::from_secs_f64(wall_before))
+            .unwrap_or(started);
+        Ok(LiveRun {
+            setup,
+            out,
+            _lock: lock,
+            solver,
+            sinks,
+            stats,
+            probes,
+            manifest,
+            started,
+            first_frame,
+            nframes,
+            progress,
+        })
+    }
+
+    /// Step to frame `k`'s time, writing a `stats.csv` row (and probe samples) after every
+    /// step, and flush the rows: they reach the disk before the frame is recorded.
+    fn advance_to_frame(&mut self, k: usize) -> Result<()> {
+        let t_frame = crate::sph::advance::frame_time(k, self.setup.fps);
+        let (stats, probes) = (&mut self.stats, &mut self.probes);
+        self.solver.advance_to(
             t_frame,
             |s| match crate::interrupt::requested() {
                 true => Err(Error::Interrupted {
@@ -471,30 +510,28 @@ pub fn run(setup: &Setup, opts: &RunOptions) -> Result<RunManifest> {
                 }
                 Ok(())
             },
-        );
-        if let Err(e) = advanced {
-            result = Err(e);
-            break 'frames;
-        }
-        // The rows of the frame's steps reach the disk before the frame is recorded.
-        if let Err(e) = stats.flush() {
-            result = Err(e);
-            break 'frames;
-        }
+        )?;
+        self.stats.flush()
+    }
+
+    /// Write frame `k`'s files, its `run.json` record and the checkpoint.
+    fn record_frame(&mut self, k: usize) -> Result<()> {
+        let t_frame = crate::sph::advance::frame_time(k, self.setup.fps);
+        let solver = &mut self.solver;
         let sum = solver.summary();
         let t = Instant::now();
         let view = FrameView {
             index: k,
             time: t_frame,
             positions: &solver.particles.x,
-            fields: frame_fields(&solver, &setup.output.fields),
+            fields: frame_fields(solver, &self.setup.output.fields),
         };
         let mut files = Vec::new();
-        for s in sinks.iter_mut() {
+        for s in self.sinks.iter_mut() {
             files.extend(s.frame(&view)?);
         }
         solver.stages.add("export", t);
-        manifest.frames.push(FrameRecord {
+        self.manifest.frames.push(FrameRecord {
             index: k,
             time: t_frame,
             steps: solver.steps,
@@ -504,46 +541,71 @@ pub fn run(setup: &Setup, opts: &RunOptions) -> Result<RunManifest> {
             max_density_error: sum.max_density_error,
             max_speed: sum.max_speed,
             kinetic_energy: sum.kinetic_energy,
-            wall_s: started.elapsed().as_secs_f64(),
+            wall_s: self.started.elapsed().as_secs_f64(),
             files,
         });
-        update_manifest(&mut manifest, &solver, started);
-        write_manifest(&out, &manifest)?;
+        update_manifest(&mut self.manifest, solver, self.started);
+        run_dir::write_manifest(&self.out, &self.manifest)?;
         let t = Instant::now();
-        crate::checkpoint::write(&checkpoint_path, &solver, k, manifest.wall_s)?;
+        crate::checkpoint::write(
+            &self.out.join(CHECKPOINT_BIN),
+            solver,
+            k,
+            self.manifest.wall_s,
+        )?;
         solver.stages.add("checkpoint", t);
         // A run resumed from this checkpoint starts with fresh lists: rebuilding them here too
         // keeps the two runs identical (an extra rebuild per frame; they come every few steps).
         solver.rebuild_neighbors();
-        progress.frame(k, format!("t = {t_frame:.3} s, step {}", solver.steps));
+        self.progress
+            .frame(k, format!("t = {t_frame:.3} s, step {}", solver.steps));
+        Ok(())
     }
-    progress.finish();
-    if let (Err(e), Ok(())) = (stats.flush(), &result) {
-        result = Err(e);
-    }
-    for s in sinks.iter_mut() {
-        s.finish()?;
-    }
-    update_manifest(&mut manifest, &solver, started);
-    match result {
-        Ok(()) => manifest.status = "completed".into(),
-        Err(Error::Unstable(ref d)) => {
-            manifest.status = "unstable".into();
-            manifest.failure = Some((**d).clone());
-            manifest.failure_class = Some(
-                crate::validate::failure::FailureClass::of_check(&d.check)
-                    .name()
-                    .into(),
-            );
+
+    /// Close the files and write the final `run.json` with the status `result` gives.
+    fn finish(mut self, mut result: Result<()>) -> Result<RunManifest> {
+        self.progress.finish();
+        if let (Err(e), Ok(())) = (self.stats.flush(), &result) {
+            result = Err(e);
         }
-        Err(Error::Interrupted { .. }) => manifest.status = "interrupted".into(),
-        Err(_) => manifest.status = "failed".into(),
+        for s in self.sinks.iter_mut() {
+            s.finish()?;
+        }
+        let manifest = &mut self.manifest;
+        update_manifest(manifest, &self.solver, self.started);
+        manifest.status = match &result {
+            Ok(()) => RunStatus::Completed,
+            Err(Error::Unstable(d)) => {
+                manifest.failure = Some((**d).clone());
+                manifest.failure_class = Some(
+                    crate::validate::failure::FailureClass::of_check(&d.check)
+                        .name()
+                        .into(),
+                );
+                RunStatus::Unstable
+            }
+            Err(Error::Interrupted { .. }) => RunStatus::Interrupted,
+            Err(_) => RunStatus::Failed,
+        };
+        // The error that stopped the run comes first (on a full disk run.json may fail too).
+        let written = run_dir::write_manifest(&self.out, manifest);
+        result?;
+        written?;
+        Ok(self.manifest)
     }
-    // The error that stopped the run comes first (on a full disk run.json may fail too).
-    let written = write_manifest(&out, &manifest);
-    result?;
-    written?;
-    Ok(manifest)
+}
+
+/// What the sinks know of a run.
+fn run_info(setup: &Setup, out: &Path) -> RunInfo {
+    RunInfo {
+        out_dir: out.to_path_buf(),
+        dim: setup.params.dim,
+        spacing: setup.params.spacing,
+        fps: setup.fps,
+        domain: setup.domain,
+        rest_density: setup.params.rest_density,
+        scene_name: setup.name.clone(),
+    }
 }
 
 /// Write the scene's terrain and obstacle meshes for the renderers: with `pov` output,
@@ -551,12 +613,14 @@ pub fn run(setup: &Setup, opts: &RunOptions) -> Result<RunManifest> {
 /// `pov/obstacles.inc` (all meshes as one mesh2); with `vtu` output, `terrain.vtp` and
 /// `obstacles.vtp` surfaces for ParaView.
 pub fn write_solid_surfaces(setup: &Setup, out: &Path) -> Result<()> {
-    let has = |f: &str| setup.output.formats.iter().any(|g| g == f);
-    let (pov, vtu) = (has("pov"), has("vtu"));
+    let (pov, vtu) = (
+        setup.output.has(OutputFormat::Pov),
+        setup.output.has(OutputFormat::Vtu),
+    );
     if !(pov || vtu) || setup.params.dim != 3 {
         return Ok(());
     }
-    let pov_dir = out.join("pov");
+    let pov_dir = out.join(POV_DIR);
     let mut terrain_done = false;
     let (mut verts, mut tris): (Vec<[f32; 3]>, Vec<[u32; 3]>) = (Vec::new(), Vec::new());
     for b in &setup.boundaries {
@@ -577,7 +641,7 @@ pub fn write_solid_surfaces(setup: &Setup, out: &Path) -> Result<()> {
                 }
                 if vtu {
                     let (v, t) = heightmap_surface(&hm);
-                    crate::export::vtk::write_vtp_surface(&out.join("terrain.vtp"), &v, &t)?;
+                    crate::export::vtk::write_vtp_surface(&out.join(TERRAIN_VTP), &v, &t)?;
                 }
             }
             BoundarySpec::Mesh(m) => {
@@ -601,7 +665,7 @@ pub fn write_solid_surfaces(setup: &Setup, out: &Path) -> Result<()> {
             )?;
         }
         if vtu {
-            crate::export::vtk::write_vtp_surface(&out.join("obstacles.vtp"), &verts, &tris)?;
+            crate::export::vtk::write_vtp_surface(&out.join(OBSTACLES_VTP), &verts, &tris)?;
         }
     }
     Ok(())
@@ -646,7 +710,7 @@ impl<'a> ProbeSampler<'a> {
         if set.is_empty() {
             return Ok(None);
         }
-        let path = out.join(crate::probes::FILE);
+        let path = out.join(PROBES_CSV);
         let mut s = if resumed {
             ProbeSampler {
                 set,
@@ -683,28 +747,6 @@ impl<'a> ProbeSampler<'a> {
     }
 }
 
-fn prepare_out_dir(out: &Path) -> Result<()> {
-    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
-    for sub in ["vtk", "ply", "pov", "png"] {
-        let d = out.join(sub);
-        if d.exists() {
-            std::fs::remove_dir_all(&d).map_err(|e| Error::io(&d, e))?;
-        }
-    }
-    for f in [
-        "frames.pvd",
-        "run.json",
-        "stats.csv",
-        "terrain.vtp",
-        "obstacles.vtp",
-        "checkpoint.bin",
-        crate::probes::FILE,
-    ] {
-        let _ = std::fs::remove_file(out.join(f));
-    }
-    Ok(())
-}
-
 fn new_manifest(setup: &Setup, solver: &Solver, boundary: Option<BoundaryBuild>) -> RunManifest {
     let p = &setup.params;
     let mut parameters = serde_json::to_value(p).expect("params serialise");
@@ -737,7 +779,7 @@ fn new_manifest(setup: &Setup, solver: &Solver, boundary: Option<BoundaryBuild>)
         formats: setup.output.formats.clone(),
         frames: Vec::new(),
         mean_iterations: 0.0,
-        status: "running".into(),
+        status: RunStatus::Running,
         steps: 0,
         time: 0.0,
         wall_s: 0.0,

@@ -12,16 +12,17 @@
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
-use crate::export::check::{frame_file, read_frame, read_manifest};
 use crate::export::frame::{ParticleFrame, RunInfo};
 use crate::export::manifest::FrameRecord;
-use crate::export::spec::{PovFluid, FORMATS};
+use crate::export::spec::{OutputFormat, PovFluid};
+use crate::run_dir::layout::{frame_file, RUN_JSON};
+use crate::run_dir::{read_frame, read_manifest, write_manifest};
 
 /// What to export.
 #[derive(Debug, Clone, Default)]
 pub struct ExportOptions {
-    /// Formats to write (`vtu`, `ply`, `pov`, `png`).
-    pub formats: Vec<String>,
+    /// Formats to write ([`parse_formats`] reads them from names).
+    pub formats: Vec<OutputFormat>,
     /// Scene whose `[output]` settings and solids are used (default: the scene text recorded in
     /// `run.json`, with paths relative to the recorded scene file).
     pub scene: Option<PathBuf>,
@@ -46,11 +47,13 @@ pub struct ExportReport {
 
 /// Export frames of the run in `dir` (see the module docs).
 pub fn export_run(dir: &Path, opts: &ExportOptions) -> Result<ExportReport> {
-    check_formats(&opts.formats)?;
+    if opts.formats.is_empty() {
+        return Err(formats_error("no format given".into()));
+    }
     let manifest = read_manifest(dir)?;
     if manifest.frames.is_empty() {
         return Err(Error::input(
-            dir.join("run.json"),
+            dir.join(RUN_JSON),
             "frames",
             "the run has no frames",
             "run the scene first: pcsph run SCENE --out DIR",
@@ -111,7 +114,7 @@ pub fn export_run(dir: &Path, opts: &ExportOptions) -> Result<ExportReport> {
     };
     let mut sinks = crate::export::make_sinks(&setup.output, &info)?;
     crate::pipeline::write_solid_surfaces(&setup, dir)?;
-    if setup.output.has("pov") {
+    if setup.output.has(OutputFormat::Pov) {
         let shot = setup.output.shot.as_deref().unwrap_or("wetbed");
         crate::export::shot::write_scene_pov(&info, shot, dir)?;
     }
@@ -146,16 +149,16 @@ pub fn export_run(dir: &Path, opts: &ExportOptions) -> Result<ExportReport> {
     }
     // What was written is complete, also after a failure: run.json lists it (`formats` gains
     // a format once every frame has its file).
-    for f in &opts.formats {
+    for &f in &opts.formats {
         let everywhere = updated
             .frames
             .iter()
-            .all(|r| frame_file(f, r.index).is_some_and(|rel| r.files.contains(&rel)));
-        if everywhere && !updated.formats.contains(f) {
-            updated.formats.push(f.clone());
+            .all(|r| r.files.contains(&frame_file(f, r.index)));
+        if everywhere && !updated.formats.contains(&f) {
+            updated.formats.push(f);
         }
     }
-    crate::pipeline::write_manifest(dir, &updated)?;
+    write_manifest(dir, &updated)?;
     result?;
     Ok(ExportReport {
         frames: last - first + 1,
@@ -170,20 +173,18 @@ pub(crate) fn source_frame(
     dir: &Path,
     k: usize,
     rec: &FrameRecord,
-    writing: &[String],
+    writing: &[OutputFormat],
 ) -> Result<ParticleFrame> {
-    // A particle file's extension is its format's name.
-    let ext = |f: &str| f.rsplit('.').next().unwrap_or("").to_string();
-    let mut files: Vec<&String> = rec
-        .files
-        .iter()
-        .filter(|f| matches!(ext(f).as_str(), "vtu" | "ply") && dir.join(f).is_file())
+    let mut files: Vec<(OutputFormat, &String)> = crate::run_dir::particle_files(rec)
+        .filter(|f| dir.join(f).is_file())
+        .filter_map(|f| OutputFormat::of_listed_particle_file(f).map(|fmt| (fmt, f)))
         .collect();
-    files.sort_by_key(|f| (writing.contains(&ext(f)), ext(f) != "vtu"));
-    match files.first() {
+    // Stable: `.vtu` before `.ply` among the formats not being written.
+    files.sort_by_key(|(fmt, _)| writing.contains(fmt));
+    match files.first().map(|(_, f)| f) {
         Some(f) => read_frame(&dir.join(f)),
         None => Err(Error::input(
-            dir.join("run.json"),
+            dir.join(RUN_JSON),
             format!("frames[{k}]"),
             "the frame has no .vtu or .ply file on disk (only those carry particles)",
             "export from a run with \"vtu\" or \"ply\" in [output] formats",
@@ -191,19 +192,25 @@ pub(crate) fn source_frame(
     }
 }
 
-/// Refuse an empty or unknown `--formats` list.
-fn check_formats(formats: &[String]) -> Result<()> {
-    let unknown = formats.iter().find(|f| !FORMATS.contains(&f.as_str()));
-    if formats.is_empty() || unknown.is_some() {
-        return Err(Error::input(
-            "--formats",
-            "",
-            match unknown {
-                Some(f) => format!("unknown format '{f}'"),
-                None => "no format given".into(),
-            },
-            "give a comma-separated list of vtu, ply, pov, png, surface_vtp, surface_obj, surface_ply (for example --formats pov)",
-        ));
+/// The formats of a `--formats` list, refusing an empty list or an unknown name.
+pub fn parse_formats(names: &[String]) -> Result<Vec<OutputFormat>> {
+    if names.is_empty() {
+        return Err(formats_error("no format given".into()));
     }
-    Ok(())
+    names
+        .iter()
+        .map(|f| {
+            f.parse()
+                .map_err(|_| formats_error(format!("unknown format '{f}'")))
+        })
+        .collect()
+}
+
+fn formats_error(problem: String) -> Error {
+    Error::input(
+        "--formats",
+        "",
+        problem,
+        "give a comma-separated list of vtu, ply, pov, png, surface_vtp, surface_obj, surface_ply (for example --formats pov)",
+    )
 }

@@ -9,10 +9,10 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::error::{Error, Result};
-use crate::export::check::read_manifest;
 use crate::export::frame::FieldValues;
 use crate::export::surface::{reconstruct, PostProcess, SurfaceParams};
 use crate::export::surface_stats::{surface_stats, SurfaceStats};
+use crate::run_dir::read_manifest;
 
 /// One reconstruction of one frame, measured.
 #[derive(Debug, Clone, Serialize)]

@@ -297,7 +297,7 @@ fn unstable_setup_exits_3_with_diagnostic_and_valid_frames() {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
-    let m = pcsph::export::check::read_manifest(&out).unwrap();
+    let m = pcsph::run_dir::read_manifest(&out).unwrap();
     assert_eq!(m.status, "unstable");
     let d = m.failure.expect("diagnostic stored");
     assert_eq!(d.check, "density");
@@ -361,7 +361,7 @@ fn verlet_skin_changes_only_the_summation_order() {
     let by_id = |scene: &str, out: &str| {
         let out = dir.path().join(out);
         dambreak_frame("2", scene, &out);
-        let f = pcsph::export::check::read_frame(&out.join("ply/frame_00010.ply")).unwrap();
+        let f = pcsph::run_dir::read_frame(&out.join("ply/frame_00010.ply")).unwrap();
         let Some(pcsph::export::frame::FieldValues::UInt(ids)) = f.field("id").cloned() else {
             panic!("no id field");
         };
@@ -490,7 +490,7 @@ fn correction_runs_where_wcsph_fails_at_the_same_c_and_dt() {
             "{method}: {}",
             String::from_utf8_lossy(&o.stderr)
         );
-        let m = pcsph::export::check::read_manifest(&out).unwrap();
+        let m = pcsph::run_dir::read_manifest(&out).unwrap();
         let peak = m
             .frames
             .iter()

@@ -12,7 +12,7 @@ use pcsph::export::frame::RunInfo;
 use pcsph::export::make_sinks;
 use pcsph::export::manifest::{FrameRecord, RunManifest};
 use pcsph::export::pvd::read_pvd;
-use pcsph::export::spec::OutputSpec;
+use pcsph::export::spec::{OutputField, OutputFormat, OutputSpec};
 
 const FPS: f64 = 30.0;
 const MASS: f64 = 0.25;
@@ -20,13 +20,13 @@ const MASS: f64 = 0.25;
 /// Write a 2D run of `frames` frames with all four formats; returns the manifest.
 fn write_run(dir: &Path, frames: usize) -> RunManifest {
     let spec = OutputSpec {
-        formats: vec!["vtu".into(), "ply".into(), "pov".into(), "png".into()],
-        fields: vec![
-            "velocity".into(),
-            "pressure".into(),
-            "density".into(),
-            "id".into(),
+        formats: vec![
+            OutputFormat::Vtu,
+            OutputFormat::Ply,
+            OutputFormat::Pov,
+            OutputFormat::Png,
         ],
+        fields: OutputField::ALL.to_vec(),
         ..OutputSpec::default()
     };
     let info = RunInfo {
@@ -84,7 +84,7 @@ fn write_run(dir: &Path, frames: usize) -> RunManifest {
         fields: spec.fields.clone(),
         formats: spec.formats.clone(),
         frames: records,
-        status: "completed".into(),
+        status: pcsph::export::manifest::RunStatus::Completed,
         steps: 100,
         time: (frames - 1) as f64 / FPS,
         wall_s: 1.0,

@@ -58,7 +58,7 @@ fn mesh_include_is_a_closed_surface_around_the_particles() {
     // splashsurf's reconstruction alone: the post-processing has its own tests
     // (tests/surface_mesh.rs).
     let spec = OutputSpec {
-        formats: vec!["pov".into()],
+        formats: vec![pcsph::export::spec::OutputFormat::Pov],
         pov_fluid: PovFluid::Mesh,
         mesh_smoothing_iters: 0,
         mesh_normal_smoothing_iters: 0,

@@ -39,7 +39,7 @@ fn mean_rgb(img: &image::RgbImage, x0: f32, x1: f32) -> [f32; 3] {
 fn render(run: &Path, fluid: PovFluid) -> image::RgbImage {
     let info = common::run_info_3d(run, 0.02, "povray_test");
     let spec = OutputSpec {
-        formats: vec!["pov".into()],
+        formats: vec![pcsph::export::spec::OutputFormat::Pov],
         pov_fluid: fluid,
         pov_radius: 0.8,
         ..OutputSpec::default()

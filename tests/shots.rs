@@ -217,7 +217,7 @@ fn open_side_removes_particles_deterministically() {
             m.frames[0].particles as u64
         );
         let ply = out.join(&last.files[0]);
-        let f = pcsph::export::check::read_frame(&ply).unwrap();
+        let f = pcsph::run_dir::read_frame(&ply).unwrap();
         assert_eq!(f.positions.len(), last.particles);
         runs.push((m.removed_particles, std::fs::read(ply).unwrap()));
     }
@@ -270,7 +270,7 @@ fn drop_keeps_its_centroid() {
         "the drop oscillates"
     );
     for f in &m.frames {
-        let frame = pcsph::export::check::read_frame(&out.join(&f.files[0])).unwrap();
+        let frame = pcsph::run_dir::read_frame(&out.join(&f.files[0])).unwrap();
         let n = frame.positions.len() as f32;
         let centroid = frame.positions.iter().sum::<glam::Vec3A>() / n;
         let Some(pcsph::export::frame::FieldValues::Vector(v)) = frame.field("velocity") else {

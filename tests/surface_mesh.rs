@@ -321,7 +321,8 @@ fn surface_files_read_back() {
     assert_eq!(inc.matches("sphere{").count(), 1);
     // pcsph check's reader of a run's files accepts them (surface/ files are not particles).
     assert!(
-        pcsph::export::check::frame_file("surface_obj", 3).as_deref() == Some(files[2].as_str())
+        pcsph::run_dir::layout::frame_file(pcsph::export::spec::OutputFormat::SurfaceObj, 3)
+            == files[2]
     );
 }
 

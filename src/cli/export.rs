@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::Args;
 
 use crate::export::spec::PovFluid;
-use crate::reexport::{export_run, ExportOptions};
+use crate::reexport::{export_run, parse_formats, ExportOptions};
 
 /// Arguments of `pcsph export`.
 #[derive(Debug, Args)]
@@ -38,7 +38,7 @@ pub fn run(args: &ExportArgs) -> crate::Result<()> {
     let report = export_run(
         &args.input,
         &ExportOptions {
-            formats: args.formats.clone(),
+            formats: parse_formats(&args.formats)?,
             scene: args.scene.clone(),
             pov_fluid: args.pov_fluid,
             first: args.first,

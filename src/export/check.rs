@@ -19,14 +19,14 @@ use glam::Vec3A;
 use rayon::prelude::*;
 
 use super::frame::ParticleFrame;
-use super::manifest::{FrameRecord, RunManifest};
-use super::ply::read_ply;
+use super::manifest::{FrameRecord, RunManifest, RunStatus};
 use super::pvd::read_pvd;
-use super::vtk_read::read_vtu;
+use crate::run_dir::layout::{self, OutputFormat, FRAMES_PVD, RUN_JSON};
+use crate::run_dir::{read_frame, read_manifest};
 use crate::{Error, Result};
 
 /// What a successful check found.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct CheckReport {
     /// The run directory.
     pub dir: PathBuf,
@@ -37,7 +37,7 @@ pub struct CheckReport {
     /// Bytes in those files.
     pub bytes: u64,
     /// Formats written.
-    pub formats: Vec<String>,
+    pub formats: Vec<OutputFormat>,
     /// Particles in the first and the last frame.
     pub particles: (usize, usize),
     /// Time of the last frame (s).
@@ -48,7 +48,7 @@ pub struct CheckReport {
     /// deviation, signed, its frame time, the last frame's); None without frames.
     pub volume_per_particle: Option<(f64, f64, f64)>,
     /// `run.json` status.
-    pub status: String,
+    pub status: RunStatus,
     /// The process writing the run, when `run.json` says `running` and one holds `run.lock`.
     pub live: Option<crate::run_lock::Holder>,
     /// `run.json` says `running` but no process holds `run.lock`: the run was killed or
@@ -92,7 +92,11 @@ impl std::fmt::Display for CheckReport {
             "  {} frames up to t = {} s, formats {}",
             self.frames,
             self.last_time,
-            self.formats.join(", ")
+            self.formats
+                .iter()
+                .map(|f| f.name())
+                .collect::<Vec<_>>()
+                .join(", ")
         )?;
         writeln!(
             f,
@@ -124,20 +128,6 @@ impl std::fmt::Display for CheckReport {
             writeln!(f, "  warning: {w}")?;
         }
         Ok(())
-    }
-}
-
-/// Read a particle frame by its extension (`.vtu` or `.ply`).
-pub fn read_frame(path: &Path) -> Result<ParticleFrame> {
-    match path.extension().and_then(|e| e.to_str()) {
-        Some("vtu") => read_vtu(path),
-        Some("ply") => read_ply(path),
-        _ => Err(Error::input(
-            path,
-            "",
-            "not a particle frame (.vtu or .ply)",
-            "pass a .vtu or .ply file",
-        )),
     }
 }
 
@@ -174,47 +164,6 @@ pub fn check_run_with_solid(
     tol: f32,
 ) -> Result<CheckReport> {
     check_impl(dir, Some((sdf, tol)))
-}
-
-/// Read and parse `run.json`.
-pub fn read_manifest(dir: &Path) -> Result<RunManifest> {
-    let path = dir.join("run.json");
-    let text = std::fs::read_to_string(&path).map_err(|e| match e.kind() {
-        std::io::ErrorKind::NotFound => Error::input(
-            &path,
-            "",
-            "no run.json: not a run directory",
-            "give the directory that `pcsph run SCENE --out DIR` wrote",
-        ),
-        _ => Error::io(&path, e),
-    })?;
-    serde_json::from_str(&text).map_err(|e| {
-        Error::input(
-            &path,
-            format!("line {} column {}", e.line(), e.column()),
-            format!("not a valid run manifest: {e}"),
-            "the run was cut off while writing run.json, or the file was edited: re-run",
-        )
-    })
-}
-
-/// Per-frame extension and directory of each per-frame format.
-const FRAME_FORMATS: [(&str, &str); 4] = [
-    ("vtu", "vtk"),
-    ("ply", "ply"),
-    ("pov", "pov"),
-    ("png", "png"),
-];
-
-/// The file a frame of format `fmt` (`vtu`, `ply`, `pov`, `png`, `surface_vtp`, ...) has,
-/// relative to the run directory (`vtk/frame_00003.vtu`, `surface/frame_00003.obj`, ...).
-pub fn frame_file(fmt: &str, index: usize) -> Option<String> {
-    if let Some(f) = super::surface_files::surface_file(fmt, index) {
-        return Some(f);
-    }
-    let (_, sub) = FRAME_FORMATS.iter().find(|(f, _)| *f == fmt)?;
-    let ext = if fmt == "pov" { "inc" } else { fmt };
-    Some(format!("{sub}/{}", super::io::frame_file_name(index, ext)))
 }
 
 struct Ctx<'a> {
@@ -268,7 +217,7 @@ impl Ctx<'_> {
             }
         }
         for name in &self.m.fields {
-            match f.field(name) {
+            match f.field(name.name()) {
                 None => self.problem(
                     path,
                     format!("field {name}"),
@@ -417,7 +366,14 @@ fn check_impl(
     solid: Option<(&(dyn Fn(Vec3A) -> f32 + Sync), f32)>,
 ) -> Result<CheckReport> {
     let m = read_manifest(dir)?;
-    let run_json = dir.join("run.json");
+    if !(m.fps.is_finite() && m.fps > 0.0) {
+        return Err(Error::input(
+            dir.join(RUN_JSON),
+            "fps",
+            format!("{} is not a positive rate", m.fps),
+            "re-run",
+        ));
+    }
     let mut c = Ctx {
         dir,
         m: &m,
@@ -425,30 +381,53 @@ fn check_impl(
         report: CheckReport {
             dir: dir.to_path_buf(),
             frames: m.frames.len(),
+            files: 0,
+            bytes: 0,
             formats: m.formats.clone(),
-            status: m.status.clone(),
+            particles: (
+                m.frames.first().map_or(0, |f| f.particles),
+                m.frames.last().map_or(0, |f| f.particles),
+            ),
+            last_time: m.frames.last().map_or(0.0, |f| f.time),
+            mass_drift: 0.0,
             volume_per_particle: volume_per_particle(&m.frames),
-            ..CheckReport::default()
+            status: m.status,
+            live: None,
+            died: false,
+            deepest_in_solid: None,
+            probe_rows: None,
+            warnings: Vec::new(),
         },
     };
-    if m.status == "running" {
+    if m.status == RunStatus::Running {
         c.report.live = crate::run_lock::live_holder(dir)?;
         c.report.died = c.report.live.is_none();
     }
-    if !(m.fps.is_finite() && m.fps > 0.0) {
-        return Err(Error::input(
-            &run_json,
-            "fps",
-            format!("{} is not a positive rate", m.fps),
-            "re-run",
+    for (k, rec) in m.frames.iter().enumerate() {
+        c.frame_record(k, rec);
+        c.frame_files(k, rec, solid);
+    }
+    if m.removed_particles > 0 {
+        c.report.warnings.push(format!(
+            "{} particles left through open sides",
+            m.removed_particles
         ));
     }
-    let mass0 = m.frames.first().map(|f| f.total_mass);
-    let fix = "run.json is inconsistent: re-run the simulation";
-    for (k, rec) in m.frames.iter().enumerate() {
+    check_pvd(&mut c);
+    stray_frames(&mut c);
+    check_probes(&mut c);
+    c.into_result()
+}
+
+impl Ctx<'_> {
+    /// Frame `k`'s row of the frame table: its index and time, its mass against its
+    /// particle count and frame 0's, and a file for every per-frame format that is on.
+    fn frame_record(&mut self, k: usize, rec: &FrameRecord) {
+        let (m, run_json) = (self.m, self.dir.join(RUN_JSON));
         let place = format!("frames[{k}]");
+        let fix = "run.json is inconsistent: re-run the simulation";
         if rec.index != k {
-            c.problem(
+            self.problem(
                 &run_json,
                 &place,
                 format!(
@@ -460,7 +439,7 @@ fn check_impl(
         }
         let want = rec.index as f64 / m.fps;
         if (rec.time - want).abs() > 1e-9 * want.abs().max(1.0) {
-            c.problem(
+            self.problem(
                 &run_json,
                 &place,
                 format!("time {} s, expected index / fps = {want} s", rec.time),
@@ -469,7 +448,7 @@ fn check_impl(
         }
         let mass = rec.particles as f64 * m.particle_mass;
         if (mass - rec.total_mass).abs() > 1e-6 * mass.abs().max(1e-30) {
-            c.problem(
+            self.problem(
                 &run_json,
                 &place,
                 format!(
@@ -479,56 +458,62 @@ fn check_impl(
                 fix,
             );
         }
-        if let Some(m0) = mass0 {
+        if let Some(m0) = m.frames.first().map(|f| f.total_mass) {
             let drift = (rec.total_mass - m0).abs() / m0.abs().max(1e-30);
-            c.report.mass_drift = c.report.mass_drift.max(drift);
+            self.report.mass_drift = self.report.mass_drift.max(drift);
             if m.removed_particles == 0 && drift > 1e-9 {
-                c.problem(&run_json, &place, format!("total mass {} kg differs from frame 0's {m0} kg, and no particles were removed", rec.total_mass), "mass must be conserved: this is a solver bug");
+                self.problem(&run_json, &place, format!("total mass {} kg differs from frame 0's {m0} kg, and no particles were removed", rec.total_mass), "mass must be conserved: this is a solver bug");
             }
         }
-        let per_frame = FRAME_FORMATS.iter().map(|(f, _)| *f);
-        for fmt in per_frame.chain(crate::export::spec::SURFACE_FORMATS) {
-            if m.formats.iter().any(|f| f == fmt) && !(fmt == "png" && m.dim != 2) {
-                let rel = frame_file(fmt, rec.index).expect("a frame format");
-                if !rec.files.contains(&rel) {
-                    c.problem(
-                        &run_json,
-                        &place,
-                        format!("format {fmt} is on but the frame lists no {rel}"),
-                        fix,
-                    );
-                }
+        for &fmt in &m.formats {
+            if fmt == OutputFormat::Png && m.dim != 2 {
+                continue;
+            }
+            let rel = layout::frame_file(fmt, rec.index);
+            if !rec.files.contains(&rel) {
+                self.problem(
+                    &run_json,
+                    &place,
+                    format!("format {fmt} is on but the frame lists no {rel}"),
+                    fix,
+                );
             }
         }
+    }
+
+    /// Every file frame `k` lists: there, and whole by its kind's reader.
+    fn frame_files(
+        &mut self,
+        k: usize,
+        rec: &FrameRecord,
+        solid: Option<(&(dyn Fn(Vec3A) -> f32 + Sync), f32)>,
+    ) {
         for rel in &rec.files {
-            let path = dir.join(rel);
-            let size = match std::fs::metadata(&path) {
-                Ok(md) => md.len(),
-                Err(_) => {
-                    c.problem(
-                        &path,
-                        "",
-                        format!("missing (listed in run.json frame {k})"),
-                        "the frame was deleted or never written: re-run",
-                    );
-                    continue;
-                }
+            let path = self.dir.join(rel);
+            let Ok(md) = std::fs::metadata(&path) else {
+                self.problem(
+                    &path,
+                    "",
+                    format!("missing (listed in run.json frame {k})"),
+                    "the frame was deleted or never written: re-run",
+                );
+                continue;
             };
-            c.report.files += 1;
-            c.report.bytes += size;
-            if rel.starts_with("surface/") {
-                c.surface_file(&path);
+            self.report.files += 1;
+            self.report.bytes += md.len();
+            if rel.starts_with(&format!("{}/", OutputFormat::SurfaceVtp.dir())) {
+                self.surface_file(&path);
                 continue;
             }
             match path.extension().and_then(|e| e.to_str()) {
                 Some("vtu") | Some("ply") => match read_frame(&path) {
-                    Ok(f) => c.particles(&path, rec, &f, solid),
-                    Err(e) => c.problems.push(e.to_string()),
+                    Ok(f) => self.particles(&path, rec, &f, solid),
+                    Err(e) => self.problems.push(e.to_string()),
                 },
-                Some("inc") => c.pov_inc(&path, rec),
+                Some("inc") => self.pov_inc(&path, rec),
                 Some("png") => {
                     if let Err(e) = image::open(&path) {
-                        c.problem(
+                        self.problem(
                             &path,
                             "",
                             format!("not a readable PNG: {e}"),
@@ -540,25 +525,14 @@ fn check_impl(
             }
         }
     }
-    if m.removed_particles > 0 {
-        c.report.warnings.push(format!(
-            "{} particles left through open sides",
-            m.removed_particles
-        ));
-    }
-    check_pvd(&mut c);
-    stray_frames(&mut c);
-    check_probes(&mut c);
-    c.report.particles = (
-        m.frames.first().map_or(0, |f| f.particles),
-        m.frames.last().map_or(0, |f| f.particles),
-    );
-    c.report.last_time = m.frames.last().map_or(0.0, |f| f.time);
-    if c.problems.is_empty() {
-        Ok(c.report)
-    } else {
-        let n = c.problems.len();
-        let shown: Vec<&str> = c.problems.iter().take(20).map(|s| s.as_str()).collect();
+
+    /// The report, or one error listing the problems found (the first 20 of them).
+    fn into_result(self) -> Result<CheckReport> {
+        if self.problems.is_empty() {
+            return Ok(self.report);
+        }
+        let n = self.problems.len();
+        let shown: Vec<&str> = self.problems.iter().take(20).map(|s| s.as_str()).collect();
         let more = if n > 20 {
             format!("\n  ... and {} more", n - 20)
         } else {
@@ -566,7 +540,7 @@ fn check_impl(
         };
         Err(Error::Input(format!(
             "check of {} failed with {n} problem(s):\n  {}{more}",
-            dir.display(),
+            self.dir.display(),
             shown.join("\n  ")
         )))
     }
@@ -581,7 +555,7 @@ fn check_probes(c: &mut Ctx) {
     let path = c.dir.join(&pm.file);
     match crate::probes::ProbeTable::read(&path) {
         Ok(table) => {
-            let failed = c.m.status == "unstable";
+            let failed = c.m.status == RunStatus::Unstable;
             for p in table.problems(pm, c.m.time, c.m.steps, failed) {
                 c.problem(
                     &path,
@@ -600,10 +574,10 @@ fn check_probes(c: &mut Ctx) {
 
 /// `frames.pvd` must list exactly the `.vtu` files of the frames, with their times.
 fn check_pvd(c: &mut Ctx) {
-    if !c.m.formats.iter().any(|f| f == "vtu") {
+    if !c.m.formats.contains(&OutputFormat::Vtu) {
         return;
     }
-    let path = c.dir.join("frames.pvd");
+    let path = c.dir.join(FRAMES_PVD);
     let entries = match read_pvd(&path) {
         Ok(e) => e,
         Err(e) => return c.problems.push(e.to_string()),
@@ -614,7 +588,7 @@ fn check_pvd(c: &mut Ctx) {
             .flat_map(|r| {
                 r.files
                     .iter()
-                    .filter(|f| f.ends_with(".vtu"))
+                    .filter(|f| OutputFormat::of_listed_particle_file(f) == Some(OutputFormat::Vtu))
                     .map(|f| (r.time, f.clone()))
             })
             .collect();
@@ -664,15 +638,16 @@ fn stray_frames(c: &mut Ctx) {
             .iter()
             .flat_map(|r| r.files.iter().map(|s| s.as_str()))
             .collect();
-    let dirs = FRAME_FORMATS.iter().map(|(_, d)| *d);
-    for sub in dirs.chain(["surface"]) {
+    for sub in layout::frame_dirs() {
         let Ok(rd) = std::fs::read_dir(c.dir.join(sub)) else {
             continue;
         };
         let mut stray = 0;
         for e in rd.flatten() {
             let name = e.file_name().to_string_lossy().into_owned();
-            if name.starts_with("frame_") && !listed.contains(format!("{sub}/{name}").as_str()) {
+            if name.starts_with(layout::FRAME_PREFIX)
+                && !listed.contains(format!("{sub}/{name}").as_str())
+            {
                 stray += 1;
             }
         }

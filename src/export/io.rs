@@ -1,15 +1,11 @@
-//! File functions every writer uses: atomic writes and frame file names.
+//! File functions every writer uses: atomic writes and folders (the names are
+//! [`crate::run_dir::layout`]'s).
 
 use std::fs;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use crate::{Error, Result};
-
-/// `frame_NNNNN.<ext>` for frame `index`.
-pub fn frame_file_name(index: usize, ext: &str) -> String {
-    format!("frame_{index:05}.{ext}")
-}
 
 /// Write `path` completely or not at all: the body goes to a hidden temporary file in the same
 /// directory, which is renamed over `path` once it is flushed. A run that stops early therefore

@@ -3,6 +3,49 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::Diagnostic;
+use crate::export::spec::OutputField;
+use crate::run_dir::layout::OutputFormat;
+
+/// A run's state as `run.json` names it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RunStatus {
+    /// Being written (or killed outright: `pcsph check` tells the two apart by `run.lock`).
+    Running,
+    /// Reached its end time.
+    Completed,
+    /// A blow-up check stopped it (`failure` says which).
+    Unstable,
+    /// Ctrl-C or SIGTERM stopped it between steps.
+    Interrupted,
+    /// An I/O error stopped it (e.g. a full disk).
+    Failed,
+}
+
+impl RunStatus {
+    /// The name in run.json.
+    pub fn name(self) -> &'static str {
+        match self {
+            RunStatus::Running => "running",
+            RunStatus::Completed => "completed",
+            RunStatus::Unstable => "unstable",
+            RunStatus::Interrupted => "interrupted",
+            RunStatus::Failed => "failed",
+        }
+    }
+}
+
+impl std::fmt::Display for RunStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl PartialEq<&str> for RunStatus {
+    fn eq(&self, other: &&str) -> bool {
+        self.name() == *other
+    }
+}
 
 /// One row of the frame table.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -36,7 +79,7 @@ pub fn vtu_entries(frames: &[FrameRecord]) -> impl Iterator<Item = (f64, &str)> 
     frames.iter().flat_map(|f| {
         f.files
             .iter()
-            .filter(|n| n.starts_with("vtk/"))
+            .filter(|n| OutputFormat::of_listed_particle_file(n) == Some(OutputFormat::Vtu))
             .map(move |n| (f.time, n.as_str()))
     })
 }
@@ -67,15 +110,15 @@ pub struct RunManifest {
     /// Domain corners.
     pub domain_max: [f64; 3],
     /// Fields written per particle.
-    pub fields: Vec<String>,
+    pub fields: Vec<OutputField>,
     /// Formats written.
-    pub formats: Vec<String>,
+    pub formats: Vec<OutputFormat>,
     /// The frame table.
     pub frames: Vec<FrameRecord>,
     /// `running`, `completed`, `unstable`, `interrupted` (Ctrl-C / SIGTERM) or `failed` (an
     /// I/O error stopped it, e.g. a full disk). A run killed outright stays `running`: `pcsph
     /// check` tells it from a live one by the lock on `run.lock` ([`crate::run_lock`]).
-    pub status: String,
+    pub status: RunStatus,
     /// Steps taken.
     pub steps: u64,
     /// Simulated time reached (s).

@@ -23,7 +23,7 @@ pub mod vtk;
 pub mod vtk_read;
 
 use frame::{FrameSink, RunInfo};
-use spec::OutputSpec;
+use spec::{OutputField, OutputFormat, OutputSpec};
 
 /// One sink per format requested in `spec` (`vtu` → [`vtk::VtuSink`], `ply` →
 /// [`ply::PlySink`], `pov` → [`pov::PovSink`], `png` → [`png2d::PngSink`], all `surface_*`
@@ -32,7 +32,7 @@ use spec::OutputSpec;
 pub fn make_sinks(spec: &OutputSpec, info: &RunInfo) -> crate::Result<Vec<Box<dyn FrameSink>>> {
     let scene = std::path::PathBuf::from(format!("{}.toml", info.scene_name));
     spec.validate(&scene, info.dim)?;
-    if spec.has("png") && !spec.fields.iter().any(|f| f == "pressure") {
+    if spec.has(OutputFormat::Png) && !spec.has_field(OutputField::Pressure) {
         return Err(crate::Error::input(
             &scene,
             "[output] fields",
@@ -44,20 +44,23 @@ pub fn make_sinks(spec: &OutputSpec, info: &RunInfo) -> crate::Result<Vec<Box<dy
     // The POV-Ray mesh and the surface files share each frame's reconstruction.
     let cache = surface::SurfaceCache::default();
     let mut surface_sink = false;
-    for f in &spec.formats {
-        match f.as_str() {
-            "vtu" => sinks.push(Box::new(vtk::VtuSink::new(
+    for &f in &spec.formats {
+        match f {
+            OutputFormat::Vtu => sinks.push(Box::new(vtk::VtuSink::new(
                 &info.out_dir,
                 spec.vtu_format(),
             ))),
-            "ply" => sinks.push(Box::new(ply::PlySink::new(
+            OutputFormat::Ply => sinks.push(Box::new(ply::PlySink::new(
                 &info.out_dir,
                 spec.ply_encoding,
             ))),
-            "pov" => sinks.push(Box::new(
+            OutputFormat::Pov => sinks.push(Box::new(
                 pov::PovSink::new(spec, info).with_cache(cache.clone()),
             )),
-            f if f.starts_with("surface_") && !surface_sink => {
+            OutputFormat::SurfaceVtp | OutputFormat::SurfaceObj | OutputFormat::SurfacePly => {
+                if surface_sink {
+                    continue;
+                }
                 surface_sink = true;
                 sinks.push(Box::new(surface_files::SurfaceSink::new(
                     spec,
@@ -65,9 +68,7 @@ pub fn make_sinks(spec: &OutputSpec, info: &RunInfo) -> crate::Result<Vec<Box<dy
                     cache.clone(),
                 )));
             }
-            "png" => sinks.push(Box::new(png2d::PngSink::new(spec, info))),
-            // validate() has rejected anything else.
-            _ => {}
+            OutputFormat::Png => sinks.push(Box::new(png2d::PngSink::new(spec, info))),
         }
     }
     Ok(sinks)

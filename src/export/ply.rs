@@ -14,8 +14,9 @@ use ply_rs_bw::parser::Parser;
 use ply_rs_bw::ply::{DefaultElement, Property};
 
 use super::frame::{FieldData, FieldValues, FrameSink, FrameView, ParticleFrame, RunInfo};
-use super::io::{create_dir, frame_file_name, write_atomic};
+use super::io::{create_dir, write_atomic};
 use super::spec::PlyEncoding;
+use crate::run_dir::layout::{frame_file, OutputFormat};
 use crate::{Error, Result};
 
 /// Property names of the three components of vector field `name`.
@@ -239,11 +240,11 @@ impl PlySink {
 
 impl FrameSink for PlySink {
     fn begin(&mut self, _info: &RunInfo) -> Result<()> {
-        create_dir(&self.out_dir.join("ply"))
+        create_dir(&self.out_dir.join(OutputFormat::Ply.dir()))
     }
 
     fn frame(&mut self, frame: &FrameView) -> Result<Vec<String>> {
-        let rel = format!("ply/{}", frame_file_name(frame.index, "ply"));
+        let rel = frame_file(OutputFormat::Ply, frame.index);
         write_ply(&self.out_dir.join(&rel), frame, self.encoding)?;
         Ok(vec![rel])
     }

@@ -11,7 +11,8 @@ use plotters::prelude::*;
 use plotters::style::FontStyle;
 
 use super::frame::{FieldData, FrameSink, FrameView, RunInfo};
-use super::io::{create_dir, frame_file_name, write_bytes_atomic};
+use super::io::{create_dir, write_bytes_atomic};
+use crate::run_dir::layout::{frame_file, OutputFormat};
 use crate::{Error, Result};
 
 static FONT: OnceLock<bool> = OnceLock::new();
@@ -321,11 +322,11 @@ impl PngSink {
 
 impl FrameSink for PngSink {
     fn begin(&mut self, _info: &RunInfo) -> Result<()> {
-        create_dir(&self.out_dir.join("png"))
+        create_dir(&self.out_dir.join(OutputFormat::Png.dir()))
     }
 
     fn frame(&mut self, frame: &FrameView) -> Result<Vec<String>> {
-        let rel = format!("png/{}", frame_file_name(frame.index, "png"));
+        let rel = frame_file(OutputFormat::Png, frame.index);
         write_pressure_png(
             &self.out_dir.join(&rel),
             frame,

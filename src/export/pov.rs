@@ -18,9 +18,10 @@ use glam::Vec3A;
 use rayon::prelude::*;
 
 use super::frame::{FrameSink, FrameView, RunInfo};
-use super::io::{create_dir, frame_file_name, write_atomic, write_bytes_atomic};
+use super::io::{create_dir, write_atomic, write_bytes_atomic};
 use super::spec::{OutputSpec, PovFluid};
 use super::surface::{self, FluidSurface, SurfaceCache, SurfaceParams};
+use crate::run_dir::layout::{frame_file, OutputFormat};
 use crate::{Error, Result};
 
 /// Simulation coordinates → POV-Ray coordinates (see the module docs).
@@ -530,11 +531,11 @@ impl PovSink {
 
 impl FrameSink for PovSink {
     fn begin(&mut self, _info: &RunInfo) -> Result<()> {
-        create_dir(&self.out_dir.join("pov"))
+        create_dir(&self.out_dir.join(OutputFormat::Pov.dir()))
     }
 
     fn frame(&mut self, frame: &FrameView) -> Result<Vec<String>> {
-        let rel = format!("pov/{}", frame_file_name(frame.index, "inc"));
+        let rel = frame_file(OutputFormat::Pov, frame.index);
         write_frame_inc_cached(
             &self.out_dir.join(&rel),
             frame,

@@ -30,6 +30,85 @@
 
 use serde::{Deserialize, Serialize};
 
+pub use crate::run_dir::layout::OutputFormat;
+
+/// A per-particle field a frame carries, named in `[output] fields` and run.json as
+/// `velocity`, `pressure`, `density`, `id`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(try_from = "String", into = "&'static str")]
+pub enum OutputField {
+    /// Velocity (m/s), a vector.
+    Velocity,
+    /// Pressure (Pa).
+    Pressure,
+    /// Density (kg/m³).
+    Density,
+    /// The particle's id (its index at seeding).
+    Id,
+}
+
+impl OutputField {
+    /// Every field.
+    pub const ALL: [OutputField; 4] = [
+        OutputField::Velocity,
+        OutputField::Pressure,
+        OutputField::Density,
+        OutputField::Id,
+    ];
+
+    /// The name in scenes, in run.json and in the frame files.
+    pub fn name(self) -> &'static str {
+        match self {
+            OutputField::Velocity => "velocity",
+            OutputField::Pressure => "pressure",
+            OutputField::Density => "density",
+            OutputField::Id => "id",
+        }
+    }
+
+    /// [`OutputField::name`], as `String::as_str` gives a field name.
+    pub fn as_str(&self) -> &'static str {
+        self.name()
+    }
+}
+
+impl std::fmt::Display for OutputField {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for OutputField {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Self::ALL
+            .into_iter()
+            .find(|f| f.name() == s)
+            .ok_or_else(|| {
+                format!("unknown field '{s}': use any of velocity, pressure, density, id")
+            })
+    }
+}
+
+impl TryFrom<String> for OutputField {
+    type Error = String;
+    fn try_from(s: String) -> Result<Self, String> {
+        s.parse()
+    }
+}
+
+impl From<OutputField> for &'static str {
+    fn from(f: OutputField) -> &'static str {
+        f.name()
+    }
+}
+
+impl PartialEq<&str> for OutputField {
+    fn eq(&self, other: &&str) -> bool {
+        self.name() == *other
+    }
+}
+
 /// Binary encoding of the `.vtu` data arrays (appended raw binary, UInt64 headers).
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
 #[serde(rename_all = "lowercase")]
@@ -105,12 +184,13 @@ impl std::str::FromStr for PovFluid {
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct OutputSpec {
-    /// Formats to write: any of `vtu`, `ply`, `pov`, `png` (2D pressure plots).
+    /// Formats to write: any of `vtu`, `ply`, `pov`, `png` (2D pressure plots) and the
+    /// `surface_*` meshes (3D).
     #[serde(default = "default_formats")]
-    pub formats: Vec<String>,
+    pub formats: Vec<OutputFormat>,
     /// Per-particle fields to write: any of `velocity`, `pressure`, `density`, `id`.
     #[serde(default = "default_fields")]
-    pub fields: Vec<String>,
+    pub fields: Vec<OutputField>,
     /// `.vtu` compression.
     #[serde(default)]
     pub vtu_compression: VtuCompression,
@@ -180,12 +260,16 @@ pub struct OutputSpec {
     pub pressure_range: Option<[f32; 2]>,
 }
 
-fn default_formats() -> Vec<String> {
-    vec!["vtu".into(), "ply".into()]
+fn default_formats() -> Vec<OutputFormat> {
+    vec![OutputFormat::Vtu, OutputFormat::Ply]
 }
 
-fn default_fields() -> Vec<String> {
-    vec!["velocity".into(), "pressure".into(), "density".into()]
+fn default_fields() -> Vec<OutputField> {
+    vec![
+        OutputField::Velocity,
+        OutputField::Pressure,
+        OutputField::Density,
+    ]
 }
 
 fn default_pov_radius() -> f32 {
@@ -237,19 +321,6 @@ fn default_png_size() -> [u32; 2] {
     [800, 500]
 }
 
-/// Formats `make_sinks` knows: particles (`vtu`, `ply`), POV-Ray includes, 2D plots, and the
-/// fluid surface mesh (3D) as VTK PolyData, Wavefront OBJ or PLY.
-pub const FORMATS: [&str; 7] = [
-    "vtu",
-    "ply",
-    "pov",
-    "png",
-    "surface_vtp",
-    "surface_obj",
-    "surface_ply",
-];
-/// The surface-mesh formats (3D runs).
-pub const SURFACE_FORMATS: [&str; 3] = ["surface_vtp", "surface_obj", "surface_ply"];
 /// Shot templates shipped in `render/`.
 pub const SHOTS: [&str; 4] = ["wetbed", "terrain", "casa2009", "drop"];
 
@@ -293,12 +364,17 @@ impl OutputSpec {
         }
     }
 
-    /// Whether `format` (`vtu`, `ply`, `pov`, `png`) is requested.
-    pub fn has(&self, format: &str) -> bool {
-        self.formats.iter().any(|f| f == format)
+    /// Whether `format` is requested.
+    pub fn has(&self, format: OutputFormat) -> bool {
+        self.formats.contains(&format)
     }
 
-    /// Check values that serde cannot: unknown formats and shots, non-positive factors, a
+    /// Whether `field` is written.
+    pub fn has_field(&self, field: OutputField) -> bool {
+        self.fields.contains(&field)
+    }
+
+    /// Check values that serde cannot: unknown shots, non-positive factors, a
     /// `png` or `mesh` request that does not fit the run's dimension. `file` names the scene.
     pub fn validate(&self, file: &std::path::Path, dim: usize) -> crate::Result<()> {
         let bad = |key: &str, problem: String, fix: &str| {
@@ -309,15 +385,6 @@ impl OutputSpec {
                 fix,
             ))
         };
-        for f in &self.formats {
-            if !FORMATS.contains(&f.as_str()) {
-                return bad(
-                    "formats",
-                    format!("unknown format '{f}'"),
-                    "use any of \"vtu\", \"ply\", \"pov\", \"png\", \"surface_vtp\", \"surface_obj\", \"surface_ply\"",
-                );
-            }
-        }
         for (key, v) in [
             ("pov_radius", self.pov_radius),
             ("blob_threshold", self.blob_threshold),
@@ -347,14 +414,14 @@ impl OutputSpec {
                 );
             }
         }
-        if self.has("png") && dim != 2 {
+        if self.has(OutputFormat::Png) && dim != 2 {
             return bad(
                 "formats",
                 "\"png\" pressure plots are drawn for 2D runs only".into(),
                 "remove \"png\" or use vtu/pov for a 3D run",
             );
         }
-        if self.has("pov") && self.pov_fluid == PovFluid::Mesh && dim != 3 {
+        if self.has(OutputFormat::Pov) && self.pov_fluid == PovFluid::Mesh && dim != 3 {
             return bad(
                 "pov_fluid",
                 "\"mesh\" needs a 3D run".into(),
@@ -368,7 +435,7 @@ impl OutputSpec {
                 "give a speed ≥ 0 in m/s (0 turns foam off)",
             );
         }
-        if let Some(f) = self.formats.iter().find(|f| f.starts_with("surface_")) {
+        if let Some(f) = self.formats.iter().find(|f| f.is_surface()) {
             if dim != 3 {
                 return bad(
                     "formats",
@@ -427,13 +494,16 @@ mod tests {
             let e = s.validate(p, dim).unwrap_err().to_string();
             assert!(e.contains(key) && e.contains("scene.toml"), "{e}");
         };
-        bad("formats = [\"obj\"]", 3, "formats");
         bad("formats = [\"png\"]", 3, "formats");
         bad("formats = [\"pov\"]\npov_fluid = \"mesh\"", 2, "pov_fluid");
         bad("pov_radius = 0.0", 3, "pov_radius");
         bad("shot = \"moon\"", 3, "shot");
         bad("pressure_range = [5.0, 1.0]", 2, "pressure_range");
         assert!(toml::from_str::<OutputSpec>("vtu_compression = \"lz4\"").is_err());
+        let e = toml::from_str::<OutputSpec>("formats = [\"obj\"]").unwrap_err();
+        assert!(e.to_string().contains("unknown format 'obj'"), "{e}");
+        let e = toml::from_str::<OutputSpec>("fields = [\"vorticity\"]").unwrap_err();
+        assert!(e.to_string().contains("unknown field 'vorticity'"), "{e}");
         assert!(toml::from_str::<OutputSpec>("colour = 1").is_err());
     }
 }

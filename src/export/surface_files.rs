@@ -14,10 +14,11 @@ use std::path::{Path, PathBuf};
 use glam::Vec3A;
 
 use super::frame::{FrameSink, FrameView, RunInfo};
-use super::io::{create_dir, frame_file_name, write_atomic};
-use super::spec::{OutputSpec, VtuFormat, SURFACE_FORMATS};
+use super::io::{create_dir, write_atomic};
+use super::spec::{OutputFormat, OutputSpec, VtuFormat};
 use super::surface::{FluidSurface, SurfaceCache, SurfaceParams, FOAM_SCALE};
 use super::surface_stats::icosphere;
+use crate::run_dir::layout::frame_file;
 use crate::Result;
 
 /// Part tags of the triangles.
@@ -139,18 +140,10 @@ impl SurfaceMesh {
     }
 }
 
-/// The relative file of surface format `fmt` (`surface_vtp`, ...) for frame `index`.
-pub fn surface_file(fmt: &str, index: usize) -> Option<String> {
-    let ext = fmt.strip_prefix("surface_")?;
-    SURFACE_FORMATS
-        .contains(&fmt)
-        .then(|| format!("surface/{}", frame_file_name(index, ext)))
-}
-
 /// The sink of the surface formats a scene asks for: `surface/frame_NNNNN.{vtp,obj,ply}`.
 pub struct SurfaceSink {
     out_dir: PathBuf,
-    formats: Vec<String>,
+    formats: Vec<OutputFormat>,
     params: SurfaceParams,
     vtp_format: VtuFormat,
     cache: SurfaceCache,
@@ -164,8 +157,8 @@ impl SurfaceSink {
             formats: spec
                 .formats
                 .iter()
-                .filter(|f| SURFACE_FORMATS.contains(&f.as_str()))
-                .cloned()
+                .filter(|f| f.is_surface())
+                .copied()
                 .collect(),
             params: SurfaceParams::new(spec, info.spacing),
             vtp_format: spec.vtu_format(),
@@ -176,16 +169,14 @@ impl SurfaceSink {
 
 impl FrameSink for SurfaceSink {
     fn begin(&mut self, _info: &RunInfo) -> Result<()> {
-        create_dir(&self.out_dir.join("surface"))
+        create_dir(&self.out_dir.join(OutputFormat::SurfaceVtp.dir()))
     }
 
     fn frame(&mut self, frame: &FrameView) -> Result<Vec<String>> {
         let mut written = Vec::new();
         let mut mesh = None;
-        for f in &self.formats {
-            let Some(rel) = surface_file(f, frame.index) else {
-                continue;
-            };
+        for &f in &self.formats {
+            let rel = frame_file(f, frame.index);
             let path = self.out_dir.join(&rel);
             let m = match &mesh {
                 Some(m) => m,
@@ -194,9 +185,9 @@ impl FrameSink for SurfaceSink {
                     mesh.insert(SurfaceMesh::new(&s, self.params.radius))
                 }
             };
-            match f.as_str() {
-                "surface_vtp" => m.write_vtp(&path, self.vtp_format)?,
-                "surface_obj" => m.write_obj(&path)?,
+            match f {
+                OutputFormat::SurfaceVtp => m.write_vtp(&path, self.vtp_format)?,
+                OutputFormat::SurfaceObj => m.write_obj(&path)?,
                 _ => m.write_ply(&path)?,
             };
             written.push(rel);

@@ -20,9 +20,10 @@ use glam::Vec3A;
 use rayon::prelude::*;
 
 use super::frame::{FieldData, FrameView};
-use super::io::{frame_file_name, write_atomic};
+use super::io::write_atomic;
 use super::spec::{VtuCompression, VtuEncoding, VtuFormat};
 use crate::boundary::dense::DenseGrid as BoundaryGrid;
+use crate::run_dir::layout::{frame_file, OutputFormat};
 use crate::Result;
 
 /// Uncompressed size of one zlib block.
@@ -437,14 +438,14 @@ impl VtuSink {
         VtuSink {
             format,
             out_dir: out_dir.to_path_buf(),
-            pvd: super::pvd::PvdWriter::new(&out_dir.join("frames.pvd")),
+            pvd: super::pvd::PvdWriter::new(&out_dir.join(crate::run_dir::layout::FRAMES_PVD)),
         }
     }
 }
 
 impl super::frame::FrameSink for VtuSink {
     fn begin(&mut self, _info: &super::frame::RunInfo) -> Result<()> {
-        super::io::create_dir(&self.out_dir.join("vtk"))?;
+        super::io::create_dir(&self.out_dir.join(OutputFormat::Vtu.dir()))?;
         // An empty but valid collection from the start.
         self.pvd.write()
     }
@@ -454,13 +455,13 @@ impl super::frame::FrameSink for VtuSink {
         _info: &super::frame::RunInfo,
         earlier: &[super::manifest::FrameRecord],
     ) -> Result<()> {
-        super::io::create_dir(&self.out_dir.join("vtk"))?;
+        super::io::create_dir(&self.out_dir.join(OutputFormat::Vtu.dir()))?;
         self.pvd.extend(super::manifest::vtu_entries(earlier));
         self.pvd.write()
     }
 
     fn frame(&mut self, frame: &FrameView) -> Result<Vec<String>> {
-        let rel = format!("vtk/{}", frame_file_name(frame.index, "vtu"));
+        let rel = frame_file(OutputFormat::Vtu, frame.index);
         write_vtu(&self.out_dir.join(&rel), frame, self.format)?;
         self.pvd.push(frame.time, &rel)?;
         Ok(vec![rel])

@@ -665,15 +665,6 @@ impl Validator<'_> {
             self.quantity("frames.end", &r.frames.end, Kind::Time)?,
             "s",
         )?;
-        for f in &r.output.fields {
-            if !["velocity", "pressure", "density", "id"].contains(&f.as_str()) {
-                return Err(self.bad(
-                    "output.fields",
-                    format!("unknown field '{f}'"),
-                    "use any of velocity, pressure, density, id",
-                ));
-            }
-        }
         let verlet_skin = s
             .verlet_skin
             .unwrap_or(crate::sph::solver::SKIN_RATIO as f64);

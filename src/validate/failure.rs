@@ -14,7 +14,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::Diagnostic;
+use crate::error::{Diagnostic, FailedCheck};
 use crate::sph::solver::{det_sum, Solver};
 
 /// The class of a failed, refused or inaccurate run.
@@ -42,9 +42,9 @@ impl FailureClass {
 
     /// The class of a solver or sweep check (the `check` of a [`Diagnostic`]). The density
     /// guard is a compression limit; every other check (and an unknown one) is a blow-up.
-    pub fn of_check(check: &str) -> FailureClass {
+    pub fn of_check(check: &FailedCheck) -> FailureClass {
         match check {
-            "density" => FailureClass::AccuracyLimit,
+            FailedCheck::Density => FailureClass::AccuracyLimit,
             _ => FailureClass::BlowUp,
         }
     }
@@ -153,7 +153,7 @@ impl EnergyBudget {
         Err(Box::new(Diagnostic {
             step: solver.steps,
             time: solver.time,
-            check: "energy_growth".into(),
+            check: FailedCheck::EnergyGrowth,
             particle: solver.particles.id.get(fastest).copied().unwrap_or(u32::MAX),
             position: solver
                 .particles
@@ -177,7 +177,7 @@ mod tests {
     #[test]
     fn checks_map_to_classes() {
         assert_eq!(
-            FailureClass::of_check("density"),
+            FailureClass::of_check(&FailedCheck::Density),
             FailureClass::AccuracyLimit
         );
         for c in [
@@ -188,7 +188,9 @@ mod tests {
             "correction_diverged",
             "energy_growth",
         ] {
-            assert_eq!(FailureClass::of_check(c), FailureClass::BlowUp, "{c}");
+            let check = FailedCheck::from(c);
+            assert_eq!(check.name(), c, "names round-trip");
+            assert_eq!(FailureClass::of_check(&check), FailureClass::BlowUp, "{c}");
         }
         let lim = AccuracyLimits {
             density_error: Some(0.05),

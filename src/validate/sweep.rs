@@ -442,7 +442,7 @@ fn measure(s: &Setup, cfg: Config, until: Option<f64>) -> Result<SweepRow> {
     };
     if let Err(d) = res {
         row.status = "failed".into();
-        row.failed_check = Some(d.check.clone());
+        row.failed_check = Some(d.check.to_string());
         row.failed_time = Some(d.time);
         row.message = Some(d.message.clone());
         row.failure_class = Some(FailureClass::of_check(&d.check).name().into());

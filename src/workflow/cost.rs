@@ -10,6 +10,7 @@
 //! (step cost, export) and in boundary grid nodes (set-up), and multiplies by the number of
 //! steps, `Σ_frames ⌈(1/fps)/dt⌉`.
 
+use crate::export::spec::{OutputField, OutputFormat};
 use std::time::Instant;
 
 use glam::Vec3A;
@@ -269,22 +270,23 @@ pub fn warnings(setup: &Setup, end: f64) -> Result<Vec<String>> {
         }
     }
     let o = &setup.output;
-    let used: Vec<&str> = if o.has("vtu") || o.has("ply") {
-        vec!["velocity", "pressure", "density", "id"]
-    } else if o.has("png") {
-        vec!["pressure"]
+    let used: Vec<OutputField> = if o.has(OutputFormat::Vtu) || o.has(OutputFormat::Ply) {
+        OutputField::ALL.to_vec()
+    } else if o.has(OutputFormat::Png) {
+        vec![OutputField::Pressure]
     } else {
         vec![]
     };
-    let unused: Vec<&String> = o
+    let unused: Vec<&str> = o
         .fields
         .iter()
-        .filter(|f| !used.contains(&f.as_str()))
+        .filter(|f| !used.contains(f))
+        .map(|f| f.name())
         .collect();
     if !unused.is_empty() {
         w.push(format!(
             "fields {unused:?} are requested but no output format writes them (formats {:?}): drop them from [output] fields or add \"vtu\"",
-            o.formats
+            o.formats.iter().map(|f| f.name()).collect::<Vec<_>>()
         ));
     }
     Ok(w)

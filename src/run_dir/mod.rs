@@ -1,6 +1,8 @@
-//! Typed access to a finished run directory (see the run-directory layout in docs/architecture.md):
-//! its manifest, frame times, each frame's particles and fields (read lazily, on request), and
-//! the checks of `pcsph check` as functions, for a user's own integration tests.
+//! The run directory: the one owner of its layout ([`layout`]: folders, frame names, the
+//! run's files), `run.json` read and written, a fresh start and a resume cut back to the
+//! checkpoint ([`resume`]), and typed access to a finished run: its manifest, frame times,
+//! each frame's particles and fields (read lazily, on request), and the checks of
+//! `pcsph check` as functions, for a user's own integration tests.
 //!
 //! ```no_run
 //! use pcsph::run_dir::RunDir;
@@ -29,7 +31,65 @@ use crate::boundary::SignedDistance;
 use crate::error::{Error, Result};
 use crate::export::check::{self, CheckReport};
 use crate::export::frame::ParticleFrame;
-use crate::export::manifest::{FrameRecord, RunManifest};
+use crate::export::manifest::{FrameRecord, RunManifest, RunStatus};
+use layout::{OutputFormat, RUN_JSON};
+
+pub mod layout;
+pub mod resume;
+
+/// Read and parse `run.json` of the run directory `dir`.
+pub fn read_manifest(dir: &Path) -> Result<RunManifest> {
+    let path = dir.join(RUN_JSON);
+    let text = std::fs::read_to_string(&path).map_err(|e| match e.kind() {
+        std::io::ErrorKind::NotFound => Error::input(
+            &path,
+            "",
+            "no run.json: not a run directory",
+            "give the directory that `pcsph run SCENE --out DIR` wrote",
+        ),
+        _ => Error::io(&path, e),
+    })?;
+    serde_json::from_str(&text).map_err(|e| {
+        Error::input(
+            &path,
+            format!("line {} column {}", e.line(), e.column()),
+            format!("not a valid run manifest: {e}"),
+            "the run was cut off while writing run.json, or the file was edited: re-run",
+        )
+    })
+}
+
+/// Write `run.json` of `dir` atomically (a reader never sees a half-written manifest).
+pub fn write_manifest(dir: &Path, manifest: &RunManifest) -> Result<()> {
+    let text = serde_json::to_string_pretty(manifest).expect("manifest serialises");
+    crate::export::io::write_bytes_atomic(&dir.join(RUN_JSON), text.as_bytes()).map(|_| ())
+}
+
+/// Read a particle frame by its extension (`.vtu` or `.ply`).
+pub fn read_frame(path: &Path) -> Result<ParticleFrame> {
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned());
+    match name.as_deref().and_then(OutputFormat::of_particle_file) {
+        Some(OutputFormat::Vtu) => crate::export::vtk_read::read_vtu(path),
+        Some(_) => crate::export::ply::read_ply(path),
+        None => Err(Error::input(
+            path,
+            "",
+            "not a particle frame (.vtu or .ply)",
+            "pass a .vtu or .ply file",
+        )),
+    }
+}
+
+/// The particle files (`.vtu`, `.ply`) a frame record lists, `.vtu` first.
+pub fn particle_files(rec: &FrameRecord) -> impl Iterator<Item = &String> {
+    [OutputFormat::Vtu, OutputFormat::Ply]
+        .into_iter()
+        .flat_map(move |fmt| {
+            rec.files
+                .iter()
+                .filter(move |f| OutputFormat::of_listed_particle_file(f) == Some(fmt))
+        })
+}
 
 /// An opened run directory.
 pub struct RunDir {
@@ -52,7 +112,7 @@ impl RunDir {
     /// Open a run directory: reads and parses `run.json` (nothing else yet).
     pub fn open(path: impl AsRef<Path>) -> Result<RunDir> {
         let path = path.as_ref().to_path_buf();
-        let manifest = check::read_manifest(&path)?;
+        let manifest = read_manifest(&path)?;
         Ok(RunDir {
             path,
             manifest,
@@ -72,7 +132,7 @@ impl RunDir {
 
     /// Whether the run completed (`status == "completed"`).
     pub fn completed(&self) -> bool {
-        self.manifest.status == "completed"
+        self.manifest.status == RunStatus::Completed
     }
 
     /// Number of frames.
@@ -94,7 +154,7 @@ impl RunDir {
     pub fn record(&self, k: usize) -> Result<&FrameRecord> {
         self.manifest.frames.get(k).ok_or_else(|| {
             Error::input(
-                self.path.join("run.json"),
+                self.path.join(RUN_JSON),
                 format!("frame {k}"),
                 format!("the run has {} frames", self.len()),
                 format!("ask for a frame below {}", self.len()),
@@ -105,18 +165,15 @@ impl RunDir {
     /// Read frame `k`'s particles and fields from its `.vtu` (or else its `.ply`).
     pub fn frame(&self, k: usize) -> Result<ParticleFrame> {
         let rec = self.record(k)?;
-        let file = ["vtu", "ply"]
-            .iter()
-            .find_map(|ext| rec.files.iter().find(|f| f.ends_with(&format!(".{ext}"))))
-            .ok_or_else(|| {
-                Error::input(
-                    self.path.join("run.json"),
-                    format!("frames[{k}]"),
-                    "the frame has no .vtu or .ply file (only those carry particles)",
-                    "add \"vtu\" or \"ply\" to [output] formats and re-run",
-                )
-            })?;
-        check::read_frame(&self.path.join(file))
+        let file = particle_files(rec).next().ok_or_else(|| {
+            Error::input(
+                self.path.join(RUN_JSON),
+                format!("frames[{k}]"),
+                "the frame has no .vtu or .ply file (only those carry particles)",
+                "add \"vtu\" or \"ply\" to [output] formats and re-run",
+            )
+        })?;
+        read_frame(&self.path.join(file))
     }
 
     /// The probe table (`probes.csv`: names, times, one column per probe), when the scene
