@@ -251,8 +251,8 @@ fn fraction_under(hm: &Heightmap, min: [f64; 3], max: [f64; 3]) -> f64 {
 }
 
 /// Build the scene text for `req` (nothing is written; see [`write`]).
+/// The scene text and its notes for a DEM, checked by loading it at both spacings.
 pub fn generate(req: &FromDem) -> Result<Generated> {
-    let dem = &req.dem;
     let out_dir = req
         .out
         .parent()
@@ -260,6 +260,41 @@ pub fn generate(req: &FromDem) -> Result<Generated> {
         .map(Path::to_path_buf)
         .unwrap_or_else(|| PathBuf::from("."));
     std::fs::create_dir_all(&out_dir).map_err(|e| Error::io(&out_dir, e))?;
+    let mut notes = Vec::new();
+    let terrain = plan_terrain(req, &out_dir, &mut notes)?;
+    let water = plan_water(req, &terrain, &mut notes)?;
+    let numerics = plan_numerics(req, &terrain, &water, &mut notes)?;
+    let domain = plan_domain(&terrain, &water, &numerics, &mut notes);
+    let text = scene_text(req, &terrain, &water, &numerics, &domain, &mut notes);
+    let setup = crate::scene::parse(&req.out, &text)?;
+    setup.with_spacing(setup.preview_spacing)?;
+    Ok(Generated { text, setup, notes })
+}
+
+/// The DEM as read and as fitted into the scene.
+struct TerrainPlan {
+    format: terrain::DemFormat,
+    /// The DEM as read (its CRS, samples, cells, nodata).
+    raw: Heightmap,
+    /// Its elevation range (m).
+    raw_z: (f32, f32),
+    /// Its metric extent (m).
+    metric_extent: (f64, f64),
+    /// The `[[boundary]]` terrain entry (file relative to the scene).
+    spec: TerrainSpec,
+    /// The fitted size (scene metres).
+    size: [f64; 2],
+    /// The fitted heightmap and its extent and elevation range.
+    hm: Heightmap,
+    extent: (f64, f64),
+    z: (f64, f64),
+    /// nodata samples filled.
+    filled: usize,
+}
+
+/// Read the DEM, check the crop and fit, and fit it into the scene.
+fn plan_terrain(req: &FromDem, out_dir: &Path, notes: &mut Vec<String>) -> Result<TerrainPlan> {
+    let dem = &req.dem;
     let format = terrain::DemFormat::from_path(dem)?;
     if format == terrain::DemFormat::Png && req.z_range.is_none() {
         return Err(Error::input(
@@ -273,7 +308,6 @@ pub fn generate(req: &FromDem) -> Result<Generated> {
     let (rlo, rhi) = raw.z_range().unwrap_or((0.0, 0.0));
     let metric = terrain::ops::to_metric(&raw);
     let (mex, mey) = metric.extent();
-    let mut notes = Vec::new();
 
     let mut spec = TerrainSpec::new(relative_path(dem, &out_dir).to_string_lossy());
     spec.format = Some(format);
@@ -351,7 +385,31 @@ pub fn generate(req: &FromDem) -> Result<Generated> {
         hm.dx.min(hm.dy)
     ));
 
-    // The water body.
+    Ok(TerrainPlan {
+        format,
+        raw_z: (rlo, rhi),
+        metric_extent: (mex, mey),
+        raw,
+        spec,
+        size,
+        extent: (ex, ey),
+        z: (zlo, zhi),
+        hm,
+        filled: rep.filled,
+    })
+}
+
+/// The water body: its box, its depth and its description.
+struct WaterPlan {
+    wmin: [f64; 3],
+    wmax: [f64; 3],
+    depth: f64,
+    wdesc: String,
+}
+
+/// Place the water of `--water` on the fitted terrain.
+fn plan_water(req: &FromDem, terrain: &TerrainPlan, notes: &mut Vec<String>) -> Result<WaterPlan> {
+    let (hm, (ex, ey), (zlo, zhi)) = (&terrain.hm, terrain.extent, terrain.z);
     let water_err = |problem: String, fix: String| Error::input("--water", "", problem, fix);
     let inside_map = |lo: [f64; 2], hi: [f64; 2]| -> Result<()> {
         let tol = 1e-6 * ex.max(ey);
@@ -450,6 +508,45 @@ pub fn generate(req: &FromDem) -> Result<Generated> {
             )
         }
     };
+    Ok(WaterPlan {
+        wmin,
+        wmax,
+        depth,
+        wdesc,
+    })
+}
+
+/// Spacing, speeds, sound speed and time step.
+struct Numerics {
+    spacing: f64,
+    preview: f64,
+    vabs: f64,
+    drop: f64,
+    free_fall: f64,
+    umax: f64,
+    c: f64,
+    dt: f64,
+    kappa: f64,
+    until: f64,
+    velocity: [f64; 3],
+}
+
+/// The spacing (an eighth of the depth unless given), c = 10 × the largest expected speed,
+/// and the largest rounded dt ≤ 0.4 h / c whose correction κ stays below 1.6 at both spacings.
+fn plan_numerics(
+    req: &FromDem,
+    terrain: &TerrainPlan,
+    water: &WaterPlan,
+    notes: &mut Vec<String>,
+) -> Result<Numerics> {
+    let zlo = terrain.z.0;
+    let WaterPlan {
+        wmin,
+        wmax,
+        depth,
+        wdesc,
+    } = water;
+    let (wmin, wmax, depth) = (*wmin, *wmax, *depth);
     let spacing = match req.spacing {
         Some(dx) if !(dx > 0.0 && dx.is_finite()) => {
             return Err(Error::input(
@@ -511,7 +608,43 @@ pub fn generate(req: &FromDem) -> Result<Generated> {
         ));
     }
 
-    // Domain: the water's reach, clipped to the terrain.
+    Ok(Numerics {
+        spacing,
+        preview,
+        vabs,
+        drop,
+        free_fall,
+        umax,
+        c,
+        dt,
+        kappa: k,
+        until: t,
+        velocity: v,
+    })
+}
+
+/// The domain and the water box as written.
+struct DomainPlan {
+    dlo: [f64; 3],
+    dhi: [f64; 3],
+    clipped: bool,
+    reach: f64,
+    wlo: Vec<f64>,
+    whi: Vec<f64>,
+}
+
+/// The domain: the water's reach in the run's time, clipped to the terrain, from 3 spacings
+/// below the lowest terrain in it to headroom above the water.
+fn plan_domain(
+    terrain: &TerrainPlan,
+    water: &WaterPlan,
+    n: &Numerics,
+    notes: &mut Vec<String>,
+) -> DomainPlan {
+    let (hm, (ex, ey)) = (&terrain.hm, terrain.extent);
+    let (wmin, wmax) = (water.wmin, water.wmax);
+    let (vabs, free_fall, t, spacing, drop) = (n.vabs, n.free_fall, n.until, n.spacing, n.drop);
+    let (v, c, dt, k, umax) = (n.velocity, n.c, n.dt, n.kappa, n.umax);
     let reach = vabs * t + free_fall * t;
     let mut dlo = [(wmin[0] - reach).max(0.0), (wmin[1] - reach).max(0.0), 0.0];
     let mut dhi = [(wmax[0] + reach).min(ex), (wmax[1] + reach).min(ey), 0.0];
@@ -543,7 +676,65 @@ pub fn generate(req: &FromDem) -> Result<Generated> {
         umax
     ));
 
-    // Terrain resolution: resample cells much finer than the spacing.
+    DomainPlan {
+        dlo,
+        dhi,
+        clipped,
+        reach,
+        wlo,
+        whi,
+    }
+}
+
+/// The scene file's text.
+fn scene_text(
+    req: &FromDem,
+    terrain: &TerrainPlan,
+    water: &WaterPlan,
+    n: &Numerics,
+    d: &DomainPlan,
+    notes: &mut Vec<String>,
+) -> String {
+    let dem = &req.dem;
+    let TerrainPlan {
+        format,
+        raw,
+        raw_z: (rlo, rhi),
+        metric_extent: (mex, mey),
+        spec,
+        size,
+        hm,
+        z: (zlo, zhi),
+        filled,
+        ..
+    } = terrain;
+    let (format, rlo, rhi, mex, mey, zlo, zhi) = (*format, *rlo, *rhi, *mex, *mey, *zlo, *zhi);
+    let WaterPlan {
+        wmax, depth, wdesc, ..
+    } = water;
+    let depth = *depth;
+    let Numerics {
+        spacing,
+        preview,
+        vabs,
+        drop,
+        umax,
+        c,
+        dt,
+        kappa: k,
+        until: t,
+        ..
+    } = *n;
+    let DomainPlan {
+        dlo,
+        dhi,
+        clipped,
+        reach,
+        wlo,
+        whi,
+    } = d;
+    let (clipped, reach) = (*clipped, *reach);
+    let v = req.velocity;
     let cell_line = if hm.dx.min(hm.dy) < 0.5 * spacing {
         notes.push(format!("terrain resampled from {:.4} m to {spacing} m cells (finer cells add cost but no detail the particles can feel)", hm.dx.min(hm.dy)));
         format!("cell = {spacing}                      # resampled to the particle spacing (fitted cell was {:.4} m)\n", hm.dx.min(hm.dy))
@@ -683,16 +874,16 @@ shot = "terrain"
         rlo = rlo,
         rhi = rhi,
         nod = raw.nodata_count(),
-        filled = rep.filled,
+        filled = filled,
         mex = fmt(mex),
         mey = fmt(mey),
         sx = fmt(size[0]),
         sy = fmt(size[1]),
         zhi = fmt(zhi - zlo),
         file = spec.file.replace('\\', "/"),
-        size = vec_text(&size),
-        dlo = vec_text(&dlo),
-        dhi = vec_text(&dhi),
+        size = vec_text(size),
+        dlo = vec_text(dlo),
+        dhi = vec_text(dhi),
         reach = fmt(reach),
         vabs = fmt(vabs),
         drop = fmt(drop),
@@ -708,9 +899,7 @@ shot = "terrain"
         vel = vec_text(&v),
         preview = fmt(preview),
     );
-    let setup = crate::scene::parse(&req.out, &text)?;
-    setup.with_spacing(setup.preview_spacing)?;
-    Ok(Generated { text, setup, notes })
+    text
 }
 
 /// [`generate`], then write the scene file.
