@@ -254,20 +254,27 @@ impl GridSpec {
     }
 }
 
-impl BoundaryGrid {
-    /// Bake `solid` over the box `[lo, hi]` (enlarged by the kernel support) with node spacing
-    /// `cell`, using `kernel` for Ψ, the seed lattice (`lattice_origin`, spacing `dx`) for the
-    /// ghost sums and `gravity` for G.
-    pub fn build(solid: &dyn SignedDistance, spec: &GridSpec) -> Self {
-        let GridSpec {
-            cell,
-            lattice_origin,
-            dx,
-            gravity,
-            ..
-        } = *spec;
-        let kernel = &spec.kernel;
-        let dim = kernel.dim();
+/// The block structure [`BoundaryGrid::build`] bakes into: node frame, blocks of
+/// [`BLOCK`]³ nodes (one layer in 2D), and the band around the walls that stores nodes.
+struct BlockLayout {
+    dim: usize,
+    origin: Vec3A,
+    cell: f32,
+    /// Nodes per block along each axis.
+    bs: [usize; 3],
+    /// Blocks along each axis.
+    nb: [usize; 3],
+    /// Nodes along each axis.
+    dims: [usize; 3],
+    /// Kernel support + one cell: a node this close to a wall is stored.
+    band: f32,
+    block_len: f32,
+    half_diag: f32,
+}
+
+impl BlockLayout {
+    fn new(spec: &GridSpec) -> Self {
+        let dim = spec.kernel.dim();
         let (origin, cells) = spec.node_frame();
         let mut bs = [1usize; 3];
         let mut nb = [1usize; 3];
@@ -277,22 +284,49 @@ impl BoundaryGrid {
             nb[a] = cells[a].div_ceil(BLOCK);
             dims[a] = nb[a] * BLOCK + 1;
         }
-        let band = kernel.support() + cell;
-        let block_len = BLOCK as f32 * cell;
-        let half_diag = 0.5 * block_len * (dim as f32).sqrt();
-        let node_pos =
-            |c: [usize; 3]| origin + Vec3A::new(c[0] as f32, c[1] as f32, c[2] as f32) * cell;
+        let block_len = BLOCK as f32 * spec.cell;
+        BlockLayout {
+            dim,
+            origin,
+            cell: spec.cell,
+            bs,
+            nb,
+            dims,
+            band: spec.kernel.support() + spec.cell,
+            block_len,
+            half_diag: 0.5 * block_len * (dim as f32).sqrt(),
+        }
+    }
 
-        // 1. Coarse φ at block corners (cheap far field; bounded queries).
+    fn nblocks(&self) -> usize {
+        self.nb[0] * self.nb[1] * self.nb[2]
+    }
+
+    fn per_block(&self) -> usize {
+        self.bs[0] * self.bs[1] * self.bs[2]
+    }
+
+    /// The bound of the exact distance queries on band nodes.
+    fn exact_max(&self) -> f32 {
+        self.band + 2.0 * self.cell
+    }
+
+    fn node_pos(&self, c: [usize; 3]) -> Vec3A {
+        self.origin + Vec3A::new(c[0] as f32, c[1] as f32, c[2] as f32) * self.cell
+    }
+
+    /// φ and its central-difference normal at the block corners.
+    fn coarse_field(&self, solid: &dyn SignedDistance) -> (Vec<f32>, Vec<Vec3A>) {
+        let (nb, bs, dim) = (self.nb, self.bs, self.dim);
         let cdims = [nb[0] + 1, nb[1] + 1, if dim == 3 { nb[2] + 1 } else { 1 }];
         let ncoarse = cdims[0] * cdims[1] * cdims[2];
-        let far_max = 4.0 * (band + half_diag);
+        let far_max = 4.0 * (self.band + self.half_diag);
         let coarse_phi: Vec<f32> = (0..ncoarse)
             .into_par_iter()
             .map(|k| {
                 let c = unflat(k, cdims);
                 solid.distance_bounded(
-                    node_pos([c[0] * bs[0], c[1] * bs[1], c[2] * bs[2]]),
+                    self.node_pos([c[0] * bs[0], c[1] * bs[1], c[2] * bs[2]]),
                     far_max,
                 )
             })
@@ -301,57 +335,70 @@ impl BoundaryGrid {
             .into_par_iter()
             .map(|k| central_gradient(&coarse_phi, cdims, unflat(k, cdims), dim))
             .collect();
+        (coarse_phi, coarse_normal)
+    }
 
-        // 2. Band blocks: the block centre is within band + half diagonal of a wall.
-        let nblocks = nb[0] * nb[1] * nb[2];
-        let is_band: Vec<bool> = (0..nblocks)
+    /// The band blocks with the exact φ of their nodes, in block order: candidates are the
+    /// blocks whose centre is within band + half diagonal of a wall (conservative by half a
+    /// block diagonal on either side); kept are those with a node in the band.
+    fn band_blocks(&self, solid: &dyn SignedDistance) -> Vec<(usize, Vec<f32>)> {
+        let (nb, bs, dim) = (self.nb, self.bs, self.dim);
+        let is_band: Vec<bool> = (0..self.nblocks())
             .into_par_iter()
             .map(|b| {
                 let c = unflat(b, nb);
-                let mut centre = origin;
+                let mut centre = self.origin;
                 for a in 0..dim {
-                    centre[a] += (c[a] as f32 + 0.5) * block_len;
+                    centre[a] += (c[a] as f32 + 0.5) * self.block_len;
                 }
-                let t = band + half_diag;
+                let t = self.band + self.half_diag;
                 solid.distance_bounded(centre, t).abs() < t
             })
             .collect();
-        let per_block = bs[0] * bs[1] * bs[2];
-        let block_nodes = move |b: usize| block_node_coords(nb, bs, b);
-
-        // 3. Exact φ on the nodes of the candidate blocks; keep the blocks with a node in the
-        // band (the centre test is conservative by half a block diagonal on either side).
-        let exact_max = band + 2.0 * cell;
-        let candidates: Vec<(usize, Vec<f32>)> = (0..nblocks)
+        let exact_max = self.exact_max();
+        (0..self.nblocks())
             .into_par_iter()
             .filter(|&b| is_band[b])
             .map(|b| {
-                let phi: Vec<f32> = block_nodes(b)
-                    .map(|n| solid.distance_bounded(node_pos(n), exact_max))
+                let phi: Vec<f32> = block_node_coords(nb, bs, b)
+                    .map(|n| solid.distance_bounded(self.node_pos(n), exact_max))
                     .collect();
                 (b, phi)
             })
-            .filter(|(_, phi)| phi.iter().any(|p| p.abs() < band))
-            .collect();
-        let mut block_index = vec![FAR; nblocks];
+            .filter(|(_, phi)| phi.iter().any(|p| p.abs() < self.band))
+            .collect()
+    }
+}
+
+impl BoundaryGrid {
+    /// Bake `solid` over the box `[lo, hi]` (enlarged by the kernel support) with node spacing
+    /// `cell`, using `kernel` for Ψ, the seed lattice (`lattice_origin`, spacing `dx`) for the
+    /// ghost sums and `gravity` for G.
+    pub fn build(solid: &dyn SignedDistance, spec: &GridSpec) -> Self {
+        let l = BlockLayout::new(spec);
+        // 1. Coarse φ at block corners (cheap far field; bounded queries).
+        let (coarse_phi, coarse_normal) = l.coarse_field(solid);
+        // 2.–3. The band blocks and the exact φ of their nodes.
+        let candidates = l.band_blocks(solid);
+        let mut block_index = vec![FAR; l.nblocks()];
         let band_blocks: Vec<usize> = candidates.iter().map(|c| c.0).collect();
         for (k, &b) in band_blocks.iter().enumerate() {
-            block_index[b] = (k * per_block) as u32;
+            block_index[b] = (k * l.per_block()) as u32;
         }
-        let phi: Vec<f32> = candidates.into_iter().flat_map(|c| c.1).collect();
         let mut g = BoundaryGrid {
-            dim,
-            origin,
-            cell,
-            dims,
-            bs,
-            nb,
+            dim: l.dim,
+            origin: l.origin,
+            cell: l.cell,
+            dims: l.dims,
+            bs: l.bs,
+            nb: l.nb,
             block_index,
             coarse_phi,
             coarse_normal,
-            nodes: phi
-                .iter()
-                .map(|&p| Node {
+            nodes: candidates
+                .into_iter()
+                .flat_map(|c| c.1)
+                .map(|p| Node {
                     phi: p,
                     ..Default::default()
                 })
@@ -359,18 +406,35 @@ impl BoundaryGrid {
             grad_scale: 1.0,
             hydro_scale: 1.0,
         };
-
         // 4. Conservative φ at convex features (`fillet_convex_features`).
-        g.fillet_convex_features(solid, &band_blocks, exact_max);
+        g.fillet_convex_features(solid, &band_blocks, l.exact_max());
+        // 5.–6. ∇φ, then Ψ, ∇Ψ, G.
+        g.bake_band_nodes(solid, spec, &band_blocks);
+        g
+    }
 
-        // 5. ∇φ by central differences (neighbours looked up across blocks).
+    /// Steps 5 and 6 of [`BoundaryGrid::build`] on the band blocks' nodes: ∇φ by central
+    /// differences (neighbours looked up across blocks), and Ψ, ∇Ψ, G by ghost-lattice sums,
+    /// the two vectors stored as snorm16 of their largest component.
+    fn bake_band_nodes(
+        &mut self,
+        solid: &dyn SignedDistance,
+        spec: &GridSpec,
+        band_blocks: &[usize],
+    ) {
+        let (nb, bs) = (self.nb, self.bs);
         let normals: Vec<Vec3A> = band_blocks
             .par_iter()
-            .flat_map_iter(|&b| block_nodes(b).map(|n| g.node_gradient(n)))
+            .flat_map_iter(|&b| block_node_coords(nb, bs, b).map(|n| self.node_gradient(n)))
             .collect();
-
-        // 6. Ψ, ∇Ψ, G by ghost-lattice sums.
-        let sums = g.bake_psi(solid, kernel, &band_blocks, lattice_origin, dx, gravity);
+        let sums = self.bake_psi(
+            solid,
+            &spec.kernel,
+            band_blocks,
+            spec.lattice_origin,
+            spec.dx,
+            spec.gravity,
+        );
         let max_of = |f: &dyn Fn(&(f32, Vec3A, Vec3A)) -> Vec3A| {
             sums.iter()
                 .map(|s| f(s).abs().max_element())
@@ -379,15 +443,14 @@ impl BoundaryGrid {
         };
         let gmax = max_of(&|s| s.1);
         let hmax = max_of(&|s| s.2);
-        g.grad_scale = gmax;
-        g.hydro_scale = hmax;
-        for (k, node) in g.nodes.iter_mut().enumerate() {
+        self.grad_scale = gmax;
+        self.hydro_scale = hmax;
+        for (k, node) in self.nodes.iter_mut().enumerate() {
             node.normal = [0, 1, 2].map(|a| snorm(normals[k][a]));
             node.psi = sums[k].0;
             node.grad_psi = [0, 1, 2].map(|a| snorm(sums[k].1[a] / gmax));
             node.hydro = [0, 1, 2].map(|a| snorm(sums[k].2[a] / hmax));
         }
-        g
     }
 
     /// Ψ, ∇Ψ, G of every node of the band blocks (0/1 beyond the band). χ is evaluated once
