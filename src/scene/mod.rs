@@ -393,6 +393,107 @@ impl Validator<'_> {
         }
         let dim = r.dim;
         let domain = self.boxed("domain", &r.domain.min, &r.domain.max)?;
+        let fluids = self.fluids(dim, domain)?;
+        self.check_boundaries()?;
+        let Physics {
+            rest_density,
+            c,
+            viscosity,
+            gravity,
+            surface_tension,
+            surface_tension_model,
+        } = self.physics(dim)?;
+        let open_sides = self.open_sides(dim)?;
+        let SolverNumbers {
+            spacing,
+            preview_spacing,
+            max_boundary_cell,
+            smoothing_ratio,
+            time_step,
+            correction,
+            density_diffusion,
+            iisph,
+            method,
+        } = self.solver_numbers()?;
+        let guard = self.guard(c)?;
+        let (ph, s) = (&r.physics, &r.solver);
+        let fps = self.positive("frames.fps", r.frames.fps, "frames per second")?;
+        let end = self.positive(
+            "frames.end",
+            self.quantity("frames.end", &r.frames.end, Kind::Time)?,
+            "s",
+        )?;
+        let verlet_skin = s
+            .verlet_skin
+            .unwrap_or(crate::sph::solver::SKIN_RATIO as f64);
+        if let Some((problem, fix)) = crate::sph::solver::verlet_skin_problem(verlet_skin) {
+            return Err(self.bad("solver.verlet_skin", problem, fix));
+        }
+        let verlet_skin = verlet_skin as f32;
+        let params = SimParams {
+            dim,
+            spacing,
+            h: smoothing_ratio as f32 * spacing,
+            rest_density: rest_density as f32,
+            mass: rest_density as f32 * spacing.powi(dim as i32),
+            sound_speed: c as f32,
+            eos: ph.eos.unwrap_or(Eos::IdealGas),
+            tait_gamma: ph.tait_gamma.unwrap_or(7.0) as f32,
+            viscosity: viscosity as f32,
+            artificial_viscosity: ph.artificial_viscosity.unwrap_or(0.0) as f32,
+            density_diffusion: density_diffusion as f32,
+            gravity: gravity.to_array(),
+            method,
+            correction,
+            iisph,
+            time_step,
+            guard,
+        };
+        let name = r.name.clone().unwrap_or_else(|| {
+            self.path
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "scene".into())
+        });
+        let setup = Setup {
+            path: self.path.to_path_buf(),
+            dir: self
+                .path
+                .parent()
+                .map(Path::to_path_buf)
+                .unwrap_or_default(),
+            name,
+            text: text.to_string(),
+            domain,
+            fluids,
+            boundaries: r.boundary.clone(),
+            params,
+            smoothing_ratio: smoothing_ratio as f32,
+            preview_spacing,
+            boundary_cell: s.boundary_cell.unwrap_or(if dim == 2 { 0.5 } else { 1.0 }) as f32,
+            max_boundary_cell,
+            verlet_skin,
+            fps,
+            end,
+            output: r.output.clone(),
+            surface_tension,
+            surface_tension_model,
+            open_sides,
+            validate: ValidateKind::None,
+            probes: self.probes(domain)?,
+        };
+        let mut setup = setup;
+        setup.validate = match r.validate {
+            Some(v) => v.kind,
+            None => setup.infer_validate_kind(),
+        };
+        setup.check_stability()?;
+        Ok(setup)
+    }
+
+    /// The `[[fluid]]` blocks, each inside the domain.
+    fn fluids(&self, dim: usize, domain: (Vec3A, Vec3A)) -> Result<Vec<FluidBlock>> {
+        let r = self.raw;
         if r.fluid.is_empty() {
             return Err(self.bad(
                 "fluid",
@@ -429,6 +530,12 @@ impl Validator<'_> {
                 jitter: jitter as f32,
             });
         }
+        Ok(fluids)
+    }
+
+    /// The `[[boundary]]` entries' corners and normals (their files are read by the run).
+    fn check_boundaries(&self) -> Result<()> {
+        let r = self.raw;
         for (k, b) in r.boundary.iter().enumerate() {
             let key = format!("boundary[{k}]");
             match b {
@@ -448,6 +555,12 @@ impl Validator<'_> {
                 BoundarySpec::Terrain(_) | BoundarySpec::Mesh(_) => {}
             }
         }
+        Ok(())
+    }
+
+    /// `[physics]` except the density diffusion, which is checked with the solver's numbers.
+    fn physics(&self, dim: usize) -> Result<Physics> {
+        let r = self.raw;
         let ph = &r.physics;
         let rest_density = match &ph.rest_density {
             Some(q) => self.positive(
@@ -505,6 +618,19 @@ impl Validator<'_> {
             })?,
             None => SurfaceModel::default(),
         };
+        Ok(Physics {
+            rest_density,
+            c,
+            viscosity,
+            gravity,
+            surface_tension,
+            surface_tension_model,
+        })
+    }
+
+    /// `[domain] open`: which sides let particles out.
+    fn open_sides(&self, dim: usize) -> Result<[[bool; 2]; 3]> {
+        let r = self.raw;
         let mut open_sides = [[false; 2]; 3];
         for o in &r.domain.open {
             let axes: &[&str] = if dim == 3 {
@@ -534,6 +660,13 @@ impl Validator<'_> {
                 }
             }
         }
+        Ok(open_sides)
+    }
+
+    /// `[solver]` (with `[solver.correction]`, `[solver.iisph]`) and `physics.density_diffusion`.
+    fn solver_numbers(&self) -> Result<SolverNumbers> {
+        let r = self.raw;
+        let ph = &r.physics;
         let s = &r.solver;
         let spacing = self.positive(
             "solver.spacing",
@@ -637,6 +770,22 @@ impl Validator<'_> {
             ));
         }
         let method = s.method.unwrap_or(Method::Bao2009);
+        Ok(SolverNumbers {
+            spacing,
+            preview_spacing,
+            max_boundary_cell,
+            smoothing_ratio,
+            time_step,
+            correction,
+            density_diffusion,
+            iisph,
+            method,
+        })
+    }
+
+    /// `[guard]`; the speed limit defaults to twice the sound speed `c`.
+    fn guard(&self, c: f64) -> Result<GuardLimits> {
+        let r = self.raw;
         let g = &r.guard;
         let max_speed = match &g.max_speed {
             Some(q) => self.positive(
@@ -659,79 +808,31 @@ impl Validator<'_> {
                 "dx",
             )? as f32,
         };
-        let fps = self.positive("frames.fps", r.frames.fps, "frames per second")?;
-        let end = self.positive(
-            "frames.end",
-            self.quantity("frames.end", &r.frames.end, Kind::Time)?,
-            "s",
-        )?;
-        let verlet_skin = s
-            .verlet_skin
-            .unwrap_or(crate::sph::solver::SKIN_RATIO as f64);
-        if let Some((problem, fix)) = crate::sph::solver::verlet_skin_problem(verlet_skin) {
-            return Err(self.bad("solver.verlet_skin", problem, fix));
-        }
-        let verlet_skin = verlet_skin as f32;
-        let params = SimParams {
-            dim,
-            spacing,
-            h: smoothing_ratio as f32 * spacing,
-            rest_density: rest_density as f32,
-            mass: rest_density as f32 * spacing.powi(dim as i32),
-            sound_speed: c as f32,
-            eos: ph.eos.unwrap_or(Eos::IdealGas),
-            tait_gamma: ph.tait_gamma.unwrap_or(7.0) as f32,
-            viscosity: viscosity as f32,
-            artificial_viscosity: ph.artificial_viscosity.unwrap_or(0.0) as f32,
-            density_diffusion: density_diffusion as f32,
-            gravity: gravity.to_array(),
-            method,
-            correction,
-            iisph,
-            time_step,
-            guard,
-        };
-        let name = r.name.clone().unwrap_or_else(|| {
-            self.path
-                .file_stem()
-                .map(|s| s.to_string_lossy().into_owned())
-                .unwrap_or_else(|| "scene".into())
-        });
-        let setup = Setup {
-            path: self.path.to_path_buf(),
-            dir: self
-                .path
-                .parent()
-                .map(Path::to_path_buf)
-                .unwrap_or_default(),
-            name,
-            text: text.to_string(),
-            domain,
-            fluids,
-            boundaries: r.boundary.clone(),
-            params,
-            smoothing_ratio: smoothing_ratio as f32,
-            preview_spacing,
-            boundary_cell: s.boundary_cell.unwrap_or(if dim == 2 { 0.5 } else { 1.0 }) as f32,
-            max_boundary_cell,
-            verlet_skin,
-            fps,
-            end,
-            output: r.output.clone(),
-            surface_tension,
-            surface_tension_model,
-            open_sides,
-            validate: ValidateKind::None,
-            probes: self.probes(domain)?,
-        };
-        let mut setup = setup;
-        setup.validate = match r.validate {
-            Some(v) => v.kind,
-            None => setup.infer_validate_kind(),
-        };
-        setup.check_stability()?;
-        Ok(setup)
+        Ok(guard)
     }
+}
+
+/// `[physics]` as checked.
+struct Physics {
+    rest_density: f64,
+    c: f64,
+    viscosity: f64,
+    gravity: Vec3A,
+    surface_tension: f32,
+    surface_tension_model: SurfaceModel,
+}
+
+/// `[solver]` as checked.
+struct SolverNumbers {
+    spacing: f32,
+    preview_spacing: f32,
+    max_boundary_cell: Option<f32>,
+    smoothing_ratio: f64,
+    time_step: TimeStep,
+    correction: Correction,
+    density_diffusion: f64,
+    iisph: IisphSettings,
+    method: Method,
 }
 
 impl Setup {
