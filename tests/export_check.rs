@@ -7,12 +7,12 @@ use std::path::Path;
 use std::process::Command;
 
 use glam::Vec3A;
-use pcsph::export::check::check_run;
 use pcsph::export::frame::RunInfo;
 use pcsph::export::make_sinks;
 use pcsph::export::manifest::{FrameRecord, RunManifest};
 use pcsph::export::pvd::read_pvd;
 use pcsph::export::spec::{OutputField, OutputFormat, OutputSpec};
+use pcsph::run_dir::check::check_run;
 
 const FPS: f64 = 30.0;
 const MASS: f64 = 0.25;
@@ -238,8 +238,8 @@ fn particles_inside_a_solid_are_reported() {
     write_run(dir.path(), 1);
     // Solid below y = 0.5: about half the particles are "inside".
     let sdf = |p: Vec3A| p.y - 0.5;
-    let err = pcsph::export::check::check_run_with_solid(dir.path(), &sdf, 0.0).unwrap_err();
+    let err = pcsph::run_dir::check::check_run_with_solid(dir.path(), &sdf, 0.0).unwrap_err();
     assert!(err.to_string().contains("inside a solid"), "{err}");
     let none = |_: Vec3A| 1.0;
-    pcsph::export::check::check_run_with_solid(dir.path(), &none, 0.0).unwrap();
+    pcsph::run_dir::check::check_run_with_solid(dir.path(), &none, 0.0).unwrap();
 }

@@ -76,7 +76,7 @@ fn shot(scene: &str, until: &str, vol_tol: f64, pen_tol_dx: f32) -> RunManifest 
     let setup = pcsph::scene::load(Path::new(scene)).unwrap();
     if let Some(solid) = pcsph::pipeline::build_solid(&setup).unwrap() {
         let tol = pen_tol_dx * setup.preview_spacing;
-        pcsph::export::check::check_run_with_solid(&out, &|x| solid.distance(x), tol)
+        pcsph::run_dir::check::check_run_with_solid(&out, &|x| solid.distance(x), tol)
             .unwrap_or_else(|e| panic!("{scene}: {e}"));
     }
     m

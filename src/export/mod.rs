@@ -5,7 +5,6 @@
 //! The pipeline calls [`make_sinks`] once, then `begin`, `frame` (for every frame, on every
 //! sink) and `finish` (also after a failure), and [`shot::write_scene_pov`] when `pov` output is on.
 
-pub mod check;
 pub mod frame;
 pub mod io;
 pub mod manifest;

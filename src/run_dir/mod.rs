@@ -29,11 +29,12 @@ use glam::Vec3A;
 
 use crate::boundary::SignedDistance;
 use crate::error::{Error, Result};
-use crate::export::check::{self, CheckReport};
 use crate::export::frame::ParticleFrame;
 use crate::export::manifest::{FrameRecord, RunManifest, RunStatus};
+use check::CheckReport;
 use layout::{OutputFormat, RUN_JSON};
 
+pub mod check;
 pub mod layout;
 pub mod resume;
 

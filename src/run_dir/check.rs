@@ -18,9 +18,9 @@ use std::path::{Path, PathBuf};
 use glam::Vec3A;
 use rayon::prelude::*;
 
-use super::frame::ParticleFrame;
-use super::manifest::{FrameRecord, RunManifest, RunStatus};
-use super::pvd::read_pvd;
+use crate::export::frame::ParticleFrame;
+use crate::export::manifest::{FrameRecord, RunManifest, RunStatus};
+use crate::export::pvd::read_pvd;
 use crate::run_dir::layout::{self, OutputFormat, FRAMES_PVD, RUN_JSON};
 use crate::run_dir::{read_frame, read_manifest};
 use crate::{Error, Result};
