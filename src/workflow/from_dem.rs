@@ -309,7 +309,7 @@ fn plan_terrain(req: &FromDem, out_dir: &Path, notes: &mut Vec<String>) -> Resul
     let metric = terrain::ops::to_metric(&raw);
     let (mex, mey) = metric.extent();
 
-    let mut spec = TerrainSpec::new(relative_path(dem, &out_dir).to_string_lossy());
+    let mut spec = TerrainSpec::new(relative_path(dem, out_dir).to_string_lossy());
     spec.format = Some(format);
     spec.z_range = req.z_range;
     spec.png_cell = req.png_cell;
@@ -435,8 +435,8 @@ fn plan_water(req: &FromDem, terrain: &TerrainPlan, notes: &mut Vec<String>) -> 
                     "give Z0 < Z1".into(),
                 ));
             }
-            let (flo, fhi) = footprint_range(&hm, [min[0], min[1]], [max[0], max[1]]);
-            let under = fraction_under(&hm, *min, *max);
+            let (flo, fhi) = footprint_range(hm, [min[0], min[1]], [max[0], max[1]]);
+            let under = fraction_under(hm, *min, *max);
             if under > 0.98 || max[2] <= flo {
                 return Err(water_err(
                     format!("the water box is inside the terrain ({:.0} % of it lies below the surface, which is at z {}..{} over its footprint)", 100.0 * under, fmt(flo), fmt(fhi)),
@@ -483,7 +483,7 @@ fn plan_water(req: &FromDem, terrain: &TerrainPlan, notes: &mut Vec<String>) -> 
             }
             let lo = [lo[0].max(0.0), lo[1].max(0.0)];
             let hi = [hi[0].min(ex), hi[1].min(ey)];
-            let (flo, _) = footprint_range(&hm, lo, hi);
+            let (flo, _) = footprint_range(hm, lo, hi);
             (
                 [lo[0], lo[1], flo],
                 [hi[0], hi[1], *z],
@@ -499,7 +499,7 @@ fn plan_water(req: &FromDem, terrain: &TerrainPlan, notes: &mut Vec<String>) -> 
                     "give the water depth in scene metres".into(),
                 ));
             }
-            let (flo, fhi) = footprint_range(&hm, *min, *max);
+            let (flo, fhi) = footprint_range(hm, *min, *max);
             (
                 [min[0], min[1], flo],
                 [max[0], max[1], fhi + depth],
@@ -649,7 +649,7 @@ fn plan_domain(
     let mut dlo = [(wmin[0] - reach).max(0.0), (wmin[1] - reach).max(0.0), 0.0];
     let mut dhi = [(wmax[0] + reach).min(ex), (wmax[1] + reach).min(ey), 0.0];
     let clipped = dlo[0] <= 0.0 && dlo[1] <= 0.0 && dhi[0] >= ex && dhi[1] >= ey;
-    let (tlo, _) = footprint_range(&hm, [dlo[0], dlo[1]], [dhi[0], dhi[1]]);
+    let (tlo, _) = footprint_range(hm, [dlo[0], dlo[1]], [dhi[0], dhi[1]]);
     let up = v[2].max(0.0);
     dlo[2] = tlo - 3.0 * spacing;
     dhi[2] = wmax[2] + (0.5 * drop).max(6.0 * spacing) + up * up / (2.0 * G);
@@ -894,8 +894,8 @@ shot = "terrain"
         },
         head = fmt(dhi[2] - wmax[2]),
         depth = fmt(depth),
-        wlo = vec_text(&wlo),
-        whi = vec_text(&whi),
+        wlo = vec_text(wlo),
+        whi = vec_text(whi),
         vel = vec_text(&v),
         preview = fmt(preview),
     );
