@@ -72,42 +72,10 @@ impl OutputField {
     }
 }
 
-impl std::fmt::Display for OutputField {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl std::str::FromStr for OutputField {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        Self::ALL
-            .into_iter()
-            .find(|f| f.name() == s)
-            .ok_or_else(|| {
-                format!("unknown field '{s}': use any of velocity, pressure, density, id")
-            })
-    }
-}
-
-impl TryFrom<String> for OutputField {
-    type Error = String;
-    fn try_from(s: String) -> Result<Self, String> {
-        s.parse()
-    }
-}
-
-impl From<OutputField> for &'static str {
-    fn from(f: OutputField) -> &'static str {
-        f.name()
-    }
-}
-
-impl PartialEq<&str> for OutputField {
-    fn eq(&self, other: &&str) -> bool {
-        self.name() == *other
-    }
-}
+crate::run_dir::layout::named_enum!(
+    OutputField,
+    "unknown field '{s}': use any of velocity, pressure, density, id"
+);
 
 /// Binary encoding of the `.vtu` data arrays (appended raw binary, UInt64 headers).
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]

@@ -148,45 +148,53 @@ impl OutputFormat {
     }
 }
 
-impl std::fmt::Display for OutputFormat {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
+/// The string side of an enum that has `name()` and every variant in `ALL`: `Display`,
+/// `FromStr` (the error `$unknown`, with `{s}` the name given), serde through `String`, and
+/// comparison with a name.
+macro_rules! named_enum {
+    ($t:ty, $unknown:literal) => {
+        impl std::fmt::Display for $t {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(self.name())
+            }
+        }
 
-impl std::str::FromStr for OutputFormat {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        Self::ALL
-            .into_iter()
-            .find(|f| f.name() == s)
-            .ok_or_else(|| {
-                format!(
-                    "unknown format '{s}': use any of \"vtu\", \"ply\", \"pov\", \"png\", \
-                 \"surface_vtp\", \"surface_obj\", \"surface_ply\""
-                )
-            })
-    }
-}
+        impl std::str::FromStr for $t {
+            type Err = String;
+            fn from_str(s: &str) -> Result<Self, String> {
+                Self::ALL
+                    .into_iter()
+                    .find(|f| f.name() == s)
+                    .ok_or_else(|| format!($unknown, s = s))
+            }
+        }
 
-impl TryFrom<String> for OutputFormat {
-    type Error = String;
-    fn try_from(s: String) -> Result<Self, String> {
-        s.parse()
-    }
-}
+        impl TryFrom<String> for $t {
+            type Error = String;
+            fn try_from(s: String) -> Result<Self, String> {
+                s.parse()
+            }
+        }
 
-impl From<OutputFormat> for &'static str {
-    fn from(f: OutputFormat) -> &'static str {
-        f.name()
-    }
-}
+        impl From<$t> for &'static str {
+            fn from(f: $t) -> &'static str {
+                f.name()
+            }
+        }
 
-impl PartialEq<&str> for OutputFormat {
-    fn eq(&self, other: &&str) -> bool {
-        self.name() == *other
-    }
+        impl PartialEq<&str> for $t {
+            fn eq(&self, other: &&str) -> bool {
+                self.name() == *other
+            }
+        }
+    };
 }
+pub(crate) use named_enum;
+
+named_enum!(
+    OutputFormat,
+    "unknown format '{s}': use any of \"vtu\", \"ply\", \"pov\", \"png\", \"surface_vtp\", \"surface_obj\", \"surface_ply\""
+);
 
 /// How every frame file's name begins.
 pub const FRAME_PREFIX: &str = "frame_";
