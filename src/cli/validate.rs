@@ -520,10 +520,8 @@ pub fn run(a: &ValidateArgs) -> crate::Result<()> {
                 scene: scene.clone(),
                 spacing: *spacing,
                 until: *until,
-                density: spheric2::DensityChoice {
-                    density_error: density.density_error,
-                    density_diffusion: density.density_diffusion,
-                },
+                density_error: density.density_error,
+                density_diffusion: density.density_diffusion,
             };
             let r = spheric2::run(&opts, false)?;
             let rep = &r.report;

@@ -148,15 +148,6 @@ pub struct Spheric2Run {
     pub end: f64,
 }
 
-/// The density options of a run: `None` keeps the scene's value.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct DensityChoice {
-    /// `[solver.correction] density_error` β.
-    pub density_error: Option<f32>,
-    /// `[physics] density_diffusion` δ.
-    pub density_diffusion: Option<f32>,
-}
-
 /// Which scene a run starts from, and what it overrides.
 #[derive(Debug, Clone, Default)]
 pub struct Spheric2Options {
@@ -167,8 +158,10 @@ pub struct Spheric2Options {
     pub spacing: Option<f32>,
     /// End time (default the scene's 6 s).
     pub until: Option<f64>,
-    /// Density options over the scene's.
-    pub density: DensityChoice,
+    /// `[solver.correction] density_error` β (default the scene's).
+    pub density_error: Option<f32>,
+    /// `[physics] density_diffusion` δ (default the scene's).
+    pub density_diffusion: Option<f32>,
 }
 
 /// Run the scene of `opts` and score it against the experiment.
@@ -177,16 +170,15 @@ pub fn run(opts: &Spheric2Options, quiet: bool) -> Result<Spheric2Run> {
         Some(path) => scene::load(path)?,
         None => scene::parse(Path::new("scenes/spheric2.toml"), SCENE)?,
     }
-    .with_density_options(opts.density.density_error, opts.density.density_diffusion);
-    let (spacing, until) = (opts.spacing, opts.until);
-    let dx = spacing.unwrap_or(base.params.spacing);
+    .with_density_options(opts.density_error, opts.density_diffusion);
+    let dx = opts.spacing.unwrap_or(base.params.spacing);
     let mut setup = scaled_setup(&base, dx)?;
     for p in &mut setup.probes.probes {
         if let Some(at) = sensor_point(&p.name, dx) {
             p.point = at;
         }
     }
-    let end = until.unwrap_or(setup.end);
+    let end = opts.until.unwrap_or(setup.end);
     let started = Instant::now();
     let mut solver = build_solver(&setup)?;
     let particles = solver.particles.len();

@@ -284,7 +284,7 @@ pub fn configure(setup: &Setup, cfg: &Config) -> Result<Setup> {
 /// [`configure`]; with `kappa_check` false the κ bound is not applied (the capillary bound
 /// still is).
 pub fn configure_checked(setup: &Setup, cfg: &Config, kappa_check: bool) -> Result<Setup> {
-    let mut s = setup.clone();
+    let mut s = setup.with_density_options(cfg.density_error, cfg.density_diffusion);
     let p = &mut s.params;
     if let Some(c) = cfg.c {
         p.artificial_viscosity *= p.sound_speed / c;
@@ -296,12 +296,6 @@ pub fn configure_checked(setup: &Setup, cfg: &Config, kappa_check: bool) -> Resu
     p.time_step = TimeStep::Fixed { dt: cfg.dt };
     if let Some(k) = cfg.iterations {
         p.correction.iterations = k;
-    }
-    if let Some(b) = cfg.density_error {
-        p.correction.density_error = b;
-    }
-    if let Some(d) = cfg.density_diffusion {
-        p.density_diffusion = d;
     }
     if kappa_check {
         return s.with_method(cfg.method);
