@@ -14,7 +14,7 @@ use crate::error::{Error, Result};
 use crate::export::frame::{FieldValues, FrameView};
 use crate::pipeline;
 use crate::scene::Setup;
-use crate::sph::params::Method;
+use crate::sph::params::{Acceleration, Correction, Method};
 use crate::sph::solver::Solver;
 use crate::sph::stages::StageTimes;
 
@@ -82,7 +82,7 @@ pub struct BenchOptions {
     /// instead of the scene's initial state: a fast phase's neighbour and wall costs.
     pub from_frame: Option<PathBuf>,
     /// Override `[solver.correction]` keys (acceleration, tolerance, iteration bounds).
-    pub correction: Option<crate::cli::bench::CorrectionOverrides>,
+    pub correction: Option<CorrectionOverrides>,
 }
 
 impl Default for BenchOptions {
@@ -97,6 +97,62 @@ impl Default for BenchOptions {
             verlet_skin: None,
             from_frame: None,
             correction: None,
+        }
+    }
+}
+
+/// `[solver.correction]` keys set over a scene's (the `pcsph bench` flags of the same names).
+#[derive(Debug, Clone, Default)]
+pub struct CorrectionOverrides {
+    /// `acceleration`: none (the paper's iterations) or chebyshev.
+    pub acceleration: Option<Acceleration>,
+    /// `density_tolerance`: stop a step's loop once max |δp|/(c² ρ0) is below this.
+    pub density_tolerance: Option<f32>,
+    /// `min_iterations` (with a tolerance).
+    pub min_iterations: Option<u32>,
+    /// `max_iterations` (with a tolerance; replaces the fixed count).
+    pub max_iterations: Option<u32>,
+}
+
+impl CorrectionOverrides {
+    /// Set the given keys on `c` and check the result.
+    pub fn apply(&self, c: &mut Correction) -> crate::Result<()> {
+        if let Some(a) = self.acceleration {
+            c.acceleration = a;
+        }
+        if let Some(t) = self.density_tolerance {
+            if t.is_nan() || t <= 0.0 {
+                return Err(crate::Error::input(
+                    "--density-tolerance",
+                    "",
+                    format!("must be positive (got {t})"),
+                    "give the predicted density error to stop at, e.g. --density-tolerance 1e-3",
+                ));
+            }
+            c.density_tolerance = t;
+        }
+        if let Some(n) = self.max_iterations {
+            c.iterations = n;
+        }
+        if let Some(n) = self.min_iterations {
+            c.min_iterations = n;
+        }
+        if !c.converges() && (self.min_iterations.is_some() || self.max_iterations.is_some()) {
+            return Err(crate::Error::input(
+                "--min-iterations/--max-iterations",
+                "",
+                "only apply with a tolerance",
+                "add --density-tolerance (e.g. 1e-3), or give a fixed count with --iterations",
+            ));
+        }
+        match c.problem() {
+            Some((key, problem, fix)) => Err(crate::Error::input(
+                format!("--{}", key.replace('_', "-")),
+                "",
+                problem,
+                fix,
+            )),
+            None => Ok(()),
         }
     }
 }

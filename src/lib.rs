@@ -6,7 +6,8 @@
 //! [`boundary`] → [`sph`] → [`export`]; [`pipeline`] wires them, [`validate`] holds the
 //! paper's experiments; [`workflow`] makes scenes from DEMs and estimates their cost, and
 //! [`run_dir`] reads and checks finished runs (for users' own tests), and [`reexport`] writes
-//! a run's frames again in other formats.
+//! a run's frames again in other formats. The `pcsph` command line (argument parsing, the
+//! progress bar) is the binary's own; long work reports through [`progress::Progress`].
 //!
 //! Conventions: SI units; particle state in `f32`, reductions in `f64`. 2D runs live in the
 //! z = 0 plane of the same 3D code path (gravity along −y); 3D runs have z up (gravity along −z).
@@ -16,7 +17,6 @@ pub mod bench;
 pub mod bench_shot;
 pub mod boundary;
 pub mod checkpoint;
-pub mod cli;
 pub mod error;
 pub mod export;
 pub mod geometry;
@@ -25,6 +25,7 @@ pub mod kernel;
 pub mod lattice;
 pub mod pipeline;
 pub mod probes;
+pub mod progress;
 pub mod reexport;
 pub mod run_dir;
 pub mod run_lock;

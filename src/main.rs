@@ -1,7 +1,8 @@
 //! The `pcsph` command line. Parsing only: every command is a library call.
 
 use clap::{Parser, Subcommand};
-use pcsph::cli;
+
+mod cli;
 
 #[derive(Parser)]
 #[command(

@@ -1,7 +1,6 @@
 //! The only place that wires scene → terrain/geometry → boundary → solver → sinks.
 
 use crate::boundary::grid::GridSpec;
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
@@ -18,6 +17,7 @@ use crate::export::manifest::{FrameRecord, RunManifest, RunStatus};
 use crate::export::spec::{OutputField, OutputFormat};
 use crate::kernel::CubicSpline;
 use crate::lattice::SeedLattice;
+use crate::progress::{Progress, Silent};
 use crate::run_dir::{
     self,
     layout::{CHECKPOINT_BIN, OBSTACLES_VTP, POV_DIR, PROBES_CSV, STATS_CSV, TERRAIN_VTP},
@@ -36,8 +36,6 @@ pub struct RunOptions {
     pub preview: bool,
     /// Override the end time.
     pub until: Option<f64>,
-    /// No progress output.
-    pub quiet: bool,
     /// Boundary cache directory (default [`crate::boundary::cache::default_dir`]).
     pub cache_dir: Option<PathBuf>,
     /// Continue the run in `out` from its `checkpoint.bin` instead of starting afresh.
@@ -309,54 +307,6 @@ pub fn frame_fields<'a>(solver: &'a Solver, fields: &[OutputField]) -> Vec<Field
         .collect()
 }
 
-/// Progress reporting: a bar on a terminal, a line every 10 % otherwise.
-pub(crate) struct Progress {
-    bar: Option<indicatif::ProgressBar>,
-    total: usize,
-    last_decile: usize,
-    quiet: bool,
-}
-
-impl Progress {
-    pub(crate) fn new(total: usize, quiet: bool) -> Self {
-        let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
-            let b = indicatif::ProgressBar::new(total as u64);
-            b.set_style(
-                indicatif::ProgressStyle::with_template(
-                    "{spinner} [{elapsed_precise}] {bar:30} frame {pos}/{len} {msg} eta {eta}",
-                )
-                .expect("valid template"),
-            );
-            b
-        });
-        Progress {
-            bar,
-            total,
-            last_decile: 0,
-            quiet,
-        }
-    }
-
-    pub(crate) fn frame(&mut self, k: usize, msg: String) {
-        if let Some(b) = &self.bar {
-            b.set_position(k as u64);
-            b.set_message(msg);
-        } else if !self.quiet {
-            let decile = 10 * k / self.total.max(1);
-            if decile > self.last_decile || k == 0 {
-                self.last_decile = decile;
-                eprintln!("frame {k}/{} {msg}", self.total);
-            }
-        }
-    }
-
-    pub(crate) fn finish(&self) {
-        if let Some(b) = &self.bar {
-            b.finish_and_clear();
-        }
-    }
-}
-
 /// The scene at its preview spacing. A fixed dt is scaled by preview/full spacing, so the
 /// preview keeps the full run's CFL number c·δt/h and the correction loop's κ = Ω c²δt² λ_max
 /// (∝ (c·δt/h)²): at the full run's dt a coarse preview would have a correction 10–20× weaker
@@ -379,20 +329,22 @@ pub fn scaled_setup(setup: &Setup, dx: f32) -> Result<Setup> {
 /// Run a scene into a run directory. Returns the manifest; on instability the manifest is
 /// written with the diagnostic and `Error::Unstable` is returned.
 pub fn run(setup: &Setup, opts: &RunOptions) -> Result<RunManifest> {
+    run_with_progress(setup, opts, &mut Silent)
+}
+
+/// [`run`], reporting each written frame (of the run's frame count) to `progress`.
+pub fn run_with_progress(
+    setup: &Setup,
+    opts: &RunOptions,
+    progress: &mut dyn Progress,
+) -> Result<RunManifest> {
     let started = Instant::now();
     let setup = run_setup(setup, opts)?;
     let mut live = LiveRun::open(&setup, opts, started)?;
-    // A failure while stepping stops the run and is recorded in run.json; one while writing a
-    // frame's files returns at once.
-    let mut result = Ok(());
-    for k in live.first_frame..=live.nframes {
-        if let Err(e) = live.advance_to_frame(k) {
-            result = Err(e);
-            break;
-        }
-        live.record_frame(k)?;
-    }
-    live.finish(result)
+    progress.start(live.nframes);
+    let stepped = live.write_frames(progress);
+    progress.finish();
+    live.finish(stepped?)
 }
 
 /// The scene at the spacing the options ask for.
@@ -418,7 +370,6 @@ struct LiveRun<'a> {
     started: Instant,
     first_frame: usize,
     nframes: usize,
-    progress: Progress,
 }
 
 impl<'a> LiveRun<'a> {
@@ -460,7 +411,6 @@ impl<'a> LiveRun<'a> {
             }
         }
         let nframes = crate::sph::advance::frame_count(end, setup.fps);
-        let progress = Progress::new(nframes, opts.quiet);
         let stats = crate::stats_csv::StatsCsv::open(&out.join(STATS_CSV), resumed.is_none())?;
         let (manifest, first_frame, wall_before) = match resumed {
             Some(r) => (r.manifest, r.next_frame, r.wall_s),
@@ -483,8 +433,22 @@ impl<'a> LiveRun<'a> {
             started,
             first_frame,
             nframes,
-            progress,
         })
+    }
+
+    /// Step and record the frames left, reporting each to `progress`. A failure while
+    /// stepping stops the frames and is the inner result, recorded in run.json by
+    /// [`LiveRun::finish`]; one while writing a frame's files is the outer error.
+    fn write_frames(&mut self, progress: &mut dyn Progress) -> Result<Result<()>> {
+        for k in self.first_frame..=self.nframes {
+            if let Err(e) = self.advance_to_frame(k) {
+                return Ok(Err(e));
+            }
+            self.record_frame(k)?;
+            let t = crate::sph::advance::frame_time(k, self.setup.fps);
+            progress.update(k, &format!("t = {t:.3} s, step {}", self.solver.steps));
+        }
+        Ok(Ok(()))
     }
 
     /// Step to frame `k`'s time, writing a `stats.csv` row (and probe samples) after every
@@ -557,14 +521,11 @@ impl<'a> LiveRun<'a> {
         // A run resumed from this checkpoint starts with fresh lists: rebuilding them here too
         // keeps the two runs identical (an extra rebuild per frame; they come every few steps).
         solver.rebuild_neighbors();
-        self.progress
-            .frame(k, format!("t = {t_frame:.3} s, step {}", solver.steps));
         Ok(())
     }
 
     /// Close the files and write the final `run.json` with the status `result` gives.
     fn finish(mut self, mut result: Result<()>) -> Result<RunManifest> {
-        self.progress.finish();
         if let (Err(e), Ok(())) = (self.stats.flush(), &result) {
             result = Err(e);
         }

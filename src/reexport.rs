@@ -32,8 +32,6 @@ pub struct ExportOptions {
     pub first: Option<usize>,
     /// Last frame to export, inclusive (default the run's last).
     pub last: Option<usize>,
-    /// No progress output.
-    pub quiet: bool,
 }
 
 /// What [`export_run`] wrote.
@@ -47,6 +45,15 @@ pub struct ExportReport {
 
 /// Export frames of the run in `dir` (see the module docs).
 pub fn export_run(dir: &Path, opts: &ExportOptions) -> Result<ExportReport> {
+    export_run_with_progress(dir, opts, &mut crate::progress::Silent)
+}
+
+/// [`export_run`], reporting each exported frame (of the frames asked for) to `progress`.
+pub fn export_run_with_progress(
+    dir: &Path,
+    opts: &ExportOptions,
+    progress: &mut dyn crate::progress::Progress,
+) -> Result<ExportReport> {
     if opts.formats.is_empty() {
         return Err(formats_error("no format given".into()));
     }
@@ -123,7 +130,7 @@ pub fn export_run(dir: &Path, opts: &ExportOptions) -> Result<ExportReport> {
     for s in sinks.iter_mut() {
         s.resume(&info, &manifest.frames)?;
     }
-    let mut progress = crate::pipeline::Progress::new(last - first + 1, opts.quiet);
+    progress.start(last - first + 1);
     let mut updated = manifest.clone();
     let mut written = 0;
     // The first failure stops the export; what was written before it is listed below.
@@ -140,7 +147,7 @@ pub fn export_run(dir: &Path, opts: &ExportOptions) -> Result<ExportReport> {
                 written += 1;
             }
         }
-        progress.frame(k - first + 1, format!("t = {:.3} s", rec.time));
+        progress.update(k - first + 1, &format!("t = {:.3} s", rec.time));
         Ok(())
     });
     progress.finish();

@@ -216,7 +216,6 @@ fn failures_are_classified_and_recorded() {
     low_c.params.sound_speed = 1.0;
     let opts = RunOptions {
         out: Some(dir.path().join("run")),
-        quiet: true,
         cache_dir: Some(dir.path().join("cache")),
         ..Default::default()
     };

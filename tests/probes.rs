@@ -39,7 +39,6 @@ fn opts(out: &Path, until: f64, resume: bool) -> RunOptions {
     RunOptions {
         out: Some(out.to_path_buf()),
         until: Some(until),
-        quiet: true,
         resume,
         cache_dir: Some(out.parent().unwrap().join("cache")),
         ..Default::default()

@@ -19,7 +19,7 @@ fn coarse_spheric2_hits_the_box_when_the_experiment_does() {
             until: Some(0.6),
             ..Default::default()
         },
-        true,
+        &mut pcsph::progress::Silent,
     )
     .unwrap();
     let json = serde_json::to_value(&run.report).unwrap();

@@ -4,8 +4,8 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use crate::bench::{self, BenchOptions};
-use crate::sph::params::{Acceleration, Correction};
+use pcsph::bench::{self, BenchOptions, CorrectionOverrides};
+use pcsph::sph::params::Acceleration;
 
 /// Arguments of `pcsph bench`.
 #[derive(Debug, Args)]
@@ -43,7 +43,7 @@ pub struct BenchArgs {
     pub until: Option<f64>,
     /// The correction loop's settings (override the scene's `[solver.correction]`).
     #[command(flatten)]
-    pub correction: CorrectionOverrides,
+    pub correction: CorrectionArgs,
     /// Start from a frame of a run (`.vtu`/`.ply` with velocities; same scene and spacing)
     /// instead of the initial state, to time a fast phase (splashes rebuild the lists often).
     #[arg(long)]
@@ -52,7 +52,7 @@ pub struct BenchArgs {
 
 /// `[solver.correction]` keys settable from the command line.
 #[derive(Debug, Clone, Default, Args)]
-pub struct CorrectionOverrides {
+pub struct CorrectionArgs {
     /// `acceleration`: none (the paper's iterations) or chebyshev.
     #[arg(long, value_parser = super::validate::acceleration)]
     pub acceleration: Option<Acceleration>,
@@ -67,56 +67,25 @@ pub struct CorrectionOverrides {
     pub max_iterations: Option<u32>,
 }
 
-impl CorrectionOverrides {
-    /// Set the given keys on `c` and check the result.
-    pub fn apply(&self, c: &mut Correction) -> crate::Result<()> {
-        if let Some(a) = self.acceleration {
-            c.acceleration = a;
-        }
-        if let Some(t) = self.density_tolerance {
-            if t.is_nan() || t <= 0.0 {
-                return Err(crate::Error::input(
-                    "--density-tolerance",
-                    "",
-                    format!("must be positive (got {t})"),
-                    "give the predicted density error to stop at, e.g. --density-tolerance 1e-3",
-                ));
-            }
-            c.density_tolerance = t;
-        }
-        if let Some(n) = self.max_iterations {
-            c.iterations = n;
-        }
-        if let Some(n) = self.min_iterations {
-            c.min_iterations = n;
-        }
-        if !c.converges() && (self.min_iterations.is_some() || self.max_iterations.is_some()) {
-            return Err(crate::Error::input(
-                "--min-iterations/--max-iterations",
-                "",
-                "only apply with a tolerance",
-                "add --density-tolerance (e.g. 1e-3), or give a fixed count with --iterations",
-            ));
-        }
-        match c.problem() {
-            Some((key, problem, fix)) => Err(crate::Error::input(
-                format!("--{}", key.replace('_', "-")),
-                "",
-                problem,
-                fix,
-            )),
-            None => Ok(()),
+impl CorrectionArgs {
+    /// The keys given, for the library.
+    pub fn overrides(&self) -> CorrectionOverrides {
+        CorrectionOverrides {
+            acceleration: self.acceleration,
+            density_tolerance: self.density_tolerance,
+            min_iterations: self.min_iterations,
+            max_iterations: self.max_iterations,
         }
     }
 }
 
 /// Run the benchmark and print its table.
-pub fn run(a: &BenchArgs) -> crate::Result<()> {
+pub fn run(a: &BenchArgs) -> pcsph::Result<()> {
     if let Some(scene) = &a.shot {
         return run_shot(a, scene);
     }
     if a.steps == 0 {
-        return Err(crate::Error::input(
+        return Err(pcsph::Error::input(
             "--steps",
             "",
             "must be at least 1",
@@ -126,9 +95,9 @@ pub fn run(a: &BenchArgs) -> crate::Result<()> {
     super::run::check_spacing(a.spacing)?;
     if let Some((problem, fix)) = a
         .verlet_skin
-        .and_then(|s| crate::sph::solver::verlet_skin_problem(s as f64))
+        .and_then(|s| pcsph::sph::solver::verlet_skin_problem(s as f64))
     {
-        return Err(crate::Error::input("--verlet-skin", "", problem, fix));
+        return Err(pcsph::Error::input("--verlet-skin", "", problem, fix));
     }
     let opts = BenchOptions {
         scene: a.scene.clone(),
@@ -138,7 +107,7 @@ pub fn run(a: &BenchArgs) -> crate::Result<()> {
         iterations: a.iterations,
         verlet_skin: a.verlet_skin,
         from_frame: a.from_frame.clone(),
-        correction: Some(a.correction.clone()),
+        correction: Some(a.correction.overrides()),
         ..Default::default()
     };
     // Threads: the global `--threads` flag (also accepted after `bench`) sizes the pool.
@@ -148,20 +117,20 @@ pub fn run(a: &BenchArgs) -> crate::Result<()> {
 }
 
 /// `--shot`: time the whole shot.
-fn run_shot(a: &BenchArgs, scene: &std::path::Path) -> crate::Result<()> {
+fn run_shot(a: &BenchArgs, scene: &std::path::Path) -> pcsph::Result<()> {
     super::run::check_spacing(a.spacing)?;
     if let Some(t) = a.until.filter(|t| t.is_nan() || *t <= 0.0) {
-        return Err(crate::Error::input(
+        return Err(pcsph::Error::input(
             "--until",
             "",
             format!("must be a positive time in seconds (got {t})"),
             "e.g. --until 0.5",
         ));
     }
-    let setup = crate::scene::load(scene)?;
+    let setup = pcsph::scene::load(scene)?;
     let mut setup = match (a.spacing, a.preview) {
         (Some(dx), _) => setup.with_spacing(dx)?,
-        (None, true) => crate::pipeline::preview_setup(&setup)?,
+        (None, true) => pcsph::pipeline::preview_setup(&setup)?,
         _ => setup,
     };
     if let Some(n) = a.iterations {
@@ -170,17 +139,19 @@ fn run_shot(a: &BenchArgs, scene: &std::path::Path) -> crate::Result<()> {
     if let Some(s) = a.verlet_skin {
         setup.verlet_skin = s;
     }
-    a.correction.apply(&mut setup.params.correction)?;
+    a.correction
+        .overrides()
+        .apply(&mut setup.params.correction)?;
     setup.check_correction_stability()?;
-    let report = crate::bench_shot::run(&setup, a.until)?;
-    print!("{}", crate::bench_shot::table(&report));
+    let report = pcsph::bench_shot::run(&setup, a.until)?;
+    print!("{}", pcsph::bench_shot::table(&report));
     write_json(&a.json, &report)
 }
 
-fn write_json(path: &Option<PathBuf>, v: &impl serde::Serialize) -> crate::Result<()> {
+fn write_json(path: &Option<PathBuf>, v: &impl serde::Serialize) -> pcsph::Result<()> {
     if let Some(p) = path {
         let text = serde_json::to_string_pretty(v).expect("report serialises");
-        std::fs::write(p, text).map_err(|e| crate::Error::io(p, e))?;
+        std::fs::write(p, text).map_err(|e| pcsph::Error::io(p, e))?;
     }
     Ok(())
 }

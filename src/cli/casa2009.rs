@@ -12,7 +12,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use crate::{Error, Result};
+use pcsph::{Error, Result};
 
 /// Arguments of `pcsph casa2009`.
 #[derive(Debug, Args)]
@@ -178,7 +178,7 @@ mod tests {
     #[test]
     fn text_is_rasterised_inside_the_floor() {
         let t = heightmap_asc("CASA 2009", &Layout::default()).unwrap();
-        let hm = crate::terrain::asc::parse(&t, std::path::Path::new("c.asc")).unwrap();
+        let hm = pcsph::terrain::asc::parse(&t, std::path::Path::new("c.asc")).unwrap();
         assert_eq!((hm.nx, hm.ny), (160, 50));
         let raised = hm.z.iter().filter(|&&z| z > 0.0).count();
         // Every font pixel covers 2 × 2 samples.

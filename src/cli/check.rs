@@ -18,11 +18,11 @@ pub struct CheckArgs {
 
 /// Run `pcsph check`: re-read the run directory, print a summary, or fail (exit 1) naming the
 /// files and their problems.
-pub fn run(args: &CheckArgs) -> crate::Result<()> {
-    use crate::run_dir::check::{check_run, check_run_with_solid};
-    use crate::run_dir::read_manifest;
+pub fn run(args: &CheckArgs) -> pcsph::Result<()> {
+    use pcsph::run_dir::check::{check_run, check_run_with_solid};
+    use pcsph::run_dir::read_manifest;
     let solid = match &args.scene {
-        Some(scene) => crate::pipeline::build_solid(&crate::scene::load(scene)?)?,
+        Some(scene) => pcsph::pipeline::build_solid(&pcsph::scene::load(scene)?)?,
         None => None,
     };
     let report = match solid {

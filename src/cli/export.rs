@@ -4,8 +4,8 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use crate::export::spec::PovFluid;
-use crate::reexport::{export_run, parse_formats, ExportOptions};
+use pcsph::export::spec::PovFluid;
+use pcsph::reexport::{export_run_with_progress, parse_formats, ExportOptions};
 
 /// Arguments of `pcsph export`.
 #[derive(Debug, Args)]
@@ -34,8 +34,8 @@ pub struct ExportArgs {
 }
 
 /// Run `pcsph export`: write the frames again and list them in run.json.
-pub fn run(args: &ExportArgs) -> crate::Result<()> {
-    let report = export_run(
+pub fn run(args: &ExportArgs) -> pcsph::Result<()> {
+    let report = export_run_with_progress(
         &args.input,
         &ExportOptions {
             formats: parse_formats(&args.formats)?,
@@ -43,8 +43,8 @@ pub fn run(args: &ExportArgs) -> crate::Result<()> {
             pov_fluid: args.pov_fluid,
             first: args.first,
             last: args.last,
-            quiet: args.quiet,
         },
+        &mut super::progress::FrameProgress::new(args.quiet),
     )?;
     let plural = if report.frames == 1 { "" } else { "s" };
     println!(

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use crate::pipeline::{self, RunOptions};
+use pcsph::pipeline::{self, RunOptions};
 
 /// Arguments of `pcsph run`.
 #[derive(Debug, Args)]
@@ -33,9 +33,9 @@ pub struct RunArgs {
 }
 
 /// Refuse a `--spacing` that is not a positive number.
-pub fn check_spacing(spacing: Option<f32>) -> crate::Result<()> {
+pub fn check_spacing(spacing: Option<f32>) -> pcsph::Result<()> {
     match spacing {
-        Some(dx) if dx.is_nan() || dx <= 0.0 => Err(crate::Error::input(
+        Some(dx) if dx.is_nan() || dx <= 0.0 => Err(pcsph::Error::input(
             "--spacing",
             "",
             format!("must be positive (got {dx})"),
@@ -46,20 +46,20 @@ pub fn check_spacing(spacing: Option<f32>) -> crate::Result<()> {
 }
 
 /// Run a scene and print a summary.
-pub fn run(a: &RunArgs) -> crate::Result<()> {
-    let setup = crate::scene::load(&a.scene)?;
+pub fn run(a: &RunArgs) -> pcsph::Result<()> {
+    let setup = pcsph::scene::load(&a.scene)?;
     check_spacing(a.spacing)?;
     let opts = RunOptions {
         out: a.out.clone(),
         spacing: a.spacing,
         preview: a.preview,
         until: a.until,
-        quiet: a.quiet,
         cache_dir: None,
         resume: a.resume,
     };
-    crate::interrupt::install();
-    let res = pipeline::run(&setup, &opts);
+    pcsph::interrupt::install();
+    let mut progress = super::progress::FrameProgress::new(a.quiet);
+    let res = pipeline::run_with_progress(&setup, &opts, &mut progress);
     match &res {
         Ok(m) if m.steps == 0 => eprintln!(
             "completed: frame 0 only, no step taken: the end time is before the first frame \
@@ -74,7 +74,7 @@ pub fn run(a: &RunArgs) -> crate::Result<()> {
             m.wall_s,
             m.wall_s / m.steps as f64
         ),
-        Err(crate::Error::Unstable(d)) => eprintln!("run stopped: {d}"),
+        Err(pcsph::Error::Unstable(d)) => eprintln!("run stopped: {d}"),
         Err(_) => {}
     }
     res.map(|_| ())

@@ -4,9 +4,9 @@ use std::path::PathBuf;
 
 use clap::{Args, Subcommand};
 
-use crate::workflow::cost::{self, CostOptions};
-use crate::workflow::from_dem::{self, numbers, FromDem, Water};
-use crate::{Error, Result};
+use pcsph::workflow::cost::{self, CostOptions};
+use pcsph::workflow::from_dem::{self, numbers, FromDem, Water};
+use pcsph::{Error, Result};
 
 /// Arguments of `pcsph scene`.
 #[derive(Debug, Args)]
@@ -125,9 +125,9 @@ pub fn run(a: &SceneArgs) -> Result<()> {
     match &a.cmd {
         SceneCmd::FromDem(a) => from_dem_cmd(a),
         SceneCmd::Cost(a) => {
-            let setup = crate::scene::load(&a.scene)?;
+            let setup = pcsph::scene::load(&a.scene)?;
             let setup = match (a.preview, a.spacing) {
-                (true, _) => crate::pipeline::preview_setup(&setup)?,
+                (true, _) => pcsph::pipeline::preview_setup(&setup)?,
                 (_, Some(dx)) => setup.with_spacing(dx)?,
                 _ => setup,
             };
@@ -149,8 +149,8 @@ pub fn run(a: &SceneArgs) -> Result<()> {
             Ok(())
         }
         SceneCmd::Preview(a) => {
-            let setup = crate::scene::load(&a.scene)?;
-            crate::workflow::preview::write_preview(&setup, &a.png, size(&a.size)?)?;
+            let setup = pcsph::scene::load(&a.scene)?;
+            pcsph::workflow::preview::write_preview(&setup, &a.png, size(&a.size)?)?;
             eprintln!("wrote {}", a.png.display());
             Ok(())
         }
@@ -205,7 +205,7 @@ fn from_dem_cmd(a: &FromDemArgs) -> Result<()> {
         println!("  {n}");
     }
     if let Some(png) = &a.png {
-        crate::workflow::preview::write_preview(&g.setup, png, (900, 700))?;
+        pcsph::workflow::preview::write_preview(&g.setup, png, (900, 700))?;
         println!("wrote {}", png.display());
     }
     if !a.no_cost {

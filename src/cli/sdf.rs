@@ -4,18 +4,18 @@
 //! entry; `--preview`/`--spacing` as for `run`). A DEM or mesh file is taken as it is, over
 //! its bounds plus a margin.
 
-use crate::boundary::grid::GridSpec;
+use pcsph::boundary::grid::GridSpec;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
 use glam::Vec3A;
 
-use crate::boundary::grid::BoundaryGrid;
-use crate::boundary::{self, SignedDistance};
-use crate::geometry::MeshSpec;
-use crate::kernel::CubicSpline;
-use crate::terrain::TerrainSpec;
-use crate::{Error, Result};
+use pcsph::boundary::grid::BoundaryGrid;
+use pcsph::boundary::{self, SignedDistance};
+use pcsph::geometry::MeshSpec;
+use pcsph::kernel::CubicSpline;
+use pcsph::terrain::TerrainSpec;
+use pcsph::{Error, Result};
 
 /// Arguments of `pcsph sdf`.
 #[derive(Debug, Args)]
@@ -62,14 +62,14 @@ fn report(g: &BoundaryGrid, cached: bool, seconds: f64) {
 }
 
 fn run_scene(args: &SdfArgs, cache: &Path) -> Result<()> {
-    let setup = crate::scene::load(&args.input)?;
+    let setup = pcsph::scene::load(&args.input)?;
     let setup = match (args.spacing, args.preview) {
         (Some(dx), _) => setup.with_spacing(dx)?,
         (None, true) => setup.with_spacing(setup.preview_spacing)?,
         _ => setup,
     };
-    let Some((crate::pipeline::Boundary { grid: g, .. }, b)) =
-        crate::pipeline::cached_boundary(&setup, cache)?
+    let Some((pcsph::pipeline::Boundary { grid: g, .. }, b)) =
+        pcsph::pipeline::cached_boundary(&setup, cache)?
     else {
         return Err(Error::input(
             &args.input,
@@ -80,7 +80,7 @@ fn run_scene(args: &SdfArgs, cache: &Path) -> Result<()> {
     };
     report(&g, b.cached, b.seconds);
     if let Some(p) = &args.vti {
-        crate::export::vtk::write_vti(p, &g.to_dense(args.stride))?;
+        pcsph::export::vtk::write_vti(p, &g.to_dense(args.stride))?;
     }
     Ok(())
 }
@@ -117,7 +117,7 @@ pub fn run(args: &SdfArgs) -> Result<()> {
                             "give e.g. --fit 10,10",
                         ));
                     }
-                    Ok(crate::terrain::Fit {
+                    Ok(pcsph::terrain::Fit {
                         size: [v[0], v[1]],
                         origin: [0.0, 0.0],
                         base: 0.0,
@@ -158,7 +158,7 @@ pub fn run(args: &SdfArgs) -> Result<()> {
     )?;
     report(&g, cached, t.elapsed().as_secs_f64());
     if let Some(p) = &args.vti {
-        crate::export::vtk::write_vti(p, &g.to_dense(args.stride))?;
+        pcsph::export::vtk::write_vti(p, &g.to_dense(args.stride))?;
     }
     Ok(())
 }

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use crate::surface_report::{surface_stats_run, SurfaceStatsOptions, VariantStats};
+use pcsph::surface_report::{surface_stats_run, SurfaceStatsOptions, VariantStats};
 
 /// Arguments of `pcsph surface-stats`.
 #[derive(Debug, Args)]
@@ -36,7 +36,7 @@ fn row(name: &str, v: &VariantStats) -> String {
 }
 
 /// Run `pcsph surface-stats`: print raw against processed per frame.
-pub fn run(args: &SurfaceStatsArgs) -> crate::Result<()> {
+pub fn run(args: &SurfaceStatsArgs) -> pcsph::Result<()> {
     let stats = surface_stats_run(
         &args.input,
         &SurfaceStatsOptions {
@@ -63,7 +63,7 @@ pub fn run(args: &SurfaceStatsArgs) -> crate::Result<()> {
     }
     if let Some(p) = &args.json {
         let text = serde_json::to_string_pretty(&stats).expect("report serialises");
-        std::fs::write(p, text).map_err(|e| crate::Error::io(p, e))?;
+        std::fs::write(p, text).map_err(|e| pcsph::Error::io(p, e))?;
     }
     Ok(())
 }

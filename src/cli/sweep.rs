@@ -7,11 +7,11 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use crate::sph::params::{Eos, Method};
-use crate::validate::boundary::{self, BoundarySpec, Setting};
-use crate::validate::failure::{AccuracyLimits, FailureClass};
-use crate::validate::sweep::{self, CellChecks, SweepSpec};
-use crate::validate::sweep_cells;
+use pcsph::sph::params::{Eos, Method};
+use pcsph::validate::boundary::{self, BoundarySpec, Setting};
+use pcsph::validate::failure::{AccuracyLimits, FailureClass};
+use pcsph::validate::sweep::{self, CellChecks, SweepSpec};
+use pcsph::validate::sweep_cells;
 
 /// Arguments of `pcsph sweep`.
 #[derive(Debug, Args)]
@@ -102,12 +102,12 @@ pub struct SweepArgs {
     pub beyond_kappa: bool,
 }
 
-fn bad(flag: &str, v: &str, fix: &str) -> crate::Error {
-    crate::Error::input(flag, "", format!("unknown value '{v}'"), fix)
+fn bad(flag: &str, v: &str, fix: &str) -> pcsph::Error {
+    pcsph::Error::input(flag, "", format!("unknown value '{v}'"), fix)
 }
 
 /// Parse the arguments into a [`SweepSpec`].
-pub fn spec(a: &SweepArgs) -> crate::Result<SweepSpec> {
+pub fn spec(a: &SweepArgs) -> pcsph::Result<SweepSpec> {
     let methods = a
         .methods
         .iter()
@@ -117,7 +117,7 @@ pub fn spec(a: &SweepArgs) -> crate::Result<SweepSpec> {
             "iisph" => Ok(Method::Iisph),
             v => Err(bad("--methods", v, "use wcsph, bao2009 and/or iisph")),
         })
-        .collect::<crate::Result<Vec<_>>>()?;
+        .collect::<pcsph::Result<Vec<_>>>()?;
     let eos = a
         .eos
         .iter()
@@ -126,7 +126,7 @@ pub fn spec(a: &SweepArgs) -> crate::Result<SweepSpec> {
             "tait" => Ok(Eos::Tait),
             v => Err(bad("--eos", v, "use ideal_gas and/or tait")),
         })
-        .collect::<crate::Result<Vec<_>>>()?;
+        .collect::<pcsph::Result<Vec<_>>>()?;
     let c = if !a.c.is_empty() {
         a.c.clone()
     } else if a.boundary {
@@ -149,7 +149,7 @@ pub fn spec(a: &SweepArgs) -> crate::Result<SweepSpec> {
         ("--jobs", a.jobs.is_none_or(|j| j > 0)),
     ] {
         if !ok {
-            return Err(crate::Error::input(
+            return Err(pcsph::Error::input(
                 flag,
                 "",
                 "must be positive",
@@ -162,7 +162,7 @@ pub fn spec(a: &SweepArgs) -> crate::Result<SweepSpec> {
         ("--density-diffusion", &a.density_diffusion),
     ] {
         if let Some(v) = values.iter().find(|v| !(0.0..=1.0).contains(*v)) {
-            return Err(crate::Error::input(
+            return Err(pcsph::Error::input(
                 flag,
                 "",
                 format!("{v} is not a fraction"),
@@ -189,15 +189,15 @@ pub fn spec(a: &SweepArgs) -> crate::Result<SweepSpec> {
 }
 
 /// Parse the arguments of `--boundary` into a [`BoundarySpec`].
-pub fn boundary_spec(a: &SweepArgs) -> crate::Result<BoundarySpec> {
+pub fn boundary_spec(a: &SweepArgs) -> pcsph::Result<BoundarySpec> {
     let grid = spec(a)?;
     let settings = a
         .settings
         .iter()
         .map(|s| Setting::parse(s))
-        .collect::<crate::Result<Vec<_>>>()?;
+        .collect::<pcsph::Result<Vec<_>>>()?;
     if grid.eos.len() != 1 {
-        return Err(crate::Error::input(
+        return Err(pcsph::Error::input(
             "--eos",
             "",
             "--boundary takes one equation of state",
@@ -237,7 +237,7 @@ fn print_result(k: usize, n: usize, r: &boundary::BoundaryResult) {
 }
 
 /// `--boundary`: the plan, one cell, or every bisection and the merge.
-fn run_boundary(a: &SweepArgs, setup: &crate::scene::Setup) -> crate::Result<()> {
+fn run_boundary(a: &SweepArgs, setup: &pcsph::scene::Setup) -> pcsph::Result<()> {
     let spec = boundary_spec(a)?;
     if a.plan {
         let plan = boundary::plan(setup, &spec)?;
@@ -253,7 +253,7 @@ fn run_boundary(a: &SweepArgs, setup: &crate::scene::Setup) -> crate::Result<()>
     let all = boundary::jobs(&spec);
     if let Some(k) = a.cell {
         let job = *all.get(k).ok_or_else(|| {
-            crate::Error::input(
+            pcsph::Error::input(
                 "--cell",
                 "",
                 format!("cell {k} is not in the plan (0..{})", all.len()),
@@ -297,12 +297,12 @@ fn write_plan<P: serde::Serialize>(
     json: bool,
     out: Option<&PathBuf>,
     text: impl FnOnce(&P),
-) -> crate::Result<()> {
+) -> pcsph::Result<()> {
     let body = serde_json::to_string_pretty(plan).expect("a plan serialises") + "\n";
     if let Some(dir) = out {
-        std::fs::create_dir_all(dir).map_err(|e| crate::Error::io(dir, e))?;
+        std::fs::create_dir_all(dir).map_err(|e| pcsph::Error::io(dir, e))?;
         let p = dir.join("plan.json");
-        std::fs::write(&p, &body).map_err(|e| crate::Error::io(&p, e))?;
+        std::fs::write(&p, &body).map_err(|e| pcsph::Error::io(&p, e))?;
     }
     if json {
         print!("{body}");
@@ -312,7 +312,7 @@ fn write_plan<P: serde::Serialize>(
     Ok(())
 }
 
-fn print_plan(plan: &sweep_cells::Plan, json: bool, out: Option<&PathBuf>) -> crate::Result<()> {
+fn print_plan(plan: &sweep_cells::Plan, json: bool, out: Option<&PathBuf>) -> pcsph::Result<()> {
     write_plan(plan, json, out, print_plan_text)
 }
 
@@ -345,7 +345,7 @@ fn print_plan_lines<'a, G, C>(
 }
 
 /// Run the sweep (or its plan, one cell, or the merge) and write its CSV and charts.
-pub fn run(a: &SweepArgs) -> crate::Result<()> {
+pub fn run(a: &SweepArgs) -> pcsph::Result<()> {
     if !a.merge.is_empty() {
         let out = a.out.as_ref().expect("clap requires --out");
         let n = if sweep_cells::first_cell_format(&a.merge)?.as_deref()
@@ -359,7 +359,7 @@ pub fn run(a: &SweepArgs) -> crate::Result<()> {
         return Ok(());
     }
     let scene = a.scene.as_ref().expect("clap requires SCENE");
-    let setup = crate::scene::load(scene)?;
+    let setup = pcsph::scene::load(scene)?;
     if a.boundary {
         return run_boundary(a, &setup);
     }
@@ -374,7 +374,7 @@ pub fn run(a: &SweepArgs) -> crate::Result<()> {
     if let Some(k) = a.cell {
         let cfgs = sweep::configs(&spec);
         let Some(cfg) = cfgs.get(k).copied() else {
-            return Err(crate::Error::input(
+            return Err(pcsph::Error::input(
                 "--cell",
                 "",
                 format!("cell {k} is not in the plan (0..{})", cfgs.len()),
@@ -420,7 +420,7 @@ fn class_count(rows: &[sweep::SweepRow], class: FailureClass) -> usize {
 }
 
 /// The first error of the cell writes that workers report (later ones are dropped).
-struct FirstError(std::sync::Mutex<crate::Result<()>>);
+struct FirstError(std::sync::Mutex<pcsph::Result<()>>);
 
 impl Default for FirstError {
     fn default() -> Self {
@@ -429,14 +429,14 @@ impl Default for FirstError {
 }
 
 impl FirstError {
-    fn keep(&self, res: crate::Result<()>) {
+    fn keep(&self, res: pcsph::Result<()>) {
         let mut w = self.0.lock().expect("no worker panicked");
         if w.is_ok() {
             *w = res;
         }
     }
 
-    fn into_result(self) -> crate::Result<()> {
+    fn into_result(self) -> pcsph::Result<()> {
         self.0.into_inner().expect("no worker panicked")
     }
 }

@@ -5,8 +5,8 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 
-use crate::terrain::{self, Crop, CropUnit, Fit, NodataPolicy, TerrainSpec};
-use crate::{Error, Result};
+use pcsph::terrain::{self, Crop, CropUnit, Fit, NodataPolicy, TerrainSpec};
+use pcsph::{Error, Result};
 
 /// Arguments of `pcsph terrain`.
 #[derive(Debug, Args)]
@@ -43,7 +43,7 @@ pub struct TerrainArgs {
 }
 
 fn numbers<const N: usize>(s: &str, flag: &str) -> Result<[f64; N]> {
-    let v = crate::workflow::from_dem::numbers(s, flag, N)?;
+    let v = pcsph::workflow::from_dem::numbers(s, flag, N)?;
     Ok(std::array::from_fn(|k| v[k]))
 }
 

@@ -4,9 +4,9 @@ use std::path::PathBuf;
 
 use clap::{Args, Subcommand};
 
-use crate::sph::params::Acceleration;
-use crate::sph::surface_tension::Model;
-use crate::validate::{all, dambreak, divergence, drop, hydrostatic, spheric2, variants};
+use pcsph::sph::params::Acceleration;
+use pcsph::sph::surface_tension::Model;
+use pcsph::validate::{all, dambreak, divergence, drop, hydrostatic, spheric2, variants};
 
 /// Arguments of `pcsph validate`.
 #[derive(Debug, Args)]
@@ -187,10 +187,10 @@ pub enum Case {
     },
 }
 
-fn write_json(path: &Option<PathBuf>, v: &impl serde::Serialize) -> crate::Result<()> {
+fn write_json(path: &Option<PathBuf>, v: &impl serde::Serialize) -> pcsph::Result<()> {
     if let Some(p) = path {
         let text = serde_json::to_string_pretty(v).expect("report serialises");
-        std::fs::write(p, text).map_err(|e| crate::Error::io(p, e))?;
+        std::fs::write(p, text).map_err(|e| pcsph::Error::io(p, e))?;
     }
     Ok(())
 }
@@ -202,7 +202,7 @@ fn fmt_opt(v: Option<f64>) -> String {
 
 /// `pcsph validate all`: run the items in order, printing progress per item; a run the
 /// stability guard stops is recorded in the summary and the suite goes on, then exits 3.
-fn run_all(out: &std::path::Path, preview: bool, only: &[String]) -> crate::Result<()> {
+fn run_all(out: &std::path::Path, preview: bool, only: &[String]) -> pcsph::Result<()> {
     let items = if only.is_empty() {
         all::Item::ALL.to_vec()
     } else {
@@ -210,7 +210,7 @@ fn run_all(out: &std::path::Path, preview: bool, only: &[String]) -> crate::Resu
             .map(|name| {
                 all::Item::from_name(name).ok_or_else(|| {
                     let names: Vec<_> = all::Item::ALL.iter().map(|i| i.name()).collect();
-                    crate::Error::input(
+                    pcsph::Error::input(
                         "--only",
                         "",
                         format!("unknown item '{name}'"),
@@ -218,9 +218,9 @@ fn run_all(out: &std::path::Path, preview: bool, only: &[String]) -> crate::Resu
                     )
                 })
             })
-            .collect::<crate::Result<Vec<_>>>()?
+            .collect::<pcsph::Result<Vec<_>>>()?
     };
-    std::fs::create_dir_all(out).map_err(|e| crate::Error::io(out, e))?;
+    std::fs::create_dir_all(out).map_err(|e| pcsph::Error::io(out, e))?;
     let sizes = if preview {
         all::Sizes::preview()
     } else {
@@ -229,7 +229,12 @@ fn run_all(out: &std::path::Path, preview: bool, only: &[String]) -> crate::Resu
     let mut outcomes = Vec::new();
     for (k, item) in items.iter().enumerate() {
         eprintln!("[{}/{}] {} ...", k + 1, items.len(), item.name());
-        let o = all::run_item(*item, &sizes, out)?;
+        let o = all::run_item(
+            *item,
+            &sizes,
+            out,
+            &mut super::progress::FrameProgress::new(false),
+        )?;
         match &o.failed {
             Some(f) => eprintln!(
                 "[{}/{}] {} failed after {:.1} s: {f}",
@@ -260,7 +265,7 @@ fn run_all(out: &std::path::Path, preview: bool, only: &[String]) -> crate::Resu
 }
 
 /// Run a validation case and print its table.
-pub fn run(a: &ValidateArgs) -> crate::Result<()> {
+pub fn run(a: &ValidateArgs) -> pcsph::Result<()> {
     match &a.case {
         Case::All { out, preview, only } => run_all(out, *preview, only),
         Case::Divergence {
@@ -274,7 +279,7 @@ pub fn run(a: &ValidateArgs) -> crate::Result<()> {
             json,
         } => {
             if *example != 'a' && *example != 'b' {
-                return Err(crate::Error::input(
+                return Err(pcsph::Error::input(
                     "--example",
                     "",
                     format!("unknown example '{example}'"),
@@ -313,7 +318,7 @@ pub fn run(a: &ValidateArgs) -> crate::Result<()> {
                 );
             }
             if let Some(p) = png {
-                crate::export::plot_divergence(p, &r)?;
+                pcsph::export::plot_divergence(p, &r)?;
             }
             write_json(json, &r)
         }
@@ -325,7 +330,7 @@ pub fn run(a: &ValidateArgs) -> crate::Result<()> {
             json,
         } => {
             if *dim != 2 && *dim != 3 {
-                return Err(crate::Error::input(
+                return Err(pcsph::Error::input(
                     "--dim",
                     "",
                     format!("must be 2 or 3 (got {dim})"),
@@ -404,7 +409,7 @@ pub fn run(a: &ValidateArgs) -> crate::Result<()> {
             markdown,
         } => {
             if !(*spacing > 0.0 && *until > 0.0) {
-                return Err(crate::Error::input(
+                return Err(pcsph::Error::input(
                     "--spacing/--until",
                     "",
                     format!("must be positive (got {spacing} m, {until} s)"),
@@ -417,7 +422,7 @@ pub fn run(a: &ValidateArgs) -> crate::Result<()> {
             let md = variants::markdown(&t);
             print!("{md}");
             if let Some(p) = markdown {
-                std::fs::write(p, &md).map_err(|e| crate::Error::io(p, e))?;
+                std::fs::write(p, &md).map_err(|e| pcsph::Error::io(p, e))?;
             }
             write_json(json, &t)
         }
@@ -431,7 +436,7 @@ pub fn run(a: &ValidateArgs) -> crate::Result<()> {
         } => {
             let model = match model {
                 Some(name) => Some(Model::from_name(name).ok_or_else(|| {
-                    crate::Error::input(
+                    pcsph::Error::input(
                         "--model",
                         "",
                         format!("is not a surface-tension model (got {name})"),
@@ -442,7 +447,7 @@ pub fn run(a: &ValidateArgs) -> crate::Result<()> {
             };
             if let Some(dx) = spacing {
                 if dx.is_nan() || *dx <= 0.0 {
-                    return Err(crate::Error::input(
+                    return Err(pcsph::Error::input(
                         "--spacing",
                         "",
                         format!("must be positive (got {dx})"),
@@ -508,7 +513,7 @@ pub fn run(a: &ValidateArgs) -> crate::Result<()> {
             crate::cli::run::check_spacing(*spacing)?;
             if let Some(t) = until {
                 if !(t.is_finite() && *t > 0.0) {
-                    return Err(crate::Error::input(
+                    return Err(pcsph::Error::input(
                         "--until",
                         "",
                         format!("must be a positive time (got {t})"),
@@ -523,7 +528,7 @@ pub fn run(a: &ValidateArgs) -> crate::Result<()> {
                 density_error: density.density_error,
                 density_diffusion: density.density_diffusion,
             };
-            let r = spheric2::run(&opts, false)?;
+            let r = spheric2::run(&opts, &mut super::progress::FrameProgress::new(false))?;
             let rep = &r.report;
             println!(
                 "SPHERIC Test 2: {} particles, dx {} m, {} (β = {}, δ = {}), c = {} m/s, dt = {:.2e} s, {} steps to {} s, {} threads, {:.1} s wall, volume change {:+.2e}",

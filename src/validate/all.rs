@@ -15,6 +15,7 @@ use serde_json::{json, Value};
 use super::hydrostatic::{self, HydrostaticSetup};
 use super::{dambreak, divergence, drop, spheric2, variants};
 use crate::error::{Error, Result};
+use crate::progress::Progress;
 
 /// One validation of the suite, in run order (cheapest first).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -346,10 +347,18 @@ fn drop_item(sizes: &Sizes, dir: &Path) -> Result<(Value, Vec<String>, Vec<Metri
     Ok((params, files, m))
 }
 
-fn variants_item(sizes: &Sizes, dir: &Path) -> Result<(Value, Vec<String>, Vec<Metric>)> {
+fn variants_item(
+    sizes: &Sizes,
+    dir: &Path,
+    progress: &mut dyn Progress,
+) -> Result<(Value, Vec<String>, Vec<Metric>)> {
+    progress.start(variants::VARIANTS.len());
+    let mut done = 0;
     let t = variants::run_sized(&sizes.variants, |r| {
-        eprintln!("  variants: {} done", r.variant.name);
+        done += 1;
+        progress.update(done, &format!("{} done", r.variant.name));
     });
+    progress.finish();
     let md = variants::markdown(&t);
     let md_path = dir.join("variants.md");
     std::fs::write(&md_path, &md).map_err(|e| Error::io(&md_path, e))?;
@@ -371,13 +380,17 @@ fn variants_item(sizes: &Sizes, dir: &Path) -> Result<(Value, Vec<String>, Vec<M
     Ok((params, files, m))
 }
 
-fn spheric2_item(sizes: &Sizes, dir: &Path) -> Result<(Value, Vec<String>, Vec<Metric>)> {
+fn spheric2_item(
+    sizes: &Sizes,
+    dir: &Path,
+    progress: &mut dyn Progress,
+) -> Result<(Value, Vec<String>, Vec<Metric>)> {
     let opts = spheric2::Spheric2Options {
         spacing: Some(sizes.spheric2_spacing),
         until: Some(sizes.spheric2_until),
         ..Default::default()
     };
-    let r = spheric2::run(&opts, false)?;
+    let r = spheric2::run(&opts, progress)?;
     let rep = &r.report;
     spheric2::write_png(&dir.join("spheric2.png"), &r)?;
     let files = vec![
@@ -433,8 +446,14 @@ fn spheric2_item(sizes: &Sizes, dir: &Path) -> Result<(Value, Vec<String>, Vec<M
 }
 
 /// Run one item into `dir`. A run the stability guard stops is an outcome with `failed` set,
-/// so that the rest of the suite still runs; only an input or file error is an `Err`.
-pub fn run_item(item: Item, sizes: &Sizes, dir: &Path) -> Result<Outcome> {
+/// so that the rest of the suite still runs; only an input or file error is an `Err`. The long
+/// items (variants, SPHERIC Test 2) report to `progress`.
+pub fn run_item(
+    item: Item,
+    sizes: &Sizes,
+    dir: &Path,
+    progress: &mut dyn Progress,
+) -> Result<Outcome> {
     let started = Instant::now();
     let result = match item {
         Item::DivergenceA => divergence_item('a', dir),
@@ -443,8 +462,8 @@ pub fn run_item(item: Item, sizes: &Sizes, dir: &Path) -> Result<Outcome> {
         Item::Hydrostatic3d => hydrostatic_item(&sizes.hydrostatic_3d, dir, item.name()),
         Item::Dambreak => dambreak_item(sizes, dir),
         Item::Drop => drop_item(sizes, dir),
-        Item::Variants => variants_item(sizes, dir),
-        Item::Spheric2 => spheric2_item(sizes, dir),
+        Item::Variants => variants_item(sizes, dir, progress),
+        Item::Spheric2 => spheric2_item(sizes, dir, progress),
     };
     let (parameters, files, metrics, error) = match result {
         Ok((p, f, m)) => (p, f, m, None),

@@ -21,8 +21,9 @@ use serde::Serialize;
 use super::measure::{interpolate, run_frames};
 use super::reference::{spheric2_pressure, spheric2_water_level, Series};
 use crate::error::{Error, Result};
-use crate::pipeline::{build_solver, scaled_setup, Progress};
+use crate::pipeline::{build_solver, scaled_setup};
 use crate::probes::ProbeKind;
+use crate::progress::Progress;
 use crate::scene;
 use crate::sph::advance::frame_count;
 
@@ -164,8 +165,9 @@ pub struct Spheric2Options {
     pub density_diffusion: Option<f32>,
 }
 
-/// Run the scene of `opts` and score it against the experiment.
-pub fn run(opts: &Spheric2Options, quiet: bool) -> Result<Spheric2Run> {
+/// Run the scene of `opts` and score it against the experiment, reporting its frames to
+/// `progress`.
+pub fn run(opts: &Spheric2Options, progress: &mut dyn Progress) -> Result<Spheric2Run> {
     let base = match &opts.scene {
         Some(path) => scene::load(path)?,
         None => scene::parse(Path::new("scenes/spheric2.toml"), SCENE)?,
@@ -196,9 +198,9 @@ pub fn run(opts: &Spheric2Options, quiet: bool) -> Result<Spheric2Run> {
         }
     };
     record(&solver, &mut sim);
-    let mut progress = Progress::new(frame_count(end, setup.fps), quiet);
+    progress.start(frame_count(end, setup.fps));
     let mut t_prev = 0.0;
-    run_frames(
+    let stepped = run_frames(
         &mut solver,
         setup.fps,
         end,
@@ -209,14 +211,14 @@ pub fn run(opts: &Spheric2Options, quiet: bool) -> Result<Spheric2Run> {
             t_prev = s.time;
         },
         |s, t| {
-            progress.frame(
+            progress.update(
                 (t * setup.fps).round() as usize,
-                format!("t = {t:.3} s, step {}", s.steps),
+                &format!("t = {t:.3} s, step {}", s.steps),
             )
         },
-    )
-    .map_err(Error::Unstable)?;
+    );
     progress.finish();
+    stepped.map_err(Error::Unstable)?;
     let volume_change = (solver.summary().total_volume - v0) / v0;
     let kind_of = |name: &str| {
         probes
