@@ -318,7 +318,7 @@ pub fn run(a: &ValidateArgs) -> pcsph::Result<()> {
                 );
             }
             if let Some(p) = png {
-                pcsph::export::plot_divergence(p, &r)?;
+                divergence::write_png(p, &r)?;
             }
             write_json(json, &r)
         }

@@ -72,17 +72,3 @@ pub fn make_sinks(spec: &OutputSpec, info: &RunInfo) -> crate::Result<Vec<Box<dy
     }
     Ok(sinks)
 }
-
-/// Figure-1-like velocity plot of the divergence test: the last reported iteration.
-pub fn plot_divergence(
-    path: &std::path::Path,
-    r: &crate::validate::divergence::DivergenceReport,
-) -> crate::Result<()> {
-    let last = r.velocities.len().saturating_sub(1);
-    let title = format!(
-        "divergence test {}: iteration {}",
-        r.example,
-        r.iterations.get(last).copied().unwrap_or(0)
-    );
-    png2d::plot_velocity_segments(path, &r.positions, &r.velocities[last], &title).map(|_| ())
-}

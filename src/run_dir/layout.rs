@@ -23,11 +23,7 @@ pub const OBSTACLES_VTP: &str = "obstacles.vtp";
 /// The POV-Ray folder: frame includes, `scene.pov`, the terrain and obstacle includes.
 pub const POV_DIR: &str = "pov";
 
-/// The frame folders a fresh run clears and a resume prunes after its checkpoint (the
-/// surface meshes are overwritten frame by frame instead).
-pub const CLEARED_FRAME_DIRS: [&str; 4] = ["vtk", "ply", "pov", "png"];
-
-/// The files a fresh run removes besides [`CLEARED_FRAME_DIRS`].
+/// The files a fresh run removes besides the frame folders ([`frame_dirs`]).
 pub const RUN_FILES: [&str; 7] = [
     FRAMES_PVD,
     RUN_JSON,

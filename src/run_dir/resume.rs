@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use super::layout::{self, CHECKPOINT_BIN, CLEARED_FRAME_DIRS, RUN_FILES, RUN_JSON, STATS_CSV};
+use super::layout::{self, CHECKPOINT_BIN, RUN_FILES, RUN_JSON, STATS_CSV};
 use crate::error::{Error, Result};
 use crate::export::manifest::{RunManifest, RunStatus};
 use crate::scene::Setup;
@@ -24,7 +24,7 @@ pub struct Resumed {
 /// Create `out` and remove the frame folders and run files an earlier run left in it.
 pub fn start_fresh(out: &Path) -> Result<()> {
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
-    for sub in CLEARED_FRAME_DIRS {
+    for sub in layout::frame_dirs() {
         let d = out.join(sub);
         if d.exists() {
             std::fs::remove_dir_all(&d).map_err(|e| Error::io(&d, e))?;
@@ -113,7 +113,7 @@ pub fn resume(out: &Path, setup: &Setup, solver: &mut Solver) -> Result<Resumed>
 
 /// Delete `frame_NNNNN.*` files numbered above `last` in the frame folders.
 fn remove_frames_after(out: &Path, last: usize) -> Result<()> {
-    for sub in CLEARED_FRAME_DIRS {
+    for sub in layout::frame_dirs() {
         let Ok(entries) = std::fs::read_dir(out.join(sub)) else {
             continue;
         };
@@ -140,4 +140,53 @@ fn truncate_stats(path: &Path, steps: u64) -> Result<()> {
     }
     crate::export::io::write_bytes_atomic(path, kept.as_bytes())?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A directory with frames 0..=3 of every format's folder, a run file and a user's file.
+    fn run_dir_with_frames() -> tempfile::TempDir {
+        let dir = tempfile::tempdir().unwrap();
+        for f in layout::OutputFormat::ALL {
+            std::fs::create_dir_all(dir.path().join(f.dir())).unwrap();
+            for k in 0..4 {
+                std::fs::write(dir.path().join(layout::frame_file(f, k)), "x").unwrap();
+            }
+        }
+        std::fs::write(dir.path().join(STATS_CSV), "step\n").unwrap();
+        std::fs::write(dir.path().join("notes.txt"), "mine").unwrap();
+        dir
+    }
+
+    fn frames_in(dir: &Path, sub: &str) -> usize {
+        std::fs::read_dir(dir.join(sub)).map_or(0, |r| r.count())
+    }
+
+    #[test]
+    fn a_fresh_start_clears_every_frame_folder_surfaces_included_and_keeps_other_files() {
+        let dir = run_dir_with_frames();
+        start_fresh(dir.path()).unwrap();
+        for sub in layout::frame_dirs() {
+            assert!(!dir.path().join(sub).exists(), "{sub}/ left behind");
+        }
+        assert!(layout::frame_dirs().contains(&"surface"));
+        assert!(!dir.path().join(STATS_CSV).exists());
+        assert!(dir.path().join("notes.txt").exists());
+    }
+
+    #[test]
+    fn a_resume_prunes_every_folders_frames_after_the_checkpoint() {
+        let dir = run_dir_with_frames();
+        remove_frames_after(dir.path(), 1).unwrap();
+        // surface/ holds three formats' files per frame, the others one.
+        for sub in layout::frame_dirs() {
+            let per_frame = layout::OutputFormat::ALL
+                .iter()
+                .filter(|f| f.dir() == sub)
+                .count();
+            assert_eq!(frames_in(dir.path(), sub), 2 * per_frame, "{sub}/");
+        }
+    }
 }

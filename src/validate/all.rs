@@ -203,7 +203,7 @@ fn divergence_item(example: char, dir: &Path) -> Result<(Value, Vec<String>, Vec
     let r = divergence::run(&setup);
     let stem = format!("divergence_{example}");
     let png = format!("{stem}.png");
-    crate::export::plot_divergence(&dir.join(&png), &r)?;
+    divergence::write_png(&dir.join(&png), &r)?;
     let files = vec![write_json(dir, &format!("{stem}.json"), &r)?, png];
     let mut m = vec![
         metric(

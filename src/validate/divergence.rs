@@ -96,6 +96,18 @@ pub struct DivergenceReport {
     pub velocities: Vec<Vec<Vec3A>>,
 }
 
+/// Figure 1-like velocity plot of the report: the last reported iteration, as a PNG at `path`.
+pub fn write_png(path: &std::path::Path, r: &DivergenceReport) -> crate::Result<()> {
+    let last = r.velocities.len().saturating_sub(1);
+    let title = format!(
+        "divergence test {}: iteration {}",
+        r.example,
+        r.iterations.get(last).copied().unwrap_or(0)
+    );
+    crate::export::png2d::plot_velocity_segments(path, &r.positions, &r.velocities[last], &title)
+        .map(|_| ())
+}
+
 /// The lattice and initial velocities of the test.
 pub fn initial_state(example: char) -> (Vec<Vec3A>, Vec<Vec3A>) {
     let dx = 0.02f32;
