@@ -424,3 +424,58 @@ fn validate_drop_in_2d_reports_period_energy_and_losses() {
     );
     assert_eq!(num("particles_lost"), 0.0);
 }
+
+/// Without a fixed dt the step follows eq 8 under the capillary and correction-loop caps: the
+/// 2D drop at cfl = 1 asks eq 8 for 1.04e-4 s, above the capillary bound 9.351e-5 s that a
+/// fixed dt is refused at; adaptively it loads, every step stays under both caps (κ of the
+/// loop at most 0.9), and the frame still lands on 1/fps.
+#[test]
+fn an_adaptive_step_keeps_under_the_capillary_and_correction_caps() {
+    use pcsph::sph::stability::{capillary_dt_bound, correction_kappa, ADAPTIVE_KAPPA};
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/drop2d.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let adaptive = text.replace("dt = \"5e-5 s\"", "cfl = 1.0");
+    assert_ne!(adaptive, text);
+    let setup = pcsph::scene::parse(&path, &adaptive).unwrap();
+    let p = &setup.params;
+    let cfl = 1.0 * p.h as f64 / p.sound_speed as f64;
+    let capillary = capillary_dt_bound(p.rest_density, p.spacing, 0.0728);
+    assert!(
+        (capillary - 9.351e-5).abs() < 1e-8 && cfl > capillary,
+        "{cfl} {capillary}"
+    );
+    let dt = setup.max_dt();
+    let kernel = pcsph::kernel::CubicSpline::new(p.h, p.dim);
+    let kappa = correction_kappa(
+        &kernel,
+        p.spacing,
+        p.sound_speed,
+        dt,
+        p.correction.relax_velocity,
+    );
+    assert!(
+        dt <= capillary && kappa <= ADAPTIVE_KAPPA + 1e-9,
+        "dt {dt}, κ {kappa}"
+    );
+    // One of the caps is what binds.
+    assert!((dt - capillary).abs() < 1e-12 || (kappa - ADAPTIVE_KAPPA).abs() < 1e-6);
+
+    let dir = tempfile::tempdir().unwrap();
+    let opts = pcsph::pipeline::RunOptions {
+        out: Some(dir.path().join("run")),
+        until: Some(1.0 / 240.0),
+        cache_dir: Some(dir.path().join("cache")),
+        ..Default::default()
+    };
+    let m = pcsph::pipeline::run(&setup, &opts).unwrap();
+    assert_eq!(m.frames[1].time, 1.0 / 240.0);
+    let stats = std::fs::read_to_string(dir.path().join("run/stats.csv")).unwrap();
+    let dts: Vec<f64> = stats
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(2).unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(dts.len() as u64, m.steps);
+    assert!(m.steps as f64 >= (1.0 / 240.0) / dt, "{} steps", m.steps);
+    assert!(dts.iter().all(|&s| s <= dt * (1.0 + 1e-6)), "{dts:?}");
+}

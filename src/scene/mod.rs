@@ -927,12 +927,19 @@ impl Setup {
         }
     }
 
-    /// Largest step the run can take (fixed dt, or eq 8's CFL bound at rest).
+    /// Largest step the run can take (fixed dt, or eq 8's CFL bound at rest under the
+    /// capillary and correction-loop caps of an adaptive step).
     pub fn max_dt(&self) -> f64 {
-        match self.params.time_step {
+        let p = &self.params;
+        match p.time_step {
             TimeStep::Fixed { dt } => dt,
             TimeStep::Adaptive { alpha, .. } => {
-                alpha * self.params.h as f64 / self.params.sound_speed as f64
+                let cap = crate::sph::stability::adaptive_dt_cap(
+                    p,
+                    self.surface_tension,
+                    crate::sph::stability::correction_lambda(p),
+                );
+                (alpha * p.h as f64 / p.sound_speed as f64).min(cap)
             }
         }
     }
@@ -944,36 +951,29 @@ impl Setup {
         self.check_correction_stability()
     }
 
-    /// Refuse a time step above the capillary bound of Brackbill et al. (1992)
+    /// Refuse a fixed time step above the capillary bound of Brackbill et al. (1992)
     /// ([`capillary_dt_bound`]): the shortest capillary waves the spacing carries would grow.
+    /// An adaptive step is capped at the bound instead ([`Setup::max_dt`]).
     pub fn check_capillary_stability(&self) -> Result<()> {
         let p = &self.params;
+        let TimeStep::Fixed { dt } = p.time_step else {
+            return Ok(());
+        };
         if self.surface_tension <= 0.0 {
             return Ok(());
         }
         let bound = capillary_dt_bound(p.rest_density, p.spacing, self.surface_tension);
-        let dt = self.max_dt();
         if dt <= bound {
             return Ok(());
         }
-        let (key, fix) = match p.time_step {
-            TimeStep::Fixed { .. } => (
-                "solver.dt",
-                format!("give dt = \"{bound:.3e} s\" or less (the largest step the surface force survives at this spacing)"),
-            ),
-            TimeStep::Adaptive { alpha, .. } => (
-                "solver.cfl",
-                format!("lower cfl to {:.3} or less (dt = {bound:.3e} s, the largest step the surface force survives at this spacing)", alpha * bound / dt),
-            ),
-        };
         Err(Error::input(
             &self.path,
-            key,
+            "solver.dt",
             format!(
                 "the time step {dt:.3e} s is above the capillary bound √(ρ_avg dx³/(2πσ)) = {bound:.3e} s (Brackbill et al. 1992; ρ_avg = ρ0/2 at a free surface, dx = {}, σ = {} N/m): the shortest capillary waves would grow",
                 p.spacing, self.surface_tension
             ),
-            fix,
+            format!("give dt = \"{bound:.3e} s\" or less (the largest step the surface force survives at this spacing), or leave dt out: an adaptive step keeps below the bound"),
         ))
     }
 

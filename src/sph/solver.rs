@@ -158,6 +158,9 @@ pub struct Solver {
     /// Particles removed through open sides so far.
     pub removed_particles: u64,
     st: SurfaceScratch,
+    /// The correction loop's λ_max for the adaptive step's κ cap (computed at the first
+    /// adaptive step: a few ms of lattice sums, not needed with a fixed dt).
+    correction_lambda: std::sync::OnceLock<Option<f64>>,
     grid: CellGrid,
     verlet: VerletLists,
     nl: NeighborList,
@@ -263,6 +266,7 @@ impl Solver {
             open_sides: [[false; 2]; 3],
             removed_particles: 0,
             st: SurfaceScratch::default(),
+            correction_lambda: std::sync::OnceLock::new(),
             grid,
             verlet,
             nl: NeighborList::default(),
@@ -411,7 +415,8 @@ impl Solver {
         }
     }
 
-    /// The step size eq 8 (or the fixed dt) asks for now.
+    /// The step size eq 8 (or the fixed dt) asks for now; an adaptive step is also capped by
+    /// the capillary and correction-loop bounds ([`super::stability::adaptive_dt_cap`]).
     pub fn preferred_dt(&self) -> f64 {
         match self.params.time_step {
             TimeStep::Fixed { dt } => dt,
@@ -439,7 +444,14 @@ impl Solver {
                 if amax > 0.0 {
                     dt = dt.min(gamma * (h / amax).sqrt());
                 }
-                dt
+                let lambda = *self
+                    .correction_lambda
+                    .get_or_init(|| super::stability::correction_lambda(&self.params));
+                dt.min(super::stability::adaptive_dt_cap(
+                    &self.params,
+                    self.surface_tension,
+                    lambda,
+                ))
             }
         }
     }

@@ -10,6 +10,7 @@
 
 use glam::Vec3A;
 
+use super::params::{Method, SimParams};
 use crate::kernel::CubicSpline;
 
 /// `λ_max = V² max_k |S(k)|²` (1/m²) of the correction operator on a square/cubic lattice of
@@ -74,6 +75,34 @@ pub fn correction_kappa(
 pub fn capillary_dt_bound(rest_density: f32, dx: f32, sigma: f32) -> f64 {
     let rho_avg = 0.5 * rest_density as f64;
     (rho_avg * (dx as f64).powi(3) / (2.0 * std::f64::consts::PI * sigma as f64)).sqrt()
+}
+
+/// κ that an adaptive step holds the correction loop at: below the limit 2 by the margin the
+/// loop needs off the initial lattice (the stability maps saw it diverge from κ = 1.0 on,
+/// docs/stability.md).
+pub const ADAPTIVE_KAPPA: f64 = 0.9;
+
+/// The flow-independent caps on an adaptive step (`TimeStep::Adaptive`, eq 8): the capillary
+/// bound with surface tension `sigma` > 0, and the step at which the correction loop's κ is
+/// [`ADAPTIVE_KAPPA`] when `lambda_max` (the loop's [`correction_eigen_bound`]) is given.
+/// Infinite when neither applies.
+pub fn adaptive_dt_cap(p: &SimParams, sigma: f32, lambda_max: Option<f64>) -> f64 {
+    let mut cap = f64::INFINITY;
+    if sigma > 0.0 {
+        cap = cap.min(capillary_dt_bound(p.rest_density, p.spacing, sigma));
+    }
+    if let Some(lambda) = lambda_max {
+        let c2 = (p.sound_speed as f64).powi(2);
+        let omega = p.correction.relax_velocity as f64;
+        cap = cap.min((ADAPTIVE_KAPPA / (omega * c2 * lambda)).sqrt());
+    }
+    cap
+}
+
+/// The correction loop's `λ_max` when it runs (`bao2009` with iterations), else None.
+pub fn correction_lambda(p: &SimParams) -> Option<f64> {
+    (p.method == Method::Bao2009 && p.correction.iterations > 0)
+        .then(|| correction_eigen_bound(&CubicSpline::new(p.h, p.dim), p.spacing))
 }
 
 #[cfg(test)]
