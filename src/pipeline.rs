@@ -758,7 +758,7 @@ fn update_manifest(m: &mut RunManifest, solver: &Solver, started: Instant) {
     m.time = solver.time;
     m.wall_s = started.elapsed().as_secs_f64();
     m.stages = solver.stages.per_step();
-    m.mean_iterations = solver.stages.mean_iterations();
+    m.mean_iterations = solver.mean_iterations();
     m.wall_guard_hits = solver.wall_guard_hits;
     m.removed_particles = solver.removed_particles;
 }

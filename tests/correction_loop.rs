@@ -171,3 +171,46 @@ fn correction_keys_are_read_and_bad_values_refused() {
         );
     }
 }
+
+/// With a tolerance the loop's count varies from step to step; run.json's `mean_iterations`
+/// is the mean over the whole run, equal to stats.csv's `iterations` column, also after a
+/// `--resume`. Measured (2026-12-17): 9.83 over 500 steps, 1 to 10 per step.
+#[test]
+fn mean_iterations_cover_the_whole_run_through_a_resume() {
+    let setup =
+        with_correction("density_tolerance = 3e-4\nmin_iterations = 1\nmax_iterations = 10")
+            .unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let run = |name: &str, until: f64, resume: bool| {
+        let opts = pcsph::pipeline::RunOptions {
+            out: Some(dir.path().join(name)),
+            until: Some(until),
+            resume,
+            cache_dir: Some(dir.path().join("cache")),
+            ..Default::default()
+        };
+        pcsph::pipeline::run(&setup, &opts).unwrap()
+    };
+    let straight = run("straight", 0.1, false);
+    run("resumed", 0.06, false);
+    let resumed = run("resumed", 0.1, true);
+    let stats = std::fs::read_to_string(dir.path().join("straight/stats.csv")).unwrap();
+    let counts: Vec<f64> = stats
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(6).unwrap().parse().unwrap())
+        .collect();
+    let mean = counts.iter().sum::<f64>() / counts.len() as f64;
+    eprintln!(
+        "mean iterations: straight {}, resumed {}, stats.csv {mean} over {} steps (min {}, max {})",
+        straight.mean_iterations,
+        resumed.mean_iterations,
+        counts.len(),
+        counts.iter().cloned().fold(f64::MAX, f64::min),
+        counts.iter().cloned().fold(0.0, f64::max)
+    );
+    assert_eq!(counts.len() as u64, straight.steps);
+    assert!(mean.fract() != 0.0, "the count should vary: {mean}");
+    assert!((straight.mean_iterations - mean).abs() < 1e-12);
+    assert_eq!(resumed.mean_iterations, straight.mean_iterations);
+}

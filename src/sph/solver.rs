@@ -110,6 +110,10 @@ pub struct Counters {
     pub removed_particles: u64,
     /// The Verlet lists' last measured displacement per step (m).
     pub verlet_per_step: Option<f32>,
+    /// Correction iterations (or pressure-solve sweeps) over all steps taken (0 in a
+    /// checkpoint written before it was recorded).
+    #[serde(default)]
+    pub loop_iterations: u64,
 }
 
 /// Whole-state diagnostics (f64 reductions in a fixed order).
@@ -157,6 +161,9 @@ pub struct Solver {
     pub open_sides: [[bool; 2]; 3],
     /// Particles removed through open sides so far.
     pub removed_particles: u64,
+    /// Correction iterations (or pressure-solve sweeps) over all steps, those before a
+    /// `--resume` included.
+    pub loop_iterations: u64,
     st: SurfaceScratch,
     /// The correction loop's λ_max for the adaptive step's κ cap (computed at the first
     /// adaptive step: a few ms of lattice sums, not needed with a fixed dt).
@@ -265,6 +272,7 @@ impl Solver {
             surface_tension_model: Default::default(),
             open_sides: [[false; 2]; 3],
             removed_particles: 0,
+            loop_iterations: 0,
             st: SurfaceScratch::default(),
             correction_lambda: std::sync::OnceLock::new(),
             grid,
@@ -303,7 +311,13 @@ impl Solver {
             wall_guard_hits: self.wall_guard_hits,
             removed_particles: self.removed_particles,
             verlet_per_step: self.verlet.measured_per_step(),
+            loop_iterations: self.loop_iterations,
         }
+    }
+
+    /// Mean correction iterations (or pressure-solve sweeps) per step over the whole run.
+    pub fn mean_iterations(&self) -> f64 {
+        self.loop_iterations as f64 / self.steps.max(1) as f64
     }
 
     /// Replace the particle state and counters by saved ones (`pcsph run --resume`); the
@@ -315,6 +329,7 @@ impl Solver {
         self.steps = c.steps;
         self.wall_guard_hits = c.wall_guard_hits;
         self.removed_particles = c.removed_particles;
+        self.loop_iterations = c.loop_iterations;
         self.walls.clear();
         self.verlet.set_measured_per_step(c.verlet_per_step);
         self.pressure.restore(&self.particles.p, &self.particles.id);
@@ -490,6 +505,7 @@ impl Solver {
         if let Some(rep) = correction {
             self.stages
                 .add_iterations(self.pressure.stage(), t, rep.iterations);
+            self.loop_iterations += rep.iterations as u64;
         }
 
         let t = Instant::now();
