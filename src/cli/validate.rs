@@ -168,6 +168,9 @@ pub enum Case {
         /// Plot simulated against measured H1–H4, P1, P3, P5, P7 (PNG).
         #[arg(long)]
         png: Option<PathBuf>,
+        /// Write the simulated probe samples (the format of a run's probes.csv).
+        #[arg(long)]
+        series: Option<PathBuf>,
     },
     /// Every validation (divergence a and b, hydrostatic 2D and 3D, dambreak, drop, variants,
     /// spheric2) at the size the docs quote, each report (JSON, PNG) written into DIR under a
@@ -509,6 +512,7 @@ pub fn run(a: &ValidateArgs) -> pcsph::Result<()> {
             density,
             json,
             png,
+            series,
         } => {
             crate::cli::run::check_spacing(*spacing)?;
             if let Some(t) = until {
@@ -570,6 +574,9 @@ pub fn run(a: &ValidateArgs) -> pcsph::Result<()> {
             }
             if let Some(p) = png {
                 spheric2::write_png(p, &r)?;
+            }
+            if let Some(p) = series {
+                r.sim.write(p)?;
             }
             write_json(json, rep)
         }

@@ -134,6 +134,17 @@ impl ProbeTable {
         Ok(table)
     }
 
+    /// Write the table as a `probes.csv` (the format [`ProbeTable::read`] reads back).
+    pub fn write(&self, path: &Path) -> Result<()> {
+        let names: Vec<&str> = self.names.iter().map(String::as_str).collect();
+        let mut w = ProbeWriter::create(path, &names)?;
+        for (r, &t) in self.times.iter().enumerate() {
+            let row: Vec<f64> = self.columns.iter().map(|c| c[r]).collect();
+            w.row(t, &row)?;
+        }
+        Ok(())
+    }
+
     /// The column of probe `name`.
     pub fn column(&self, name: &str) -> Option<&[f64]> {
         let k = self.names.iter().position(|n| n == name)?;

@@ -257,6 +257,7 @@ impl Validator<'_> {
             relax_pressure: cr.relax_pressure.unwrap_or(0.5) as f32,
             relax_velocity: cr.relax_velocity.unwrap_or(0.5) as f32,
             density_error: cr.density_error.unwrap_or(0.0) as f32,
+            no_tension: cr.no_tension.unwrap_or(false),
         };
         if let Some((k, problem, fix)) = c.problem() {
             return Err(self.bad(&key(k), problem, fix));

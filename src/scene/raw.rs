@@ -223,6 +223,8 @@ pub struct RawCorrection {
     /// β: fraction of the density error removed per step, its pressure carried between steps
     /// (default 0 = the paper's form).
     pub density_error: Option<f64>,
+    /// Keep the correction's applied pressure non-negative (default false = the paper's form).
+    pub no_tension: Option<bool>,
 }
 
 /// `[validate]`: what kind of experiment the scene is, for `pcsph sweep`'s measures.

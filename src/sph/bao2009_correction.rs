@@ -25,6 +25,15 @@
 //! nearly uncompressed, so it starts at ρ0 rather than hydrostatically compressed
 //! ([`SimParams::density_invariant`](super::params::SimParams::density_invariant)).
 //!
+//! **No tension** (`no_tension = true`, beyond the paper). The loop's pressure is a pressure
+//! like any other: where the velocity field separates (∇·v > 0: a jet leaving a wall, spray)
+//! δp is negative, and through the mirrored wall term `2ρ0 δp_i/ρ_i² ∇Ψ_i` of eq 15 it pulls
+//! the particle back onto the wall, which the explicit wall force never does ("the wall only
+//! pushes", `PairCtx::acceleration`). With the option each particle's applied pressure
+//! `Ω Σ δp` is kept at or above zero within the step (a step that would take it below is
+//! cut), so the correction resists compression only, as IISPH's projected solve `max(0, p)`
+//! does. The EOS pressure is left as it is.
+//!
 //! **Stopping** (beyond the paper, which runs a fixed count): with `density_tolerance` the
 //! loop stops after at least `min_iterations` once the predicted density error of the step,
 //! `max_i |δp_i| / (c² ρ0) = max_i |δt ∇·v_i + β (ρ_i − ρ0)/ρ0|` (δp before the iteration's
@@ -109,6 +118,8 @@ pub struct Scratch {
     a: Vec<f32>,
     /// The δp applied by the last accelerated iteration (empty without acceleration).
     applied: Vec<f32>,
+    /// Ω Σ δp applied so far this step (the no-tension form's running pressure).
+    held: Vec<f32>,
     /// λ_max of the lattice and the (h, dx) it was computed for.
     lambda_max: Option<(f32, f32, f64)>,
     /// Upper end of the Chebyshev interval over the lattice's κ_max (0 = not yet set).
@@ -118,7 +129,10 @@ pub struct Scratch {
 impl Scratch {
     /// Bytes held.
     pub fn bytes(&self) -> usize {
-        super::vec_bytes(&self.dp) + super::vec_bytes(&self.a) + super::vec_bytes(&self.applied)
+        super::vec_bytes(&self.dp)
+            + super::vec_bytes(&self.a)
+            + super::vec_bytes(&self.applied)
+            + super::vec_bytes(&self.held)
     }
 
     /// δp of the last iteration run.
@@ -246,6 +260,9 @@ pub fn correct(
     };
     scratch.dp.resize(v.len(), 0.0);
     scratch.a.resize(v.len(), 0.0);
+    scratch.held.clear();
+    scratch.held.resize(v.len(), 0.0);
+    let no_tension = cfg.no_tension;
     let mut report = LoopReport {
         iterations: 0,
         first_max_dp: 0.0,
@@ -259,8 +276,16 @@ pub fn correct(
         }
         dpi
     };
-    // Eq 12 with the δp the iteration applies; returns δp_i/ρ_i² for eq 15.
-    let apply = |i: usize, step: f32, pi: &mut f32| {
+    // Eq 12 with the δp the iteration applies; returns δp_i/ρ_i² for eq 15. Without tension
+    // the step is cut where it would take the applied Ω Σ δp below zero (a projected
+    // iteration, as IISPH's max(0, p)).
+    let apply = |i: usize, step: f32, pi: &mut f32, held: &mut f32| {
+        let step = if no_tension {
+            step.max(-*held / big_omega)
+        } else {
+            step
+        };
+        *held += big_omega * step;
         *pi += accumulate * step;
         let r = rho[i].max(floor);
         step / (r * r)
@@ -276,10 +301,11 @@ pub fn correct(
                 .par_iter_mut()
                 .zip(p.par_iter_mut())
                 .zip(scratch.a.par_iter_mut())
+                .zip(scratch.held.par_iter_mut())
                 .enumerate()
-                .map(|(i, ((dpi, pi), ai))| {
+                .map(|(i, (((dpi, pi), ai), held))| {
                     *dpi = residual(i, vv);
-                    *ai = apply(i, *dpi, pi);
+                    *ai = apply(i, *dpi, pi, held);
                     dpi.abs()
                 })
                 .reduce(|| 0.0, f32::max),
@@ -289,11 +315,12 @@ pub fn correct(
                     .zip(p.par_iter_mut())
                     .zip(scratch.a.par_iter_mut())
                     .zip(scratch.applied.par_iter_mut())
+                    .zip(scratch.held.par_iter_mut())
                     .enumerate()
-                    .map(|(i, (((dpi, pi), ai), si))| {
+                    .map(|(i, ((((dpi, pi), ai), si), held))| {
                         *dpi = residual(i, vv);
                         *si = alpha * *si + beta * *dpi;
-                        *ai = apply(i, *si, pi);
+                        *ai = apply(i, *si, pi, held);
                         dpi.abs()
                     })
                     .reduce(|| 0.0, f32::max)

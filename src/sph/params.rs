@@ -91,6 +91,12 @@ pub struct Correction {
     /// loop removes per step, beside the divergence (`sph::bao2009_correction`). 0 = the
     /// paper's eqs 11, 12, 15.
     pub density_error: f32,
+    /// Keep the pressure the loop applies, Ω Σ δp, at or above zero per particle (beyond the
+    /// paper): the correction then pushes particles apart but never pulls them together or
+    /// onto a wall, as the explicit wall force and IISPH's projected solve already do.
+    /// false = the paper's eqs 11, 12, 15.
+    #[serde(default)]
+    pub no_tension: bool,
 }
 
 /// Settings of the IISPH pressure solve (`[solver.iisph]`, see `sph::iisph`).
@@ -132,6 +138,7 @@ impl Correction {
             relax_pressure: 0.5,
             relax_velocity: 0.5,
             density_error: 0.0,
+            no_tension: false,
         }
     }
 
