@@ -1,10 +1,14 @@
 #!/bin/bash
 # SPHERIC Test 2 at one spacing, the pressure options side by side: the paper's correction,
-# + density diffusion (the shipped scene), + the density term (β = 0.5, 1), a doubled sound
-# speed and a larger artificial viscosity. Writes docs/results/spheric2_variants/NAME.json and
-# prints the table of docs/results/spheric2_variants.md:
+# + density diffusion, + the density term (β = 0.5, 1; β = 1 is the shipped scene), a doubled
+# sound speed (with β = 0 and with the shipped options: a water hammer ρ c v would double),
+# a larger artificial viscosity, the correction without tension (`no_tension`), the loop run to
+# convergence, and IISPH. Writes docs/results/spheric2_variants/NAME.json (the report),
+# NAME.csv (the simulated probe samples, `validate spheric2 --series`) and, for a run the
+# stability guard stops, NAME.failed (its diagnostic), and prints the table of
+# docs/results/spheric2_variants.md:
 #   scripts/spheric2_variants.sh [SPACING] [UNTIL] > docs/results/spheric2_variants.md
-# With TABLE_ONLY=1 it prints the table from the JSON files already there.
+# With TABLE_ONLY=1 it prints the table from the files already there.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 DX=${1:-0.04}
@@ -16,28 +20,47 @@ BIN=${PCSPH:-target/release/pcsph}
 [ -x "$BIN" ] || cargo build --release --quiet
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
-sed 's/sound_speed = "20 m\/s"/sound_speed = "40 m\/s"/; s/dt = "4e-4 s"/dt = "2e-4 s"/' scenes/spheric2.toml > "$TMP/c40.toml"
-sed 's/artificial_viscosity = 0.02/artificial_viscosity = 0.1/' scenes/spheric2.toml > "$TMP/av01.toml"
+S=scenes/spheric2.toml
+sed 's/sound_speed = "20 m\/s"/sound_speed = "40 m\/s"/; s/dt = "4e-4 s"/dt = "2e-4 s"/' $S > "$TMP/c40.toml"
+sed 's/artificial_viscosity = 0.02/artificial_viscosity = 0.1/' $S > "$TMP/av01.toml"
+sed 's/^density_error = 1.0$/density_error = 1.0\nno_tension = true/' $S > "$TMP/no_tension.toml"
+sed 's/^iterations = 5$/max_iterations = 40\ndensity_tolerance = 1e-3\nmin_iterations = 2/' $S > "$TMP/converged.toml"
+sed 's/^method = "bao2009"$/method = "iisph"/' $S > "$TMP/iisph.toml"
 grep -q 'sound_speed = "40 m/s"' "$TMP/c40.toml" && grep -q 'artificial_viscosity = 0.1' "$TMP/av01.toml"
+grep -q 'no_tension = true' "$TMP/no_tension.toml" && grep -q 'max_iterations = 40' "$TMP/converged.toml"
+grep -q 'method = "iisph"' "$TMP/iisph.toml"
 run() {
   local name=$1
   shift
-  "$BIN" --threads 1 validate spheric2 --spacing "$DX" --until "$UNTIL" "$@" \
-    --json "$OUT/$name.json" > "$OUT/$name.txt" 2> /dev/null
+  rm -f "$OUT/$name.failed"
+  if ! "$BIN" --threads 1 validate spheric2 --spacing "$DX" --until "$UNTIL" "$@" \
+    --json "$OUT/$name.json" --series "$OUT/$name.csv" > "$OUT/$name.txt" 2> "$TMP/$name.err"; then
+    rm -f "$OUT/$name.json" "$OUT/$name.csv"
+    grep '^error' "$TMP/$name.err" > "$OUT/$name.failed"
+  fi
 }
 # Two runs at a time, one thread each.
-run paper --density-diffusion 0 --density-error 0 &
-run diffusion --density-error 0 &
-wait
-run diffusion_beta1 --density-error 1 &
-run diffusion_beta05 --density-error 0.5 &
-wait
-run diffusion_c40 --scene "$TMP/c40.toml" --density-error 0 &
-run diffusion_av01 --scene "$TMP/av01.toml" --density-error 0 &
+pool() {
+  run "$@" &
+  while [ "$(jobs -rp | wc -l)" -ge 2 ]; do wait -n; done
+}
+pool paper --density-diffusion 0 --density-error 0
+pool diffusion --density-error 0
+pool diffusion_beta05 --density-error 0.5
+pool diffusion_beta1 --density-error 1
+pool diffusion_c40 --scene "$TMP/c40.toml" --density-error 0
+pool diffusion_av01 --scene "$TMP/av01.toml" --density-error 0
+pool beta1_c40 --scene "$TMP/c40.toml"
+pool paper_no_tension --scene "$TMP/no_tension.toml" --density-diffusion 0 --density-error 0
+pool diffusion_no_tension --scene "$TMP/no_tension.toml" --density-error 0
+pool beta05_no_tension --scene "$TMP/no_tension.toml" --density-error 0.5
+pool beta1_no_tension --scene "$TMP/no_tension.toml"
+pool beta1_converged --scene "$TMP/converged.toml"
+pool iisph --scene "$TMP/iisph.toml" --density-diffusion 0 --density-error 0
 wait
 fi
 python3 - "$OUT" "$DX" "$UNTIL" <<'PY'
-import json, sys, os
+import csv, json, os, re, sys
 out, dx, until = sys.argv[1:4]
 rows = [
     ("paper", "the paper's correction (c = 20 m/s, α = 0.02)"),
@@ -46,18 +69,56 @@ rows = [
     ("diffusion_beta1", "+ δ = 0.1, density term β = 1 (shipped)"),
     ("diffusion_c40", "δ = 0.1, c = 40 m/s, dt halved"),
     ("diffusion_av01", "δ = 0.1, α = 0.1"),
+    ("beta1_c40", "shipped, c = 40 m/s, dt halved"),
+    ("paper_no_tension", "the paper's correction, no tension"),
+    ("diffusion_no_tension", "δ = 0.1, no tension"),
+    ("beta05_no_tension", "δ = 0.1, β = 0.5, no tension"),
+    ("beta1_no_tension", "shipped, no tension"),
+    ("beta1_converged", "shipped, loop to density error 1e-3 (≤ 40 iterations)"),
+    ("iisph", "IISPH (`method = \"iisph\"`)"),
 ]
-first = json.load(open(os.path.join(out, rows[0][0] + ".json")))["pressures"]["P1"]
+# The impact window over which P1's mean and minimum are taken (the measured P1 rises at
+# 0.39 s and has decayed to half its peak by 0.6 s).
+W = (0.40, 0.60)
+
+def window(t, v):
+    return [x for s, x in zip(t, v) if W[0] <= s <= W[1]]
+
+def measured_p1():
+    lines = [l for l in open("data/reference/spheric_test2_kleefsman_pressure.csv")
+             if not l.startswith("#")]
+    r = list(csv.DictReader(lines))
+    return window([float(x["t_s"]) for x in r], [float(x["P1_Pa"]) for x in r])
+
+def simulated_p1(name):
+    r = list(csv.DictReader(open(os.path.join(out, name + ".csv"))))
+    return window([float(x["time"]) for x in r], [float(x["P1"]) for x in r])
+
+m = measured_p1()
+first = json.load(open(os.path.join(out, "paper.json")))["pressures"]["P1"]
 print(f"SPHERIC Test 2, dx = {dx} m, to {until} s, 1 thread per run, two runs at a time "
       f"(`scripts/spheric2_variants.sh {dx} {until}`). Measured P1: peak {first['exp_peak_pa']:.0f} Pa "
-      f"at {first['exp_peak_t']:.3f} s, {first['exp_spikes']} spike(s) above half of it.\n")
-print("| variant | particles | H1 / H2 / H3 / H4 RMS (m) | P1 RMS (Pa) | P1 peak (Pa) | P1 peak t (s) | P1 spikes | P3 peak (Pa) | ΔV/V | wall s |")
-print("|---|---|---|---|---|---|---|---|---|---|")
+      f"at {first['exp_peak_t']:.3f} s, {first['exp_spikes']} spike(s) above half of it; "
+      f"over {W[0]:.2f}–{W[1]:.2f} s mean {sum(m) / len(m):.0f} Pa, minimum {min(m):.0f} Pa.\n")
+print("| variant | particles | H1 / H2 / H3 / H4 RMS (m) | P1 RMS (Pa) | P1 peak (Pa) | P1 peak t (s) "
+      f"| P1 spikes | P1 mean {W[0]:.2f}–{W[1]:.2f} s (Pa) | P1 min (Pa) | P3 peak (Pa) | ΔV/V | wall s |")
+print("|---|---|---|---|---|---|---|---|---|---|---|---|")
 for name, what in rows:
+    failed = os.path.join(out, name + ".failed")
+    if os.path.exists(failed):
+        msg = open(failed).read()
+        t = re.search(r"t = ([0-9.]+) s", msg)
+        check = re.search(r"check '([a-z_]+)'", msg)
+        where = re.search(r"at \(([^)]*)\)", msg)
+        print(f"| {what} | stopped by the `{check.group(1) if check else '?'}` guard at "
+              f"t = {float(t.group(1)) if t else float('nan'):.3f} s, particle at ({where.group(1) if where else '?'}) "
+              "| | | | | | | | | | |")
+        continue
     r = json.load(open(os.path.join(out, name + ".json")))
     h = " / ".join(f"{r['levels'][k]['rms_m']:.3f}" for k in ("H1", "H2", "H3", "H4"))
     p1, p3 = r["pressures"]["P1"], r["pressures"]["P3"]
+    s = simulated_p1(name)
     print(f"| {what} | {r['particles']} | {h} | {p1['rms_pa']:.0f} | {p1['sim_peak_pa']:.0f} | "
-          f"{p1['sim_peak_t']:.3f} | {p1['sim_spikes']} | {p3['sim_peak_pa']:.0f} | "
-          f"{r['volume_change']:+.2%} | {r['wall_s']:.0f} |")
+          f"{p1['sim_peak_t']:.3f} | {p1['sim_spikes']} | {sum(s) / len(s):.0f} | {min(s):.0f} | "
+          f"{p3['sim_peak_pa']:.0f} | {r['volume_change']:+.2%} | {r['wall_s']:.0f} |")
 PY

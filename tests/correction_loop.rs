@@ -214,3 +214,70 @@ fn mean_iterations_cover_the_whole_run_through_a_resume() {
     assert!((straight.mean_iterations - mean).abs() < 1e-12);
     assert_eq!(resumed.mean_iterations, straight.mean_iterations);
 }
+
+/// (min p, max p, largest compression −∇·v, largest expansion ∇·v) after `iterations` plain
+/// iterations on example a (a block moving right: compressing ahead of itself, expanding
+/// behind).
+fn block_after_loop(iterations: u32, no_tension: bool) -> (f32, f32, f64, f64) {
+    let s = DivergenceSetup::default();
+    let mut l = divergence::lattice(&s);
+    let cfg = Correction {
+        no_tension,
+        ..Correction::paper(iterations)
+    };
+    let ctx = PairCtx {
+        x: &l.x,
+        nl: &l.nl,
+        walls: &[],
+        params: &l.params,
+    };
+    let mut p = vec![0.0; l.x.len()];
+    correct(
+        &ctx,
+        &cfg,
+        s.dt as f32,
+        &mut l.v,
+        &l.rho,
+        &mut p,
+        &mut Scratch::default(),
+        |_, _| {},
+    );
+    let div: Vec<f64> = (0..l.x.len())
+        .map(|i| -(ctx.compression(i, &l.v) / l.rho[i]) as f64)
+        .collect();
+    let (lo, hi) = p
+        .iter()
+        .fold((f32::MAX, f32::MIN), |(a, b), &q| (a.min(q), b.max(q)));
+    let comp = div.iter().fold(0.0f64, |m, &d| m.max(-d));
+    let exp = div.iter().fold(0.0f64, |m, &d| m.max(d));
+    (lo, hi, comp, exp)
+}
+
+/// Without tension the loop's pressure is never negative: it removes the compression ahead of
+/// the moving block as the paper's loop does, and leaves the expansion behind it (where the
+/// paper's loop pulls the water together with a negative pressure).
+#[test]
+fn no_tension_keeps_the_pressure_non_negative_and_removes_compression_only() {
+    let start = block_after_loop(0, false);
+    let paper = block_after_loop(20, false);
+    let free = block_after_loop(20, true);
+    // Measured (2026-12-17): start max compression = max expansion = 11.26 1/s; the paper's
+    // loop: p in [−24616, 24616] Pa, both left at 0.332 1/s; without tension p in [0, 27368]
+    // Pa, compression 0.463 1/s, expansion 10.38 1/s.
+    assert!((start.2 / 11.26 - 1.0).abs() < 0.01, "{start:?}");
+    assert!(
+        paper.0 < -0.9 * paper.1,
+        "the paper's loop pulls: {paper:?}"
+    );
+    assert!(paper.2 < 0.34 && paper.3 < 0.34, "{paper:?}");
+    assert!(
+        free.0 >= 0.0,
+        "a negative pressure without tension: {free:?}"
+    );
+    assert!((free.1 / 27368.0 - 1.0).abs() < 0.01, "{free:?}");
+    assert!(free.2 < 0.47, "compression left: {free:?}");
+    assert!(
+        free.3 > 0.9 * start.3,
+        "the expansion is left alone: {free:?}"
+    );
+}

@@ -524,10 +524,17 @@ impl Solver {
 
         let t = Instant::now();
         let ps = &mut self.particles;
+        // Without tension (`no_tension`) water does not expand below its rest density: a
+        // separating flow opens a free surface instead (IISPH's density is clamped alike).
+        let floor = if self.params.correction.no_tension {
+            self.params.rest_density
+        } else {
+            f32::NEG_INFINITY
+        };
         ps.rho
             .par_iter_mut()
             .zip(self.drho.par_iter())
-            .for_each(|(r, d)| *r += dtf * d);
+            .for_each(|(r, d)| *r = (*r + dtf * d).max(floor));
         ps.x.par_iter_mut()
             .zip(ps.v.par_iter())
             .for_each(|(x, v)| *x += dtf * *v);
