@@ -10,6 +10,7 @@ CMD="pcsph --threads 2 validate spheric2 --scene $D/spheric2_no_tension.toml --s
 {
   echo "\$ $CMD"
   echo "# commit $(git rev-parse --short HEAD), $(date -u +%F), $(nproc) cores shared with other work"
+  # A run the stability guard stops keeps its diagnostic (the error line) in the output.
   "$BIN" --threads 2 validate spheric2 --scene $D/spheric2_no_tension.toml --spacing 0.02 --until 0.7 \
-    --json $D/spheric2.json --png $D/spheric2.png --series $D/probes.csv 2> /dev/null
+    --json $D/spheric2.json --png $D/spheric2.png --series $D/probes.csv 2>&1 | grep -v '^frame' || true
 } > $D/spheric2.txt
