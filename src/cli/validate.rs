@@ -87,6 +87,9 @@ pub enum Case {
         /// Pressure options.
         #[command(flatten)]
         density: DensityOptions,
+        /// `[solver.correction] no_tension` for the corrected run.
+        #[arg(long)]
+        no_tension: bool,
         /// Write the report as JSON.
         #[arg(long)]
         json: Option<PathBuf>,
@@ -330,6 +333,7 @@ pub fn run(a: &ValidateArgs) -> pcsph::Result<()> {
             spacing,
             duration,
             density,
+            no_tension,
             json,
         } => {
             if *dim != 2 && *dim != 3 {
@@ -351,6 +355,7 @@ pub fn run(a: &ValidateArgs) -> pcsph::Result<()> {
             if let Some(d) = density.density_diffusion {
                 s.density_diffusion = d;
             }
+            s.no_tension = *no_tension;
             let r = hydrostatic::run(&s)?;
             println!(
                 "hydrostatic tank {dim}D: depth {} m, dx {} m, {} s",

@@ -76,6 +76,8 @@ pub struct HydrostaticSetup {
     pub density_error: f32,
     /// `[physics] density_diffusion` δ of every run (0: off).
     pub density_diffusion: f32,
+    /// `[solver.correction] no_tension` of the corrected run (false: the paper's form).
+    pub no_tension: bool,
 }
 
 impl HydrostaticSetup {
@@ -92,6 +94,7 @@ impl HydrostaticSetup {
                 dt: 2e-4,
                 density_error: 0.0,
                 density_diffusion: 0.0,
+                no_tension: false,
             }
         } else {
             HydrostaticSetup {
@@ -104,6 +107,7 @@ impl HydrostaticSetup {
                 dt: 3e-4,
                 density_error: 0.0,
                 density_diffusion: 0.0,
+                no_tension: false,
             }
         }
     }
@@ -128,6 +132,7 @@ impl HydrostaticSetup {
             method,
             correction: Correction {
                 density_error: self.density_error,
+                no_tension: self.no_tension,
                 ..Correction::paper(5)
             },
             iisph: Default::default(),
