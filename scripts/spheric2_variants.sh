@@ -1,9 +1,10 @@
 #!/bin/bash
 # SPHERIC Test 2 at one spacing, the pressure options side by side: the paper's correction,
-# + density diffusion, + the density term (β = 0.5, 1; β = 1 is the shipped scene), a doubled
-# sound speed (with β = 0 and with the shipped options: a water hammer ρ c v would double),
-# a larger artificial viscosity, the correction without tension (`no_tension`), the loop run to
-# convergence, and IISPH. Writes docs/results/spheric2_variants/NAME.json (the report),
+# + density diffusion, + the density term (β = 0.5, 1), a doubled sound speed (with β = 0 and
+# with β = 1: a water hammer ρ c v would double), a larger artificial viscosity, the
+# correction without tension (`no_tension`; with β = 1 and δ = 0.1 the shipped scene), the loop
+# run to convergence, and IISPH. Every variant is the shipped scene with `no_tension` removed
+# and the changes named. Writes docs/results/spheric2_variants/NAME.json (the report),
 # NAME.csv (the simulated probe samples, `validate spheric2 --series`) and, for a run the
 # stability guard stops, NAME.failed (its diagnostic), and prints the table of
 # docs/results/spheric2_variants.md:
@@ -20,7 +21,8 @@ BIN=${PCSPH:-target/release/pcsph}
 [ -x "$BIN" ] || cargo build --release --quiet
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
-S=scenes/spheric2.toml
+S="$TMP/base.toml"
+grep -v '^no_tension' scenes/spheric2.toml > "$S"
 sed 's/sound_speed = "20 m\/s"/sound_speed = "40 m\/s"/; s/dt = "4e-4 s"/dt = "2e-4 s"/' $S > "$TMP/c40.toml"
 sed 's/artificial_viscosity = 0.02/artificial_viscosity = 0.1/' $S > "$TMP/av01.toml"
 sed 's/^density_error = 1.0$/density_error = 1.0\nno_tension = true/' $S > "$TMP/no_tension.toml"
@@ -44,10 +46,10 @@ pool() {
   run "$@" &
   while [ "$(jobs -rp | wc -l)" -ge 2 ]; do wait -n; done
 }
-pool paper --density-diffusion 0 --density-error 0
-pool diffusion --density-error 0
-pool diffusion_beta05 --density-error 0.5
-pool diffusion_beta1 --density-error 1
+pool paper --scene "$S" --density-diffusion 0 --density-error 0
+pool diffusion --scene "$S" --density-error 0
+pool diffusion_beta05 --scene "$S" --density-error 0.5
+pool diffusion_beta1 --scene "$S" --density-error 1
 pool diffusion_c40 --scene "$TMP/c40.toml" --density-error 0
 pool diffusion_av01 --scene "$TMP/av01.toml" --density-error 0
 pool beta1_c40 --scene "$TMP/c40.toml"
@@ -66,15 +68,15 @@ rows = [
     ("paper", "the paper's correction (c = 20 m/s, α = 0.02)"),
     ("diffusion", "+ density diffusion δ = 0.1"),
     ("diffusion_beta05", "+ δ = 0.1, density term β = 0.5"),
-    ("diffusion_beta1", "+ δ = 0.1, density term β = 1 (shipped)"),
+    ("diffusion_beta1", "+ δ = 0.1, density term β = 1"),
     ("diffusion_c40", "δ = 0.1, c = 40 m/s, dt halved"),
     ("diffusion_av01", "δ = 0.1, α = 0.1"),
-    ("beta1_c40", "shipped, c = 40 m/s, dt halved"),
+    ("beta1_c40", "δ = 0.1, β = 1, c = 40 m/s, dt halved"),
     ("paper_no_tension", "the paper's correction, no tension"),
     ("diffusion_no_tension", "δ = 0.1, no tension"),
     ("beta05_no_tension", "δ = 0.1, β = 0.5, no tension"),
-    ("beta1_no_tension", "shipped, no tension"),
-    ("beta1_converged", "shipped, loop to density error 1e-3 (≤ 40 iterations)"),
+    ("beta1_no_tension", "δ = 0.1, β = 1, no tension (shipped)"),
+    ("beta1_converged", "δ = 0.1, β = 1, loop to density error 1e-3 (≤ 40 iterations)"),
     ("iisph", "IISPH (`method = \"iisph\"`)"),
 ]
 # The impact window over which P1's mean and minimum are taken (the measured P1 rises at
