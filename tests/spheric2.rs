@@ -74,7 +74,7 @@ fn coarse_spheric2_hits_the_box_when_the_experiment_does() {
     assert_eq!(json["density_error"], 1.0);
     assert!((json["density_diffusion"].as_f64().unwrap() - 0.1).abs() < 1e-6);
     // The measured P1 passes 1 kPa at 0.394 s (peak 11.2 kPa at 0.415 s). Measured here: the
-    // simulated P1 passes 1 kPa at 0.435 s, 0.041 s late (the box is 2.7 particles wide at
+    // simulated P1 passes 1 kPa at 0.431 s, 0.037 s late (the box is 2.7 particles wide at
     // this spacing). Within 0.06 s of the experiment.
     let exp = spheric2_pressure();
     let exp_onset = onset(&exp.times, exp.column("P1").unwrap(), 1000.0).unwrap();
@@ -85,13 +85,20 @@ fn coarse_spheric2_hits_the_box_when_the_experiment_does() {
         (sim_onset - exp_onset).abs() < 0.06,
         "P1 onset {sim_onset} s vs {exp_onset} s"
     );
+    // No tension (the scene's `no_tension`): no sensor reads a negative pressure. Measured
+    // without it at this spacing (2026-12-17): P1 down to −11.4 kPa, P5 to −80.2 kPa.
+    for p in ["P1", "P2", "P3", "P4", "P5", "P6", "P7", "P8"] {
+        let lowest = run.sim.column(p).unwrap().iter().fold(0.0f64, |m, &v| m.min(v));
+        println!("{p}: lowest sample {lowest} Pa");
+        assert!(lowest >= 0.0, "{p} reads {lowest} Pa");
+    }
     // No pressure on the box before the water arrives (t < 0.3 s).
     let before = run.sim.times.iter().position(|&t| t >= 0.3).unwrap();
     assert!(run.sim.column("P1").unwrap()[..before]
         .iter()
         .all(|&p| p == 0.0));
     // H4: the water at rest (measured here 0.5400 m at t = 0: 9 layers of 0.06 m fit in the
-    // 0.55 m column), falling to 0.389 m at 0.6 s (experiment: 0.396 m); RMS measured 0.003 m.
+    // 0.55 m column), falling to 0.390 m at 0.6 s (experiment: 0.396 m); RMS measured 0.003 m.
     let h4 = run.sim.column("H4").unwrap();
     println!(
         "H4: {:.4} m at 0, {:.4} m at {} s",
