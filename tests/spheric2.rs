@@ -88,7 +88,12 @@ fn coarse_spheric2_hits_the_box_when_the_experiment_does() {
     // No tension (the scene's `no_tension`): no sensor reads a negative pressure. Measured
     // without it at this spacing (2026-12-17): P1 down to −11.4 kPa, P5 to −80.2 kPa.
     for p in ["P1", "P2", "P3", "P4", "P5", "P6", "P7", "P8"] {
-        let lowest = run.sim.column(p).unwrap().iter().fold(0.0f64, |m, &v| m.min(v));
+        let lowest = run
+            .sim
+            .column(p)
+            .unwrap()
+            .iter()
+            .fold(0.0f64, |m, &v| m.min(v));
         println!("{p}: lowest sample {lowest} Pa");
         assert!(lowest >= 0.0, "{p} reads {lowest} Pa");
     }
