@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use glam::Vec3A;
-use pcsph::sph::bao2009_correction::{correct, divergence_stats, Scratch};
+use pcsph::sph::bao2009_correction::{correct, divergence_stats, LoopReport, Scratch};
 use pcsph::sph::params::{Acceleration, Correction};
 use pcsph::sph::terms::PairCtx;
 use pcsph::validate::divergence::{self, DivergenceSetup};
@@ -57,6 +57,26 @@ fn iterations_to(ex: Option<char>, tolerance: f32, acceleration: Acceleration) -
         acceleration,
         ..Correction::paper(20)
     };
+    let (rep, _) = loop_on(&mut l, &cfg, s.dt);
+    (
+        rep.iterations,
+        divergence_stats(&ctx_of(&l), &l.v, &l.rho).max_div,
+    )
+}
+
+/// The pair context of a lattice without walls.
+fn ctx_of(l: &divergence::Lattice) -> PairCtx<'_> {
+    PairCtx {
+        x: &l.x,
+        nl: &l.nl,
+        walls: &[],
+        params: &l.params,
+    }
+}
+
+/// Run the loop `cfg` once on the lattice's velocities with the step `dt`, from zero
+/// pressure; its report and the pressures it accumulated.
+fn loop_on(l: &mut divergence::Lattice, cfg: &Correction, dt: f64) -> (LoopReport, Vec<f32>) {
     let ctx = PairCtx {
         x: &l.x,
         nl: &l.nl,
@@ -66,15 +86,15 @@ fn iterations_to(ex: Option<char>, tolerance: f32, acceleration: Acceleration) -
     let mut p = vec![0.0; l.x.len()];
     let rep = correct(
         &ctx,
-        &cfg,
-        s.dt as f32,
+        cfg,
+        dt as f32,
         &mut l.v,
         &l.rho,
         &mut p,
         &mut Scratch::default(),
         |_, _| {},
     );
-    (rep.iterations, divergence_stats(&ctx, &l.v, &l.rho).max_div)
+    (rep, p)
 }
 
 #[test]
@@ -225,23 +245,8 @@ fn block_after_loop(iterations: u32, no_tension: bool) -> (f32, f32, f64, f64) {
         no_tension,
         ..Correction::paper(iterations)
     };
-    let ctx = PairCtx {
-        x: &l.x,
-        nl: &l.nl,
-        walls: &[],
-        params: &l.params,
-    };
-    let mut p = vec![0.0; l.x.len()];
-    correct(
-        &ctx,
-        &cfg,
-        s.dt as f32,
-        &mut l.v,
-        &l.rho,
-        &mut p,
-        &mut Scratch::default(),
-        |_, _| {},
-    );
+    let (_, p) = loop_on(&mut l, &cfg, s.dt);
+    let ctx = ctx_of(&l);
     let div: Vec<f64> = (0..l.x.len())
         .map(|i| -(ctx.compression(i, &l.v) / l.rho[i]) as f64)
         .collect();
