@@ -124,8 +124,9 @@ fn main() {
         time: 0.0,
         positions: &positions,
         fields: vec![],
+        fluid_volume: None,
     };
-    let surface = surface::reconstruct(&path, &positions, None, &params.surface).expect("surface");
+    let surface = surface::reconstruct(&path, &surface::FluidParticles::at(&positions), &params.surface).expect("surface");
     let size = pov::write_surface_inc(&path, &frame, &surface, &params).expect("write");
     println!(
         "{} particles (dam-break frame, spacing {dx} m), {} threads, mesh_cube {} radii: \
@@ -193,7 +194,7 @@ fn main() {
         report(
             name,
             time(&mut || {
-                surface::reconstruct(&path, &positions, None, &p).expect("surface");
+                surface::reconstruct(&path, &surface::FluidParticles::at(&positions), &p).expect("surface");
             }),
         );
     }

@@ -318,6 +318,7 @@ fn write_timed(setup: &Setup, solver: &Solver, dir: &Path) -> Result<ExportTimes
         time: solver.time,
         positions: &solver.particles.x,
         fields: pipeline::frame_fields(solver, &fields),
+        fluid_volume: None,
     };
     let t = Instant::now();
     crate::export::vtk::write_vtu(&dir.join("frame.vtu"), &view, setup.output.vtu_format())?;

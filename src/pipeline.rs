@@ -489,6 +489,7 @@ impl<'a> LiveRun<'a> {
             time: t_frame,
             positions: &solver.particles.x,
             fields: frame_fields(solver, &self.setup.output.fields),
+            fluid_volume: Some(sum.total_volume),
         };
         let mut files = Vec::new();
         for s in self.sinks.iter_mut() {

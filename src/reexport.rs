@@ -12,7 +12,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
-use crate::export::frame::{ParticleFrame, RunInfo};
+use crate::export::frame::{FrameView, ParticleFrame, RunInfo};
 use crate::export::manifest::FrameRecord;
 use crate::export::spec::{OutputFormat, PovFluid};
 use crate::run_dir::layout::{frame_file, RUN_JSON};
@@ -137,7 +137,10 @@ pub fn export_run_with_progress(
     let result: Result<()> = (first..=last).try_for_each(|k| {
         let rec = &manifest.frames[k];
         let frame = source_frame(dir, k, rec, &opts.formats)?;
-        let view = frame.view(rec.index, rec.time);
+        let view = FrameView {
+            fluid_volume: Some(rec.total_volume),
+            ..frame.view(rec.index, rec.time)
+        };
         for s in sinks.iter_mut() {
             for f in s.frame(&view)? {
                 let listed = &mut updated.frames[k].files;

@@ -1,7 +1,8 @@
 //! `pcsph surface-stats`: how smooth a run's fluid surface is and whether it holds the fluid's
 //! volume, per frame, for splashsurf alone (`raw`: marching cubes, no post-processing, every
-//! particle meshed) and with the scene's `[output]` post-processing and droplets (`processed`),
-//! side by side in one run.
+//! particle meshed) and with the scene's `[output]` post-processing and droplets under each
+//! vertex smoothing (`laplacian`, `taubin`; the scene's `mesh_volume` for both), side by side
+//! in one run.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -10,7 +11,9 @@ use serde::Serialize;
 
 use crate::error::{Error, Result};
 use crate::export::frame::FieldValues;
-use crate::export::surface::{reconstruct, PostProcess, SurfaceParams};
+use crate::export::surface::{
+    reconstruct, FluidParticles, MeshSmoothing, PostProcess, SurfaceParams,
+};
 use crate::export::surface_stats::{surface_stats, SurfaceStats};
 use crate::run_dir::read_manifest;
 
@@ -27,6 +30,8 @@ pub struct VariantStats {
     pub volume_with_droplets: f64,
     /// `volume_with_droplets` / Σ m/ρ − 1.
     pub volume_error: f64,
+    /// Distance the volume correction moved the mesh along its normals, in particle spacings.
+    pub volume_offset_dx: f64,
     /// Wall time of reconstruction and post-processing (s).
     pub seconds: f64,
 }
@@ -42,10 +47,14 @@ pub struct FrameSurfaceStats {
     pub particles: usize,
     /// Σ m/ρ of the frame from run.json (m³).
     pub particle_volume: f64,
+    /// The scene's `mesh_smoothing`: which of `laplacian` and `taubin` its renders get.
+    pub scene_smoothing: MeshSmoothing,
     /// splashsurf's marching cubes alone.
     pub raw: VariantStats,
-    /// With the scene's post-processing and droplets.
-    pub processed: VariantStats,
+    /// The scene's post-processing and droplets with Laplacian smoothing.
+    pub laplacian: VariantStats,
+    /// The same with Taubin smoothing.
+    pub taubin: VariantStats,
 }
 
 /// Options of [`surface_stats_run`].
@@ -57,15 +66,10 @@ pub struct SurfaceStatsOptions {
     pub scene: Option<PathBuf>,
 }
 
-fn measure(
-    path: &Path,
-    positions: &[glam::Vec3A],
-    velocities: Option<&[glam::Vec3A]>,
-    p: &SurfaceParams,
-    particle_volume: f64,
-) -> Result<VariantStats> {
+fn measure(path: &Path, fluid: &FluidParticles, p: &SurfaceParams) -> Result<VariantStats> {
+    let particle_volume = fluid.volume.unwrap_or(f64::NAN);
     let t = Instant::now();
-    let s = reconstruct(path, positions, velocities, p)?;
+    let s = reconstruct(path, fluid, p)?;
     let seconds = t.elapsed().as_secs_f64();
     let mesh = surface_stats(&s.vertices, &s.triangles);
     let balls: f64 = s
@@ -80,6 +84,7 @@ fn measure(
         foam: s.foam.len(),
         volume_with_droplets,
         volume_error: volume_with_droplets / particle_volume - 1.0,
+        volume_offset_dx: (s.volume_offset / p.particle_volume.cbrt()) as f64,
         seconds,
     })
 }
@@ -106,6 +111,14 @@ pub fn surface_stats_run(dir: &Path, opts: &SurfaceStatsOptions) -> Result<Vec<F
         foam_speed: 0.0,
         ..processed
     };
+    let with = |smoothing| SurfaceParams {
+        post: PostProcess {
+            smoothing,
+            ..processed.post
+        },
+        ..processed
+    };
+    let (laplacian, taubin) = (with(MeshSmoothing::Laplacian), with(MeshSmoothing::Taubin));
     let frames: Vec<usize> = if opts.frames.is_empty() {
         (0..manifest.frames.len()).collect()
     } else {
@@ -129,14 +142,20 @@ pub fn surface_stats_run(dir: &Path, opts: &SurfaceStatsOptions) -> Result<Vec<F
                 _ => None,
             };
             let path = dir.join(format!("frame {k}"));
-            let vol = rec.total_volume;
+            let fluid = FluidParticles {
+                positions: &frame.positions,
+                velocities,
+                volume: Some(rec.total_volume),
+            };
             Ok(FrameSurfaceStats {
                 frame: k,
                 time: rec.time,
                 particles: frame.positions.len(),
-                particle_volume: vol,
-                raw: measure(&path, &frame.positions, None, &raw, vol)?,
-                processed: measure(&path, &frame.positions, velocities, &processed, vol)?,
+                particle_volume: rec.total_volume,
+                scene_smoothing: processed.post.smoothing,
+                raw: measure(&path, &fluid, &raw)?,
+                laplacian: measure(&path, &fluid, &laplacian)?,
+                taubin: measure(&path, &fluid, &taubin)?,
             })
         })
         .collect()

@@ -100,6 +100,7 @@ fn bench_starts_from_a_run_frame_and_refuses_one_without_velocities() {
         time: 0.0,
         positions: &frame.positions,
         fields: Vec::new(),
+        fluid_volume: None,
     };
     pcsph::export::ply::write_ply(&bare, &view, PlyEncoding::Binary).unwrap();
     let out = bin()

@@ -69,6 +69,7 @@ fn pressure_png_shows_the_colour_map() {
             name: "pressure",
             data: pcsph::export::frame::FieldData::Scalar(&p),
         }],
+        fluid_volume: None,
     };
     let path = dir.path().join("p.png");
     let domain = (Vec3A::ZERO, Vec3A::new(1.2, 0.6, 0.0));

@@ -64,6 +64,7 @@ fn mesh_include_is_a_closed_surface_around_the_particles() {
         mesh_normal_smoothing_iters: 0,
         mesh_cleanup: false,
         mesh_droplets: 0,
+        mesh_volume: pcsph::export::spec::MeshVolume::Free,
         ..OutputSpec::default()
     };
     let inc = common::write_pov_frame(&info, &spec, &pos);

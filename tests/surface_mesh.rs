@@ -8,7 +8,9 @@ mod common;
 use glam::Vec3A;
 use pcsph::export::frame::FrameView;
 use pcsph::export::spec::OutputSpec;
-use pcsph::export::surface::{reconstruct, FluidSurface, PostProcess, SurfaceParams};
+use pcsph::export::surface::{
+    reconstruct, FluidParticles, FluidSurface, MeshSmoothing, MeshVolume, PostProcess, SurfaceParams,
+};
 use pcsph::export::surface_stats::surface_stats;
 
 const DX: f32 = 0.01;
@@ -52,8 +54,7 @@ fn spec(toml_text: &str) -> OutputSpec {
 fn surface(positions: &[Vec3A], s: &OutputSpec) -> FluidSurface {
     reconstruct(
         std::path::Path::new("test"),
-        positions,
-        None,
+        &FluidParticles::at(positions),
         &SurfaceParams::new(s, DX),
     )
     .expect("reconstructs")
@@ -173,8 +174,10 @@ fn fast_sparse_particles_are_foam_when_foam_is_on() {
     let s = |text: &str| {
         reconstruct(
             std::path::Path::new("t"),
-            &p,
-            Some(&v),
+            &FluidParticles {
+                velocities: Some(&v),
+                ..FluidParticles::at(&p)
+            },
             &SurfaceParams::new(&spec(text), DX),
         )
         .unwrap()
@@ -213,6 +216,7 @@ fn surface_files_read_back() {
         time: 0.12,
         positions: &p,
         fields: vec![],
+        fluid_volume: None,
     };
     let mut files = Vec::new();
     for sink in sinks.iter_mut() {

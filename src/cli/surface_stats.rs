@@ -24,13 +24,16 @@ pub struct SurfaceStatsArgs {
 
 fn row(name: &str, v: &VariantStats) -> String {
     format!(
-        "  {name:<9} {:>9} {:>9} {:>8.3} {:>8.2} {:>8} {:>+8.2} % {:>7.3}",
+        "  {name:<9} {:>9} {:>9} {:>8.3} {:>8.2} {:>8} {:>+8.2} % {:>+7.3} {:>7} {:>6} {:>7.3}",
         v.mesh.vertices,
         v.mesh.triangles,
         v.mesh.roughness_mean_deg,
         v.mesh.roughness_p90_deg,
         v.droplets,
         100.0 * v.volume_error,
+        v.volume_offset_dx,
+        v.mesh.components,
+        v.mesh.genus,
         v.seconds
     )
 }
@@ -46,12 +49,23 @@ pub fn run(args: &SurfaceStatsArgs) -> pcsph::Result<()> {
     )?;
     println!(
         "roughness: angle between each vertex normal and its one-ring's mean normal; volume: \
-         mesh + droplet spheres against Σ m/ρ ({} threads)",
+         mesh + droplet spheres against Σ m/ρ; dV/A: the volume correction's offset along \
+         the normals in spacings; pieces and genus (handles) of the mesh ({} threads)",
         rayon::current_num_threads()
     );
     println!(
-        "  {:<9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>10} {:>7}",
-        "mesh", "vertices", "triangles", "mean °", "p90 °", "droplets", "volume", "s"
+        "  {:<9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>10} {:>7} {:>7} {:>6} {:>7}",
+        "mesh",
+        "vertices",
+        "triangles",
+        "mean °",
+        "p90 °",
+        "droplets",
+        "volume",
+        "dV/A dx",
+        "pieces",
+        "genus",
+        "s"
     );
     for f in &stats {
         println!(
@@ -59,7 +73,8 @@ pub fn run(args: &SurfaceStatsArgs) -> pcsph::Result<()> {
             f.frame, f.time, f.particles, f.particle_volume
         );
         println!("{}", row("raw", &f.raw));
-        println!("{}", row("processed", &f.processed));
+        println!("{}", row("laplacian", &f.laplacian));
+        println!("{}", row("taubin", &f.taubin));
     }
     if let Some(p) = &args.json {
         let text = serde_json::to_string_pretty(&stats).expect("report serialises");

@@ -35,6 +35,8 @@ pub struct FrameView<'a> {
     pub positions: &'a [Vec3A],
     /// Requested fields.
     pub fields: Vec<Field<'a>>,
+    /// Σ m/ρ of the fluid (m³), where the writer knows it (the surface's volume target).
+    pub fluid_volume: Option<f64>,
 }
 
 /// What every sink knows about the run before the first frame.
@@ -203,6 +205,7 @@ impl ParticleFrame {
                     data: v.as_data(),
                 })
                 .collect(),
+            fluid_volume: None,
         }
     }
 }

@@ -16,6 +16,7 @@ pub mod shot;
 pub mod spec;
 pub mod surface;
 pub mod surface_files;
+pub mod surface_smoothing;
 pub mod surface_stats;
 pub mod sweep_png;
 pub mod vtk;

@@ -14,7 +14,9 @@
 //! mesh_support = 4.0                       # mesh: kernel support, factor of the particle radius
 //! mesh_cube = 1.0                          # mesh: marching-cubes cell, factor of the particle radius
 //! mesh_iso = 0.6                           # mesh: iso-surface threshold
-//! mesh_smoothing_iters = 25                # mesh: Laplacian smoothing iterations (default 0: off)
+//! mesh_smoothing_iters = 25                # mesh: vertex smoothing iterations (0: off)
+//! mesh_smoothing = "laplacian"             # mesh: "laplacian" (default, shrinks) or "taubin" (λ|μ)
+//! mesh_volume = "particles"                # mesh: enclose Σ m/ρ (default), "raw" (marching cubes') or "free"
 //! mesh_smoothing_weights = true            # mesh: feature weights (sheets and drops move less)
 //! mesh_weights_normalization = 13.0        # mesh: weighted neighbour count of full smoothing
 //! mesh_normal_smoothing_iters = 10         # mesh: normal smoothing iterations (0: off)
@@ -30,6 +32,7 @@
 
 use serde::{Deserialize, Serialize};
 
+pub use super::surface_smoothing::{MeshSmoothing, MeshVolume};
 pub use crate::run_dir::layout::OutputFormat;
 
 /// A per-particle field a frame carries, named in `[output] fields` and run.json as
@@ -189,9 +192,15 @@ pub struct OutputSpec {
     /// Surface mesh: iso-surface threshold.
     #[serde(default = "default_mesh_iso")]
     pub mesh_iso: f32,
-    /// Surface mesh: Laplacian smoothing iterations of the vertices (0: off).
+    /// Surface mesh: smoothing iterations of the vertices (0: off).
     #[serde(default = "default_mesh_smoothing_iters")]
     pub mesh_smoothing_iters: usize,
+    /// Surface mesh: Taubin (λ|μ) or splashsurf's Laplacian vertex smoothing.
+    #[serde(default)]
+    pub mesh_smoothing: MeshSmoothing,
+    /// Surface mesh: the volume the post-processed mesh is moved to enclose.
+    #[serde(default)]
+    pub mesh_volume: MeshVolume,
     /// Surface mesh: splashsurf's feature weights in the smoothing.
     #[serde(default = "default_true")]
     pub mesh_smoothing_weights: bool,
@@ -265,11 +274,11 @@ fn default_mesh_iso() -> f32 {
 fn default_true() -> bool {
     true
 }
-/// Off by default: Laplacian smoothing does not keep the volume, and flows one to three
-/// particles deep lose 10–27 % of it at 25 iterations (docs/renders.md). Thick water gains
-/// from it: the wet bed sets 25 (roughness a fifth, volume +1.4 % instead of +5.8 %).
+/// The wet bed's setting (roughness a fifth of the raw mesh's). Flows one to three particles
+/// deep lose 10–27 % of their volume to 25 Laplacian iterations, which the default
+/// `mesh_volume = "particles"` gives back (docs/renders.md).
 fn default_mesh_smoothing_iters() -> usize {
-    0
+    25
 }
 /// splashsurf's default for a support of 4 particle radii.
 fn default_mesh_weights_normalization() -> f32 {
@@ -308,6 +317,8 @@ impl Default for OutputSpec {
             mesh_cube: default_mesh_cube(),
             mesh_iso: default_mesh_iso(),
             mesh_smoothing_iters: default_mesh_smoothing_iters(),
+            mesh_smoothing: MeshSmoothing::default(),
+            mesh_volume: MeshVolume::default(),
             mesh_smoothing_weights: true,
             mesh_weights_normalization: default_mesh_weights_normalization(),
             mesh_normal_smoothing_iters: default_mesh_normal_smoothing_iters(),

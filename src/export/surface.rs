@@ -1,8 +1,9 @@
 //! The fluid's surface for renderers and mesh tools: splashsurf_lib's reconstruction followed by
 //! its own post-processing, in the order the splashsurf command line applies it (marching-cubes
-//! cleanup, barnacle decimation, Laplacian smoothing with feature weights after Löschner et al.
-//! 2023, area-weighted vertex normals, normal smoothing), plus the particles that are shown as
-//! spheres instead of mesh fragments:
+//! cleanup, barnacle decimation, Laplacian or Taubin smoothing with feature weights after
+//! Löschner et al. 2023 and a volume correction ([`super::surface_smoothing`]), area-weighted
+//! vertex normals, normal smoothing), plus the particles that are shown as spheres instead of
+//! mesh fragments:
 //!
 //! - **droplets**: closed pieces of the mesh that enclose at most `mesh_droplets` particle
 //!   volumes (spacing³) leave it; marching cubes turns a lone particle or a small cluster into
@@ -23,6 +24,8 @@ use std::sync::{Arc, Mutex};
 
 use super::frame::{FieldData, FrameView};
 use super::spec::OutputSpec;
+use super::surface_smoothing::{correct_volume, mesh_volume, smooth_vertices};
+pub use super::surface_smoothing::{MeshSmoothing, MeshVolume};
 use crate::{Error, Result};
 
 /// Foam spheres are this fraction of the particle radius: flecks on the surface, not lumps.
@@ -31,8 +34,12 @@ pub const FOAM_SCALE: f32 = 0.7;
 /// splashsurf's post-processing steps (all off in [`PostProcess::NONE`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PostProcess {
-    /// Laplacian smoothing iterations of the vertex positions (β = 1).
+    /// Smoothing iterations of the vertex positions (Taubin: λ|μ pairs).
     pub smoothing_iters: usize,
+    /// Laplacian (β = 1) or Taubin (λ|μ) smoothing.
+    pub smoothing: MeshSmoothing,
+    /// The volume the smoothed mesh is moved to enclose.
+    pub volume: MeshVolume,
     /// Feature weights for the smoothing: vertices near few particles (sheets, drops) move less.
     pub smoothing_weights: bool,
     /// Distance-weighted neighbour count at which a vertex gets the full smoothing weight.
@@ -49,6 +56,8 @@ impl PostProcess {
     /// The raw marching-cubes mesh with area-weighted normals.
     pub const NONE: PostProcess = PostProcess {
         smoothing_iters: 0,
+        smoothing: MeshSmoothing::Taubin,
+        volume: MeshVolume::Free,
         smoothing_weights: false,
         weights_normalization: 13.0,
         normal_smoothing_iters: 0,
@@ -72,6 +81,8 @@ pub struct SurfaceParams {
     pub post: PostProcess,
     /// Closed mesh pieces enclosing at most this volume (m³) become droplet spheres (0: none).
     pub droplet_max_volume: f32,
+    /// One particle's rest volume, spacing³ (m³): the fluid volume where Σ m/ρ is not known.
+    pub particle_volume: f32,
     /// Foam: minimum speed in m/s (0: no foam).
     pub foam_speed: f32,
     /// Foam: fewer neighbours than this within the support.
@@ -89,6 +100,8 @@ impl SurfaceParams {
             iso: spec.mesh_iso,
             post: PostProcess {
                 smoothing_iters: spec.mesh_smoothing_iters,
+                smoothing: spec.mesh_smoothing,
+                volume: spec.mesh_volume,
                 smoothing_weights: spec.mesh_smoothing_weights,
                 weights_normalization: spec.mesh_weights_normalization,
                 normal_smoothing_iters: spec.mesh_normal_smoothing_iters,
@@ -96,6 +109,7 @@ impl SurfaceParams {
                 decimate: spec.mesh_decimate,
             },
             droplet_max_volume: spec.mesh_droplets as f32 * spacing.powi(3),
+            particle_volume: spacing.powi(3),
             foam_speed: spec.foam_speed,
             foam_neighbours: spec.foam_neighbours,
         }
@@ -130,7 +144,12 @@ impl SurfaceCache {
             Some(FieldData::Vector(v)) => Some(v),
             _ => None,
         };
-        let s = Arc::new(reconstruct(path, frame.positions, velocities, p)?);
+        let fluid = FluidParticles {
+            positions: frame.positions,
+            velocities,
+            volume: frame.fluid_volume,
+        };
+        let s = Arc::new(reconstruct(path, &fluid, p)?);
         *slot = Some((key.0, key.1, key.2, s.clone()));
         Ok(s)
     }
@@ -151,6 +170,8 @@ pub struct FluidSurface {
     pub droplet_radii: Vec<f32>,
     /// Centres of the foam spheres.
     pub foam: Vec<Vec3A>,
+    /// Distance (m) the volume correction moved the mesh along its normals (0: none).
+    pub volume_offset: f32,
 }
 
 fn to_na(p: &Vec3A) -> Vector3<f32> {
@@ -170,8 +191,8 @@ fn find(parent: &mut [usize], mut i: usize) -> usize {
     i
 }
 
-/// The connected component (a root vertex index) of each vertex of `triangles`.
-fn mesh_components(nv: usize, triangles: &[[usize; 3]]) -> Vec<usize> {
+/// The connected component (its smallest vertex index) of each vertex of `triangles`.
+pub(crate) fn mesh_components(nv: usize, triangles: &[[usize; 3]]) -> Vec<usize> {
     let mut parent: Vec<usize> = (0..nv).collect();
     for t in triangles {
         for k in 1..3 {
@@ -297,17 +318,58 @@ fn feature_weights(
         .collect()
 }
 
-/// The surface of the particles at `positions` (velocities for the foam criterion), with the
-/// post-processing and droplets of `p`. `path` names the file being written, for errors.
+/// The particles a surface is made of.
+#[derive(Debug, Clone, Copy)]
+pub struct FluidParticles<'a> {
+    /// Positions.
+    pub positions: &'a [Vec3A],
+    /// Velocities, for the foam criterion.
+    pub velocities: Option<&'a [Vec3A]>,
+    /// Σ m/ρ (m³), where known: the target of [`MeshVolume::Particles`].
+    pub volume: Option<f64>,
+}
+
+impl<'a> FluidParticles<'a> {
+    /// Particles at `positions`, nothing else known.
+    pub fn at(positions: &'a [Vec3A]) -> Self {
+        FluidParticles {
+            positions,
+            velocities: None,
+            volume: None,
+        }
+    }
+}
+
+/// The volume the mesh is corrected to (None: no correction): `raw` is the marching-cubes
+/// mesh's, `droplets` the volume already drawn as spheres.
+fn volume_target(fluid: &FluidParticles, p: &SurfaceParams, raw: f64, droplets: &[f32]) -> Option<f64> {
+    match p.post.volume {
+        MeshVolume::Free => None,
+        MeshVolume::Raw => Some(raw),
+        MeshVolume::Particles => {
+            let total = fluid
+                .volume
+                .unwrap_or(fluid.positions.len() as f64 * p.particle_volume as f64);
+            let balls: f64 = droplets
+                .iter()
+                .map(|&r| 4.0 / 3.0 * std::f64::consts::PI * (r as f64).powi(3))
+                .sum();
+            Some(total - balls)
+        }
+    }
+}
+
+/// The surface of `fluid` with the post-processing and droplets of `p`. `path` names the file
+/// being written, for errors.
 pub fn reconstruct(
     path: &std::path::Path,
-    positions: &[Vec3A],
-    velocities: Option<&[Vec3A]>,
+    fluid: &FluidParticles,
     p: &SurfaceParams,
 ) -> Result<FluidSurface> {
+    let positions = fluid.positions;
     let pts: Vec<Vector3<f32>> = positions.iter().map(to_na).collect();
     let mut out = FluidSurface {
-        foam: foam_particles(positions, &pts, velocities, p),
+        foam: foam_particles(positions, &pts, fluid.velocities, p),
         ..FluidSurface::default()
     };
     if pts.is_empty() {
@@ -333,6 +395,7 @@ pub fn reconstruct(
     if p.droplet_max_volume > 0.0 {
         (out.droplets, out.droplet_radii) = split_off_droplets(&mut mesh, p.droplet_max_volume);
     }
+    let target = volume_target(fluid, p, mesh_volume(&mesh), &out.droplet_radii);
     let mut connectivity = None;
     if p.post.cleanup {
         connectivity = Some(splashsurf_lib::postprocessing::marching_cubes_cleanup(
@@ -354,14 +417,18 @@ pub fn reconstruct(
             _ => vec![1.0; mesh.vertices.len()],
         };
         if let Some(c) = &connectivity {
-            splashsurf_lib::postprocessing::par_laplacian_smoothing_inplace(
+            smooth_vertices(
                 &mut mesh,
                 c,
                 p.post.smoothing_iters,
-                1.0,
+                p.post.smoothing,
                 &weights,
             );
         }
+    }
+    if let Some(v) = target {
+        // At most one particle radius: further would turn a thin sheet inside out.
+        out.volume_offset = correct_volume(&mut mesh, v, p.radius);
     }
     // A vertex whose triangles all have zero area gets a NaN normal from splashsurf (seen at
     // 318k particles): POV-Ray cannot parse it, so such vertices point up (+z) instead.

@@ -27,6 +27,11 @@ pub struct SurfaceStats {
     pub volume: f64,
     /// Edges used by one triangle only (0 for a closed mesh).
     pub open_edges: usize,
+    /// Connected pieces (by shared vertices).
+    pub components: usize,
+    /// Handles summed over the pieces, C − χ/2 with χ = V − E + F (exact for closed
+    /// manifold pieces): a hole through a sheet adds one.
+    pub genus: i64,
 }
 
 /// Area-weighted vertex normals (unit, or zero where all triangles are degenerate).
@@ -90,8 +95,8 @@ pub fn enclosed_volume(v: &[Vec3A], t: &[[u32; 3]]) -> f64 {
         .sum()
 }
 
-/// Edges that only one triangle uses.
-fn open_edges(t: &[[u32; 3]]) -> usize {
+/// (edges, edges that only one triangle uses).
+fn edge_counts(t: &[[u32; 3]]) -> (usize, usize) {
     let mut uses: HashMap<(u32, u32), u32> = HashMap::with_capacity(t.len() * 2);
     for tri in t {
         for k in 0..3 {
@@ -99,7 +104,14 @@ fn open_edges(t: &[[u32; 3]]) -> usize {
             *uses.entry((a.min(b), a.max(b))).or_default() += 1;
         }
     }
-    uses.values().filter(|&&u| u == 1).count()
+    (uses.len(), uses.values().filter(|&&u| u == 1).count())
+}
+
+/// Connected pieces of the triangles' vertices (vertices in no triangle not counted).
+fn components(nv: usize, t: &[[u32; 3]], used: &[bool]) -> usize {
+    let t: Vec<[usize; 3]> = t.iter().map(|tri| tri.map(|i| i as usize)).collect();
+    let comp = super::surface::mesh_components(nv, &t);
+    (0..nv).filter(|&i| used[i] && comp[i] == i).count()
 }
 
 /// The `q` quantile (0–1) of `x` (nearest rank; 0 for no values).
@@ -120,13 +132,21 @@ pub fn surface_stats(v: &[Vec3A], t: &[[u32; 3]]) -> SurfaceStats {
     } else {
         a.iter().sum::<f64>() / a.len() as f64
     };
+    let (edges, open_edges) = edge_counts(t);
+    let mut used = vec![false; v.len()];
+    t.iter().flatten().for_each(|&i| used[i as usize] = true);
+    let pieces = components(v.len(), t, &used);
+    let used_count = used.iter().filter(|&&x| x).count();
+    let euler = used_count as i64 - edges as i64 + t.len() as i64;
     SurfaceStats {
         vertices: v.len(),
         triangles: t.len(),
         roughness_mean_deg: mean,
         roughness_p90_deg: quantile(&mut a, 0.9),
         volume: enclosed_volume(v, t),
-        open_edges: open_edges(t),
+        open_edges,
+        components: pieces,
+        genus: pieces as i64 - euler / 2,
     }
 }
 
@@ -207,6 +227,7 @@ mod tests {
             .collect();
         let s = surface_stats(&v, &t);
         assert_eq!((s.vertices, s.triangles, s.open_edges), (2562, 5120, 0));
+        assert_eq!((s.components, s.genus), (1, 0));
         let exact = 4.0 / 3.0 * std::f64::consts::PI * (r as f64).powi(3);
         // Inscribed polyhedron: short of the sphere by ~(edge/r)²/4 ≈ 0.2 % at 5120 triangles.
         let rel = s.volume / exact - 1.0;

@@ -491,6 +491,7 @@ pub fn estimate(setup: &Setup, opts: &CostOptions) -> Result<CostEstimate> {
             time: 0.0,
             positions: &solver.particles.x,
             fields: pipeline::frame_fields(&solver, &setup.output.fields),
+            fluid_volume: None,
         };
         for s in sinks.iter_mut() {
             s.frame(&view)?;

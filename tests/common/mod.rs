@@ -72,6 +72,7 @@ impl Synthetic {
             time,
             positions: &self.positions,
             fields,
+            fluid_volume: None,
         }
     }
 }
@@ -111,6 +112,7 @@ pub fn write_pov_frame(info: &RunInfo, spec: &OutputSpec, positions: &[Vec3A]) -
             time: 0.0,
             positions,
             fields: vec![],
+            fluid_volume: None,
         })
         .unwrap();
     assert_eq!(files, vec!["pov/frame_00000.inc".to_string()]);

@@ -1,0 +1,180 @@
+//! Vertex smoothing of the fluid surface and the volume it keeps.
+//!
+//! - **Laplacian** (splashsurf's own, β = 1): each vertex moves to its one-ring's mean. It
+//!   removes the marching-cubes facets fastest but shrinks the surface by ~(edge/R)² per
+//!   iteration, so thin sheets and small drops lose much of their volume.
+//! - **Taubin** (Taubin 1995, "A signal processing approach to fair surface design"): each
+//!   iteration is a shrinking step λ > 0 followed by an inflating step μ < −λ, a low-pass filter
+//!   that leaves the low frequencies (the flow's shape) in place. Both steps are splashsurf's
+//!   own smoothing step with β = λ and β = μ, so the feature weights act on both.
+//!
+//! After either, the mesh can be moved along its vertex normals by one uniform distance so
+//! that it encloses a chosen volume ([`MeshVolume`]): the marching-cubes mesh's own, or the
+//! particles' Σ m/ρ.
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use splashsurf_lib::mesh::TriMesh3d;
+use splashsurf_lib::nalgebra::Vector3;
+use splashsurf_lib::postprocessing::par_laplacian_smoothing_inplace;
+
+/// Taubin's shrinking factor. λ = 0.5 with μ = −0.53 gives the pass-band frequency
+/// k = 1/λ + 1/μ ≈ 0.11, in the range Taubin recommends (0.01–0.1 up to ~0.1).
+pub const TAUBIN_LAMBDA: f32 = 0.5;
+/// Taubin's inflating factor (|μ| slightly larger than λ).
+pub const TAUBIN_MU: f32 = -0.53;
+
+/// How the vertices are smoothed (`[output] mesh_smoothing`).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum MeshSmoothing {
+    /// splashsurf's Laplacian smoothing (β = 1): shrinks, but removes the particle-scale
+    /// bumps of thin flows that Taubin's filter keeps (docs/renders.md).
+    #[default]
+    Laplacian,
+    /// Taubin's λ|μ smoothing: a low-pass filter that keeps the shape and, nearly, the volume.
+    Taubin,
+}
+
+/// Which volume the smoothed mesh is moved to enclose (`[output] mesh_volume`).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum MeshVolume {
+    /// No correction: whatever the smoothing leaves.
+    Free,
+    /// The marching-cubes mesh's volume before post-processing.
+    Raw,
+    /// The particles' volume Σ m/ρ (the frame's, where the run records it; otherwise
+    /// particles × spacing³), less the droplet spheres'.
+    #[default]
+    Particles,
+}
+
+/// Smooth the vertices of `mesh` over `connectivity` for `iterations` iterations of `mode`;
+/// `weights` (one per vertex, 0–1) scale each vertex's step.
+///
+/// Taubin's pair is applied with unit weights and each vertex then moves the fraction w of
+/// the way to the result: scaling λ and μ themselves by w would move the pass band
+/// k = 1/λ + 1/μ up by 1/w, so lightly weighted vertices (sheets, w ≪ 1) would get no
+/// smoothing at all, or a slight inflation.
+pub fn smooth_vertices(
+    mesh: &mut TriMesh3d<f32>,
+    connectivity: &[Vec<usize>],
+    iterations: usize,
+    mode: MeshSmoothing,
+    weights: &[f32],
+) {
+    match mode {
+        MeshSmoothing::Laplacian => {
+            par_laplacian_smoothing_inplace(mesh, connectivity, iterations, 1.0, weights)
+        }
+        MeshSmoothing::Taubin => {
+            let ones = vec![1.0; mesh.vertices.len()];
+            for _ in 0..iterations {
+                let before = mesh.vertices.clone();
+                par_laplacian_smoothing_inplace(mesh, connectivity, 1, TAUBIN_LAMBDA, &ones);
+                par_laplacian_smoothing_inplace(mesh, connectivity, 1, TAUBIN_MU, &ones);
+                mesh.vertices
+                    .par_iter_mut()
+                    .zip(before.par_iter().zip(weights.par_iter()))
+                    .for_each(|(x, (x0, &w))| *x = x0 + (*x - x0) * w);
+            }
+        }
+    }
+}
+
+/// Enclosed volume of `mesh` (divergence theorem, f64 sums about the first vertex).
+pub fn mesh_volume(mesh: &TriMesh3d<f32>) -> f64 {
+    let Some(o) = mesh.vertices.first().map(|v| v.cast::<f64>()) else {
+        return 0.0;
+    };
+    mesh.triangles
+        .par_iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| mesh.vertices[i].cast::<f64>() - o);
+            a.dot(&b.cross(&c)) / 6.0
+        })
+        .sum()
+}
+
+/// Surface area of `mesh`.
+fn mesh_area(mesh: &TriMesh3d<f32>) -> f64 {
+    mesh.triangles
+        .par_iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| mesh.vertices[i].cast::<f64>());
+            0.5 * (b - a).cross(&(c - a)).norm()
+        })
+        .sum()
+}
+
+/// Move every vertex of `mesh` by one distance d along its area-weighted normal so that the
+/// mesh encloses `target` (m³); |d| is capped at `max_offset`, so a thin sheet is never pushed
+/// through itself. Newton steps d += (target − V) / area; returns the total d (m).
+pub fn correct_volume(mesh: &mut TriMesh3d<f32>, target: f64, max_offset: f32) -> f32 {
+    let normals: Vec<Vector3<f32>> = mesh
+        .par_vertex_normals()
+        .into_iter()
+        .map(|n| n.into_inner())
+        .map(|n| if n.iter().all(|c| c.is_finite()) { n } else { Vector3::zeros() })
+        .collect();
+    let base = mesh.vertices.clone();
+    let mut d = 0.0f64;
+    for _ in 0..4 {
+        let (v, a) = (mesh_volume(mesh), mesh_area(mesh));
+        if a <= 0.0 || (v - target).abs() <= 1e-6 * target.abs() {
+            break;
+        }
+        d = (d + (target - v) / a).clamp(-max_offset as f64, max_offset as f64);
+        let df = d as f32;
+        mesh.vertices
+            .par_iter_mut()
+            .zip(base.par_iter().zip(normals.par_iter()))
+            .for_each(|(x, (x0, n))| *x = x0 + n * df);
+    }
+    d as f32
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::export::surface_stats::icosphere;
+    use splashsurf_lib::mesh::Mesh3d;
+
+    fn sphere(r: f32) -> TriMesh3d<f32> {
+        let (v, t) = icosphere(3);
+        TriMesh3d {
+            vertices: v.iter().map(|p| Vector3::new(p.x, p.y, p.z) * r).collect(),
+            triangles: t.iter().map(|t| t.map(|i| i as usize)).collect(),
+        }
+    }
+
+    #[test]
+    fn the_volume_correction_reaches_the_target_by_a_uniform_offset() {
+        let mut m = sphere(1.0);
+        let v0 = mesh_volume(&m);
+        // A sphere of radius 1.05 encloses 1.05³ of the volume: d ≈ 0.05.
+        let d = correct_volume(&mut m, v0 * 1.05f64.powi(3), 0.2);
+        assert!((mesh_volume(&m) / (v0 * 1.05f64.powi(3)) - 1.0).abs() < 1e-5);
+        assert!((d - 0.05).abs() < 2e-3, "offset {d}");
+        // The cap holds: asked for twice the volume, the sphere grows by 0.1 only.
+        let mut m = sphere(1.0);
+        assert_eq!(correct_volume(&mut m, 2.0 * v0, 0.1), 0.1);
+        assert!((mesh_volume(&m) / v0 - 1.1f64.powi(3)).abs() < 0.01);
+    }
+
+    #[test]
+    fn taubin_keeps_a_spheres_volume_where_laplacian_shrinks_it() {
+        let connectivity = sphere(1.0).vertex_vertex_connectivity();
+        let w = vec![1.0; connectivity.len()];
+        let v0 = mesh_volume(&sphere(1.0));
+        let mut lap = sphere(1.0);
+        smooth_vertices(&mut lap, &connectivity, 25, MeshSmoothing::Laplacian, &w);
+        let mut tau = sphere(1.0);
+        smooth_vertices(&mut tau, &connectivity, 25, MeshSmoothing::Taubin, &w);
+        let (l, t) = (mesh_volume(&lap) / v0 - 1.0, mesh_volume(&tau) / v0 - 1.0);
+        // Measured on the 642-vertex icosphere: Laplacian −25.9 %, Taubin −0.33 %.
+        assert!(l < -0.2, "Laplacian {l:+.4}");
+        assert!(t.abs() < 0.01, "Taubin {t:+.4}");
+    }
+}
