@@ -9,7 +9,8 @@ use glam::Vec3A;
 use pcsph::export::frame::FrameView;
 use pcsph::export::spec::OutputSpec;
 use pcsph::export::surface::{
-    reconstruct, FluidParticles, FluidSurface, MeshSmoothing, MeshVolume, PostProcess, SurfaceParams,
+    reconstruct, FluidParticles, FluidSurface, MeshSmoothing, MeshVolume, PostProcess,
+    SurfaceParams,
 };
 use pcsph::export::surface_stats::surface_stats;
 
@@ -68,7 +69,7 @@ fn the_mesh_keys_smooth_a_noisy_particle_sphere_within_a_volume_bound() {
     let particle_volume = n as f64 * (DX as f64).powi(3);
     let raw = spec(
         "mesh_smoothing_iters = 0\nmesh_normal_smoothing_iters = 0\nmesh_cleanup = false\n\
-         mesh_droplets = 0\n",
+         mesh_droplets = 0\nmesh_volume = \"free\"\n",
     );
     assert_eq!(
         SurfaceParams::new(&raw, DX).post,
@@ -78,9 +79,12 @@ fn the_mesh_keys_smooth_a_noisy_particle_sphere_within_a_volume_bound() {
             ..PostProcess::NONE
         }
     );
-    // The wet bed's setting: cleanup, weighted smoothing ×25, normals ×10.
-    let processed = spec("mesh_smoothing_iters = 25\n");
-    let custom = spec("mesh_smoothing_iters = 5\nmesh_cleanup = false\nmesh_decimate = true\n");
+    // Cleanup, weighted Laplacian smoothing ×25, normals ×10, no volume correction.
+    let processed = spec("mesh_volume = \"free\"\n");
+    let custom = spec(
+        "mesh_smoothing_iters = 5\nmesh_cleanup = false\nmesh_decimate = true\n\
+         mesh_volume = \"free\"\n",
+    );
     let (a, b, c) = (
         surface(&ball, &raw),
         surface(&ball, &processed),
@@ -128,6 +132,61 @@ fn the_mesh_keys_smooth_a_noisy_particle_sphere_within_a_volume_bound() {
     // The smoothed normals are unit vectors, one per vertex.
     assert_eq!(b.normals.len(), b.vertices.len());
     assert!(b.normals.iter().all(|n| (n.length() - 1.0).abs() < 1e-4));
+}
+
+#[test]
+fn taubin_and_the_volume_correction_keep_a_noisy_spheres_volume() {
+    let ball = noisy_ball(9.0, Vec3A::splat(0.2));
+    let particle_volume = ball.len() as f64 * (DX as f64).powi(3);
+    let stats = |text: &str| {
+        let s = surface(&ball, &spec(text));
+        (surface_stats(&s.vertices, &s.triangles), s.volume_offset)
+    };
+    let (raw, _) = stats(
+        "mesh_smoothing_iters = 0\nmesh_normal_smoothing_iters = 0\nmesh_cleanup = false\n\
+         mesh_volume = \"free\"\n",
+    );
+    let (taubin, _) = stats("mesh_smoothing = \"taubin\"\nmesh_volume = \"free\"\n");
+    let (corrected, offset) = stats("");
+    let (kept_raw, _) = stats("mesh_smoothing = \"taubin\"\nmesh_volume = \"raw\"\n");
+    let err = |s: &pcsph::export::surface_stats::SurfaceStats| s.volume / particle_volume - 1.0;
+    // Measured (3071 particles, radius 9 spacings; raw 3.77°, +2.33 % over Σ m/ρ):
+    // - Taubin ×25 without correction: 1.96° (0.52 of raw), +2.91 % (Laplacian ×25: 0.70°,
+    //   −18.9 %, the test above);
+    // - Taubin with `mesh_volume = "raw"`: 1.96°, the raw mesh's volume to 1e-7;
+    // - the defaults (Laplacian ×25, `mesh_volume = "particles"`): 0.67°, −0.26 %: the offset
+    //   reaches its cap of one particle radius (0.6 DX) before the 19 % are back.
+    let rel = |s: &pcsph::export::surface_stats::SurfaceStats| {
+        s.roughness_mean_deg / raw.roughness_mean_deg
+    };
+    assert!((0.45..0.6).contains(&rel(&taubin)), "Taubin {taubin:?}");
+    assert!(
+        (err(&taubin) - err(&raw)).abs() < 0.01,
+        "Taubin volume {:+.4} against raw {:+.4}",
+        err(&taubin),
+        err(&raw)
+    );
+    assert!((kept_raw.volume / raw.volume - 1.0).abs() < 1e-5);
+    assert!(rel(&corrected) < 0.25, "{corrected:?}");
+    assert!(
+        err(&corrected).abs() < 0.005,
+        "corrected {:+.4}",
+        err(&corrected)
+    );
+    assert!(
+        (0.5 * DX..=0.6 * DX + 1e-6).contains(&offset),
+        "offset {offset} (cap 0.6 DX)"
+    );
+    assert_eq!(
+        SurfaceParams::new(&spec(""), DX).post.volume,
+        MeshVolume::Particles
+    );
+    assert_eq!(
+        SurfaceParams::new(&spec("mesh_smoothing = \"taubin\""), DX)
+            .post
+            .smoothing,
+        MeshSmoothing::Taubin
+    );
 }
 
 #[test]

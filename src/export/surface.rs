@@ -56,7 +56,7 @@ impl PostProcess {
     /// The raw marching-cubes mesh with area-weighted normals.
     pub const NONE: PostProcess = PostProcess {
         smoothing_iters: 0,
-        smoothing: MeshSmoothing::Taubin,
+        smoothing: MeshSmoothing::Laplacian,
         volume: MeshVolume::Free,
         smoothing_weights: false,
         weights_normalization: 13.0,
@@ -342,7 +342,12 @@ impl<'a> FluidParticles<'a> {
 
 /// The volume the mesh is corrected to (None: no correction): `raw` is the marching-cubes
 /// mesh's, `droplets` the volume already drawn as spheres.
-fn volume_target(fluid: &FluidParticles, p: &SurfaceParams, raw: f64, droplets: &[f32]) -> Option<f64> {
+fn volume_target(
+    fluid: &FluidParticles,
+    p: &SurfaceParams,
+    raw: f64,
+    droplets: &[f32],
+) -> Option<f64> {
     match p.post.volume {
         MeshVolume::Free => None,
         MeshVolume::Raw => Some(raw),
