@@ -126,7 +126,12 @@ fn main() {
         fields: vec![],
         fluid_volume: None,
     };
-    let surface = surface::reconstruct(&path, &surface::FluidParticles::at(&positions), &params.surface).expect("surface");
+    let surface = surface::reconstruct(
+        &path,
+        &surface::FluidParticles::at(&positions),
+        &params.surface,
+    )
+    .expect("surface");
     let size = pov::write_surface_inc(&path, &frame, &surface, &params).expect("write");
     println!(
         "{} particles (dam-break frame, spacing {dx} m), {} threads, mesh_cube {} radii: \
@@ -194,7 +199,8 @@ fn main() {
         report(
             name,
             time(&mut || {
-                surface::reconstruct(&path, &surface::FluidParticles::at(&positions), &p).expect("surface");
+                surface::reconstruct(&path, &surface::FluidParticles::at(&positions), &p)
+                    .expect("surface");
             }),
         );
     }

@@ -15,16 +15,20 @@ BIN=${PCSPH:-target/release/pcsph}
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
 
-# A copy of scene $1 with "$2" added to [output] and the terrain paths made absolute.
+# A copy of scene $1 with the keys of "$2" (lines "key = value", \n-separated) set in
+# [output] (replacing the scene's own) and the terrain paths made absolute.
 variant() {
-  sed "s|\"\\.\\./terrains/|\"$PWD/terrains/|; /^\[output\]/a $2" "$1" > "$TMP/v.toml"
+  local drop=""
+  for key in $(printf '%b\n' "$2" | sed 's/ *=.*//'); do drop="$drop/^$key *=/d;"; done
+  sed "$drop s|\"\\.\\./terrains/|\"$PWD/terrains/|; /^\[output\]/a $2" "$1" > "$TMP/v.toml"
   echo "$TMP/v.toml"
 }
 
 # stats NAME RUN FRAMES SCENE: the scene's settings and the same without volume correction.
 stats() {
   local name=$1 run=$2 frames=$3 scene=$4
-  "$BIN" surface-stats "$run" --frame "$frames" --json "docs/surface_stats_$name.json" \
+  "$BIN" surface-stats "$run" --frame "$frames" --scene "$scene" \
+    --json "docs/surface_stats_$name.json" \
     | tee "docs/surface_stats_$name.txt"
   "$BIN" surface-stats "$run" --frame "$frames" --scene "$(variant "$scene" 'mesh_volume = "free"')" \
     | tee "docs/surface_stats_${name}_free.txt"
@@ -34,9 +38,11 @@ thin() {
   {
     for case in "terrain 25" "casa2009 57"; do
       set -- $case
-      for key in 'mesh_radius = 0.6' 'mesh_radius = 0.8' 'mesh_radius = 1.0' \
-        'mesh_radius = 0.8\nmesh_cube = 0.75' 'mesh_iso = 0.45' 'mesh_iso = 0.3'; do
-        echo "== $1, $key"
+      for key in 'mesh_radius = 0.6\nmesh_cube = 1.0' 'mesh_radius = 0.8\nmesh_cube = 1.0' \
+        'mesh_radius = 1.0\nmesh_cube = 1.0' 'mesh_radius = 0.8\nmesh_cube = 0.75' \
+        'mesh_radius = 0.6\nmesh_cube = 1.0\nmesh_iso = 0.45' \
+        'mesh_radius = 0.6\nmesh_cube = 1.0\nmesh_iso = 0.3'; do
+        echo "== $1, $(printf '%b' "$key" | paste -sd ' ')"
         "$BIN" surface-stats "out/$1" --frame "$2" --scene "$(variant "scenes/$1.toml" "$key")" \
           | tail -n 3
       done
