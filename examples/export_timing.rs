@@ -59,6 +59,7 @@ fn main() {
                 data: FieldData::Scalar(&dens),
             },
         ],
+        fluid_volume: None,
     };
     let time = |name: &str, f: &mut dyn FnMut() -> u64| {
         f(); // warm up (page cache, rayon pool)
@@ -127,6 +128,7 @@ fn main() {
             name: "pressure",
             data: FieldData::Scalar(&p2),
         }],
+        fluid_volume: None,
     };
     let dom = (Vec3A::ZERO, Vec3A::new(s2 as f32 * dx, s2 as f32 * dx, 0.0));
     time("png 2D pressure 800x500", &mut || {
