@@ -70,7 +70,13 @@ for name in "${@:-wetbed terrain casa2009 thin iterations}"; do
       wetbed) stats wetbed out/wetbed01 7,17 scenes/wetbed.toml ;;
       terrain) stats terrain_preview out/terrain 25 scenes/terrain.toml ;;
       casa2009) stats casa2009_preview out/casa2009 57 scenes/casa2009.toml ;;
-      terrain_full) stats terrain_full "$TERRAIN_FULL" "$TERRAIN_FULL_FRAME" scenes/terrain.toml ;;
+      terrain_full)
+        stats terrain_full "$TERRAIN_FULL" "$TERRAIN_FULL_FRAME" scenes/terrain.toml
+        # The library's default radius and cell, against the scene's 0.8 / 0.75.
+        "$BIN" surface-stats "$TERRAIN_FULL" --frame "$TERRAIN_FULL_FRAME" --scene \
+          "$(variant scenes/terrain.toml 'mesh_radius = 0.6\nmesh_cube = 1.0')" \
+          | tee docs/surface_stats_terrain_full_radius06.txt
+        ;;
       thin) thin ;;
       iterations) iterations ;;
       *) echo "surface_stats.sh: unknown case $n" >&2; exit 1 ;;
