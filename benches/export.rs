@@ -1,7 +1,8 @@
 //! `cargo bench --bench export`: the POV-Ray surface-mesh frame (`pov_fluid = "mesh"`) on a
 //! dam-break-like frame: reconstruction (splashsurf_lib + vertex normals), each post-processing
 //! step added in turn (droplet search, marching-cubes cleanup, feature-weighted smoothing,
-//! normal smoothing: the `[output]` defaults), and writing the `mesh2` include, timed
+//! the volume correction, normal smoothing: the `[output]` defaults; then Taubin smoothing
+//! in place of Laplacian), and writing the `mesh2` include, timed
 //! separately. `PCSPH_BENCH_N` sets the particle count (300 000),
 //! `PCSPH_BENCH_REPS` the repetitions (5), `PCSPH_BENCH_MESH_CUBE` the marching-cubes cell as
 //! a factor of the particle radius (the default of `[output] mesh_cube`). Prints min and median.
@@ -12,7 +13,7 @@ use glam::Vec3A;
 use pcsph::export::frame::FrameView;
 use pcsph::export::pov::{self, PovFluidParams};
 use pcsph::export::spec::{OutputSpec, PovFluid};
-use pcsph::export::surface::{self, PostProcess, SurfaceParams};
+use pcsph::export::surface::{self, MeshSmoothing, MeshVolume, PostProcess, SurfaceParams};
 
 /// A uniform number in [0, 1) from `i` (splitmix64).
 fn unit(i: u64) -> f32 {
@@ -188,12 +189,33 @@ fn main() {
             SurfaceParams {
                 post: PostProcess {
                     normal_smoothing_iters: 0,
+                    volume: MeshVolume::Free,
+                    ..full.post
+                },
+                ..full
+            },
+        ),
+        (
+            "+ volume correction",
+            SurfaceParams {
+                post: PostProcess {
+                    normal_smoothing_iters: 0,
                     ..full.post
                 },
                 ..full
             },
         ),
         ("+ normal smoothing", full),
+        (
+            "(Taubin instead)",
+            SurfaceParams {
+                post: PostProcess {
+                    smoothing: MeshSmoothing::Taubin,
+                    ..full.post
+                },
+                ..full
+            },
+        ),
     ];
     for (name, p) in steps {
         report(
