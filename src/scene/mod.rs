@@ -978,14 +978,18 @@ impl Setup {
         ))
     }
 
-    /// Refuse a correction loop that cannot converge (κ_max ≥ 2, see `sph::stability`).
+    /// Refuse a fixed step at which the correction loop cannot converge (κ_max ≥ 2, see
+    /// `sph::stability`).
     pub fn check_correction_stability(&self) -> Result<()> {
         let p = &self.params;
+        // An adaptive step is capped at κ = ADAPTIVE_KAPPA < 2 instead ([`Setup::max_dt`]).
+        let TimeStep::Fixed { dt } = p.time_step else {
+            return Ok(());
+        };
         if p.method != Method::Bao2009 || p.correction.iterations == 0 {
             return Ok(());
         }
         let kernel = CubicSpline::new(p.h, p.dim);
-        let dt = self.max_dt();
         let kappa = correction_kappa(
             &kernel,
             p.spacing,

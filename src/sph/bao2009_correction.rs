@@ -260,9 +260,13 @@ pub fn correct(
     };
     scratch.dp.resize(v.len(), 0.0);
     scratch.a.resize(v.len(), 0.0);
-    scratch.held.clear();
-    scratch.held.resize(v.len(), 0.0);
     let no_tension = cfg.no_tension;
+    // Only the no-tension form writes `held`; the paper's form leaves it at zero, so it is
+    // reset per step only when it is used.
+    if no_tension {
+        scratch.held.clear();
+    }
+    scratch.held.resize(v.len(), 0.0);
     let mut report = LoopReport {
         iterations: 0,
         first_max_dp: 0.0,
@@ -281,11 +285,12 @@ pub fn correct(
     // iteration, as IISPH's max(0, p)).
     let apply = |i: usize, step: f32, pi: &mut f32, held: &mut f32| {
         let step = if no_tension {
-            step.max(-*held / big_omega)
+            let step = step.max(-*held / big_omega);
+            *held += big_omega * step;
+            step
         } else {
             step
         };
-        *held += big_omega * step;
         *pi += accumulate * step;
         let r = rho[i].max(floor);
         step / (r * r)

@@ -526,15 +526,13 @@ impl Solver {
         let ps = &mut self.particles;
         // Without tension (`no_tension`) water does not expand below its rest density: a
         // separating flow opens a free surface instead (IISPH's density is clamped alike).
-        let floor = if self.params.correction.no_tension {
-            self.params.rest_density
+        let rho_and_rate = ps.rho.par_iter_mut().zip(self.drho.par_iter());
+        if self.params.correction.no_tension {
+            let floor = self.params.rest_density;
+            rho_and_rate.for_each(|(r, d)| *r = (*r + dtf * d).max(floor));
         } else {
-            f32::NEG_INFINITY
-        };
-        ps.rho
-            .par_iter_mut()
-            .zip(self.drho.par_iter())
-            .for_each(|(r, d)| *r = (*r + dtf * d).max(floor));
+            rho_and_rate.for_each(|(r, d)| *r += dtf * d);
+        }
         ps.x.par_iter_mut()
             .zip(ps.v.par_iter())
             .for_each(|(x, v)| *x += dtf * *v);
