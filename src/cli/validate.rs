@@ -20,8 +20,8 @@ pub struct ValidateArgs {
 #[derive(Debug, Clone, Copy, Args)]
 pub struct DensityOptions {
     /// `[solver.correction] density_error` β of the corrected runs: the fraction of the
-    /// density error removed per step, with the pressure carried between steps (0: the paper's
-    /// form).
+    /// density error removed per step by the step's own loop (nothing is carried between
+    /// steps; 0: the paper's form).
     #[arg(long, value_parser = fraction)]
     pub density_error: Option<f32>,
     /// `[physics] density_diffusion` δ of every run (δ-SPH with the hydrostatic correction;

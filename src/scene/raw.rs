@@ -220,7 +220,7 @@ pub struct RawCorrection {
     pub relax_pressure: Option<f64>,
     /// Ω (default 0.5).
     pub relax_velocity: Option<f64>,
-    /// β: fraction of the density error removed per step, its pressure carried between steps
+    /// β: fraction of the density error removed per step, within the step's own loop
     /// (default 0 = the paper's form).
     pub density_error: Option<f64>,
     /// Keep the correction's applied pressure non-negative (default false = the paper's form).
