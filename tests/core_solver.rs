@@ -460,6 +460,44 @@ fn density_diffusion_meets_the_hydrostatic_pressure_targets() {
     }
 }
 
+/// The shot scenes' options (β = 1, δ = 0.1) in the tanks at rest, with the loop's wall term
+/// mirroring the particle's own δp (the paper's eq 15) and the neighbourhood's Shepard average
+/// (the default with β > 0). Measured (2 s, 5 iterations): the mirror drifts 2.80 dx in 2D and
+/// 4.08 dx in 3D, circulating at the bottom corners with 3.4e-2 and 5.9e-2 J of kinetic energy,
+/// and misses the 3D pressure target (2.16 %); the average drifts 1.03 and 1.74 dx with 6.1e-3
+/// and 3.0e-3 J, and meets both pressure targets (0.87 %, 1.86 %). The drift target of 0.5 dx
+/// is not met by either (bounds: measured + noise).
+#[test]
+fn the_loops_wall_average_stops_the_corner_circulation_of_the_density_term() {
+    use pcsph::sph::params::WallPressure;
+    use pcsph::validate::hydrostatic::{run_method, HydrostaticSetup};
+    for (dim, target, drift, energy) in [(2, 0.01, 1.3, 1.2e-2), (3, 0.02, 2.2, 8e-3)] {
+        let run = |wall| {
+            let s = HydrostaticSetup {
+                density_error: 1.0,
+                density_diffusion: 0.1,
+                wall_pressure: wall,
+                ..HydrostaticSetup::for_dim(dim)
+            };
+            run_method(&s, Method::Bao2009).unwrap()
+        };
+        let shepard = run(None);
+        let mirrored = run(Some(WallPressure::Mirrored));
+        eprintln!("{dim}D shepard: {shepard:?}\n{dim}D mirrored: {mirrored:?}");
+        assert!(shepard.pressure_rel_error < target, "{dim}D {shepard:?}");
+        assert!(shepard.drift_dx < drift, "{dim}D {shepard:?}");
+        assert!(shepard.kinetic_energy < energy, "{dim}D {shepard:?}");
+        assert!(
+            mirrored.drift_dx > 2.0 * shepard.drift_dx,
+            "{dim}D {mirrored:?}"
+        );
+        assert!(
+            mirrored.kinetic_energy > 4.0 * shepard.kinetic_energy,
+            "{dim}D {mirrored:?}"
+        );
+    }
+}
+
 /// Where WCSPH becomes unstable the correction still runs, at the same c and dt: Tait with
 /// c = 14 m/s (Mach ≈ 0.4) and the preview's dt. Measured peak |ρ/ρ0 − 1|: WCSPH 0.18,
 /// Bao (20 iterations) 0.087; the guard is set at 0.12.

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use glam::Vec3A;
 use pcsph::sph::bao2009_correction::{correct, divergence_stats, LoopReport, Scratch};
-use pcsph::sph::params::{Acceleration, Correction};
+use pcsph::sph::params::{Acceleration, Correction, WallPressure};
 use pcsph::sph::terms::PairCtx;
 use pcsph::validate::divergence::{self, DivergenceSetup};
 
@@ -149,6 +149,19 @@ fn correction_keys_are_read_and_bad_values_refused() {
         .params
         .correction;
     assert_eq!(paper, Correction::paper(20));
+    assert_eq!(paper.wall_pressure(), WallPressure::Mirrored);
+    // The density term brings the neighbourhood's wall pressure unless the scene says otherwise.
+    for (keys, wall) in [
+        ("density_error = 1.0", WallPressure::Shepard),
+        (
+            "density_error = 1.0\nwall_pressure = \"mirrored\"",
+            WallPressure::Mirrored,
+        ),
+        ("wall_pressure = \"shepard\"", WallPressure::Shepard),
+    ] {
+        let c = with_correction(keys).unwrap().params.correction;
+        assert_eq!(c.wall_pressure(), wall, "{keys}");
+    }
     for (keys, place, says) in [
         (
             "density_tolerance = 0.0",
@@ -170,6 +183,11 @@ fn correction_keys_are_read_and_bad_values_refused() {
             "acceleration = \"anderson\"",
             "acceleration",
             "unknown acceleration 'anderson'",
+        ),
+        (
+            "wall_pressure = \"average\"",
+            "wall_pressure",
+            "unknown wall pressure 'average'",
         ),
         (
             "max_iterations = 8",

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use clap::{Args, Subcommand};
 
-use pcsph::sph::params::Acceleration;
+use pcsph::sph::params::{Acceleration, WallPressure};
 use pcsph::sph::surface_tension::Model;
 use pcsph::validate::{all, dambreak, divergence, drop, hydrostatic, spheric2, variants};
 
@@ -34,6 +34,11 @@ pub struct DensityOptions {
 pub fn acceleration(s: &str) -> Result<Acceleration, String> {
     Acceleration::from_name(s)
         .ok_or_else(|| format!("'{s}' is not an acceleration: use none or chebyshev"))
+}
+
+fn wall_pressure(s: &str) -> Result<WallPressure, String> {
+    WallPressure::from_name(s)
+        .ok_or_else(|| format!("'{s}' is not a wall pressure: use mirrored or shepard"))
 }
 
 fn fraction(s: &str) -> Result<f32, String> {
@@ -90,6 +95,10 @@ pub enum Case {
         /// `[solver.correction] no_tension` for the corrected run.
         #[arg(long)]
         no_tension: bool,
+        /// `[solver.correction] wall_pressure` of the corrected run: mirrored (the paper's
+        /// eq 15) or shepard (default: shepard with --density-error, mirrored without).
+        #[arg(long, value_parser = wall_pressure)]
+        wall_pressure: Option<WallPressure>,
         /// Write the report as JSON.
         #[arg(long)]
         json: Option<PathBuf>,
@@ -334,6 +343,7 @@ pub fn run(a: &ValidateArgs) -> pcsph::Result<()> {
             duration,
             density,
             no_tension,
+            wall_pressure,
             json,
         } => {
             if *dim != 2 && *dim != 3 {
@@ -356,24 +366,31 @@ pub fn run(a: &ValidateArgs) -> pcsph::Result<()> {
                 s.density_diffusion = d;
             }
             s.no_tension = *no_tension;
+            s.wall_pressure = *wall_pressure;
             let r = hydrostatic::run(&s)?;
             println!(
                 "hydrostatic tank {dim}D: depth {} m, dx {} m, {} s",
                 r.depth, r.spacing, r.duration
             );
             println!(
-                "{:>10} {:>10} {:>10} {:>10} {:>10} {:>12}",
+                "{:>10} {:>10} {:>10} {:>10} {:>10} {:>12}  largest drift from (m)",
                 "corrected", "p error", "p bias", "drift dx", "mean dx", "kinetic J"
             );
             for run in &r.runs {
+                let from: Vec<String> = run
+                    .drift_max_start
+                    .iter()
+                    .map(|c| format!("{c:.3}"))
+                    .collect();
                 println!(
-                    "{:>10} {:>10.4} {:>10.4} {:>10.3} {:>10.3} {:>12.4e}",
+                    "{:>10} {:>10.4} {:>10.4} {:>10.3} {:>10.3} {:>12.4e}  ({})",
                     run.corrected,
                     run.pressure_rel_error,
                     run.pressure_bias,
                     run.drift_dx,
                     run.mean_drift_dx,
-                    run.kinetic_energy
+                    run.kinetic_energy,
+                    from.join(", ")
                 );
             }
             write_json(json, &r)

@@ -16,6 +16,7 @@ use crate::kernel::CubicSpline;
 use crate::probes::{Probe, ProbeKind, ProbeSet};
 use crate::sph::params::{
     Acceleration, Correction, Eos, GuardLimits, IisphSettings, Method, SimParams, TimeStep,
+    WallPressure,
 };
 use crate::sph::stability::{capillary_dt_bound, correction_kappa};
 use crate::sph::surface_tension::Model as SurfaceModel;
@@ -238,16 +239,22 @@ impl Validator<'_> {
                 "use a small fraction such as density_tolerance = 1e-3, or leave it out for a fixed count",
             ));
         }
-        let acceleration = match &cr.acceleration {
-            None => Acceleration::None,
-            Some(name) => Acceleration::from_name(name).ok_or_else(|| {
-                self.bad(
-                    &key("acceleration"),
-                    format!("unknown acceleration '{name}'"),
-                    "use \"none\" (the paper's iterations) or \"chebyshev\"",
-                )
-            })?,
-        };
+        let acceleration = self
+            .named(
+                &key("acceleration"),
+                "acceleration",
+                cr.acceleration.as_deref(),
+                Acceleration::from_name,
+                "use \"none\" (the paper's iterations) or \"chebyshev\"",
+            )?
+            .unwrap_or(Acceleration::None);
+        let wall_pressure = self.named(
+            &key("wall_pressure"),
+            "wall pressure",
+            cr.wall_pressure.as_deref(),
+            WallPressure::from_name,
+            "use \"mirrored\" (the paper's eq 15) or \"shepard\" (the neighbourhood's average), or leave it out (shepard with density_error, mirrored without)",
+        )?;
         let c = Correction {
             iterations: cr.max_iterations.or(cr.iterations).unwrap_or(5),
             tolerance: cr.tolerance.unwrap_or(0.0) as f32,
@@ -258,11 +265,28 @@ impl Validator<'_> {
             relax_velocity: cr.relax_velocity.unwrap_or(0.5) as f32,
             density_error: cr.density_error.unwrap_or(0.0) as f32,
             no_tension: cr.no_tension.unwrap_or(false),
+            wall_pressure,
         };
         if let Some((k, problem, fix)) = c.problem() {
             return Err(self.bad(&key(k), problem, fix));
         }
         Ok(c)
+    }
+
+    /// A named choice of `key` (a `what`): None when absent, an error naming the key when
+    /// unknown.
+    fn named<T>(
+        &self,
+        key: &str,
+        what: &str,
+        name: Option<&str>,
+        from_name: fn(&str) -> Option<T>,
+        fix: &str,
+    ) -> Result<Option<T>> {
+        name.map(|n| {
+            from_name(n).ok_or_else(|| self.bad(key, format!("unknown {what} '{n}'"), fix))
+        })
+        .transpose()
     }
 
     /// `[[probe]]` tables: names unique and usable as CSV columns, a known kind, a point of

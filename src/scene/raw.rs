@@ -225,6 +225,9 @@ pub struct RawCorrection {
     pub density_error: Option<f64>,
     /// Keep the correction's applied pressure non-negative (default false = the paper's form).
     pub no_tension: Option<bool>,
+    /// The wall term's pressure in eq 15: `mirrored` (the paper's) or `shepard` (default:
+    /// shepard with `density_error`, mirrored without).
+    pub wall_pressure: Option<String>,
 }
 
 /// `[validate]`: what kind of experiment the scene is, for `pcsph sweep`'s measures.

@@ -25,6 +25,14 @@
 //! nearly uncompressed, so it starts at ρ0 rather than hydrostatically compressed
 //! ([`SimParams::density_invariant`](super::params::SimParams::density_invariant)).
 //!
+//! **Wall pressure** (`wall_pressure`, beyond the paper). Eq 15's wall term mirrors the
+//! particle's own δp_i into the wall. With the density term the loop carries most of the
+//! water's weight, and the particles next to a wall then hold it by their own δp alone: at a
+//! tank's corners, where ∇Ψ is diagonal, that feeds a slow circulation (2D tank at rest, β = 1:
+//! largest drift 2.8 dx, kinetic energy 10× WCSPH's). `shepard` mirrors the neighbourhood's
+//! Shepard average instead, as the explicit wall force does (`PairCtx::acceleration`); it is
+//! the default with β > 0, the paper's mirror without (docs/pressure.md).
+//!
 //! **No tension** (`no_tension = true`, beyond the paper). The loop's pressure is a pressure
 //! like any other: where the velocity field separates (∇·v > 0: a jet leaving a wall, spray)
 //! δp is negative, and through the mirrored wall term `2ρ0 δp_i/ρ_i² ∇Ψ_i` of eq 15 it pulls
@@ -55,7 +63,7 @@
 use glam::Vec3A;
 use rayon::prelude::*;
 
-use super::params::{Acceleration, Correction};
+use super::params::{Acceleration, Correction, WallPressure};
 use super::stability::correction_eigen_bound;
 use super::terms::PairCtx;
 use crate::kernel::CubicSpline;
@@ -295,6 +303,8 @@ pub fn correct(
         let r = rho[i].max(floor);
         step / (r * r)
     };
+    let shepard_wall = cfg.wall_pressure() == WallPressure::Shepard;
+    let kernel = CubicSpline::new(ctx.params.h, ctx.params.dim);
     let mut growths = 0;
     for n in 0..cfg.iterations {
         on_iteration(n, v);
@@ -350,14 +360,12 @@ pub fn correct(
         // (15): velocity correction, symmetric gradient of δp.
         let a: &[f32] = &scratch.a;
         v.par_iter_mut().enumerate().for_each(|(i, vi)| {
-            let row = ctx.nl.of(i);
-            let xi = ctx.x[i];
-            let ai = a[i];
-            let mut s = Vec3A::ZERO;
-            for (j, f) in row.iter() {
-                s += (f * (ai + a[j])) * (xi - ctx.x[j]);
-            }
-            let grad = ctx.params.mass * s + (rho0 * 2.0 * ai) * ctx.wall(i).grad_psi;
+            let grad_psi = ctx.wall(i).grad_psi;
+            let grad = if shepard_wall && grad_psi != Vec3A::ZERO {
+                velocity_correction::<true>(ctx, &kernel, a, i, grad_psi)
+            } else {
+                velocity_correction::<false>(ctx, &kernel, a, i, grad_psi)
+            };
             *vi -= (big_omega * dt) * grad;
         });
         if report.iterations >= cfg.min_iterations && converged(cfg, max_dp, c2, dt, rho0) {
@@ -366,6 +374,36 @@ pub fn correct(
     }
     on_iteration(report.iterations, v);
     report
+}
+
+/// Eq 15's gradient for particle i, `Σ_j m (a_i + a_j) ∇_i W_ij + ρ0 (a_i + a_w) ∇Ψ_i` with
+/// `a = δp/ρ²`: the wall's `a_w` is a_i itself (the paper's mirror) or, with `SHEPARD`, the
+/// Shepard average `Σ_j W_ij a_j / Σ_j W_ij` over the row and i, summed in the same pass.
+#[inline(always)]
+fn velocity_correction<const SHEPARD: bool>(
+    ctx: &PairCtx,
+    kernel: &CubicSpline,
+    a: &[f32],
+    i: usize,
+    grad_psi: Vec3A,
+) -> Vec3A {
+    let row = ctx.nl.of(i);
+    let xi = ctx.x[i];
+    let ai = a[i];
+    let w0 = kernel.w(0.0);
+    let (mut num, mut den) = (w0 * ai, w0);
+    let mut s = Vec3A::ZERO;
+    for (j, f) in row.iter() {
+        let xij = xi - ctx.x[j];
+        s += (f * (ai + a[j])) * xij;
+        if SHEPARD {
+            let w = kernel.w(xij.length());
+            num += w * a[j];
+            den += w;
+        }
+    }
+    let a_wall = if SHEPARD { num / den } else { ai };
+    ctx.params.mass * s + (ctx.params.rest_density * (ai + a_wall)) * grad_psi
 }
 
 /// Whether the iteration's max |δp| (before its update) meets a tolerance of `cfg`.

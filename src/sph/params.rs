@@ -97,6 +97,9 @@ pub struct Correction {
     /// false = the paper's eqs 11, 12, 15.
     #[serde(default)]
     pub no_tension: bool,
+    /// The wall term's pressure in eq 15; None = by β ([`Correction::wall_pressure`]).
+    #[serde(default)]
+    pub wall_pressure: Option<WallPressure>,
 }
 
 /// Settings of the IISPH pressure solve (`[solver.iisph]`, see `sph::iisph`).
@@ -125,7 +128,47 @@ fn one() -> u32 {
     1
 }
 
+/// The pressure the loop's wall term of eq 15 mirrors into the wall
+/// (`[solver.correction] wall_pressure`, beyond the paper).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WallPressure {
+    /// The paper's mirror: the particle's own δp_i on both sides, `2 δp_i/ρ_i² ∇Ψ_i`.
+    Mirrored,
+    /// The particle's δp_i plus the Shepard average of its neighbourhood's (i included),
+    /// `(δp_i/ρ_i² + Σ_j W_ij δp_j/ρ_j² / Σ_j W_ij) ∇Ψ_i`, as the explicit wall force takes
+    /// its wall pressure from the neighbourhood (Adami et al. 2012).
+    Shepard,
+}
+
+impl WallPressure {
+    /// Name as used in scene files and run.json.
+    pub fn name(&self) -> &'static str {
+        match self {
+            WallPressure::Mirrored => "mirrored",
+            WallPressure::Shepard => "shepard",
+        }
+    }
+
+    /// The wall pressure of this name, if any.
+    pub fn from_name(name: &str) -> Option<Self> {
+        [WallPressure::Mirrored, WallPressure::Shepard]
+            .into_iter()
+            .find(|a| a.name() == name)
+    }
+}
+
 impl Correction {
+    /// The wall pressure of eq 15 this loop uses: as set, else the Shepard average with the
+    /// density term (β > 0) and the paper's mirror without it.
+    pub fn wall_pressure(&self) -> WallPressure {
+        self.wall_pressure.unwrap_or(if self.density_error > 0.0 {
+            WallPressure::Shepard
+        } else {
+            WallPressure::Mirrored
+        })
+    }
+
     /// The paper's loop: `iterations` plain iterations with ω = Ω = 0.5, no early stop, no
     /// density term.
     pub const fn paper(iterations: u32) -> Self {
@@ -139,6 +182,7 @@ impl Correction {
             relax_velocity: 0.5,
             density_error: 0.0,
             no_tension: false,
+            wall_pressure: None,
         }
     }
 

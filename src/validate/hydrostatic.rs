@@ -11,7 +11,7 @@ use crate::boundary::grid::BoundaryGrid;
 use crate::boundary::shapes::Tank;
 use crate::error::{Error, Result};
 use crate::kernel::CubicSpline;
-use crate::sph::params::{Correction, Eos, GuardLimits, Method, SimParams, TimeStep};
+use crate::sph::params::{Correction, Eos, GuardLimits, Method, SimParams, TimeStep, WallPressure};
 use crate::sph::solver::{Particles, Solver};
 
 /// One run of the test.
@@ -28,6 +28,8 @@ pub struct HydrostaticRun {
     pub pressure_bias: f64,
     /// Largest displacement of a particle from its start, in dx.
     pub drift_dx: f64,
+    /// Where the particle of `drift_dx` started (m; dim components).
+    pub drift_max_start: Vec<f64>,
     /// Mean displacement in dx.
     pub mean_drift_dx: f64,
     /// Kinetic energy at the end (J, or J/m in 2D).
@@ -78,6 +80,8 @@ pub struct HydrostaticSetup {
     pub density_diffusion: f32,
     /// `[solver.correction] no_tension` of the corrected run (false: the paper's form).
     pub no_tension: bool,
+    /// `[solver.correction] wall_pressure` of the corrected run (None: by β).
+    pub wall_pressure: Option<WallPressure>,
 }
 
 impl HydrostaticSetup {
@@ -95,6 +99,7 @@ impl HydrostaticSetup {
                 density_error: 0.0,
                 density_diffusion: 0.0,
                 no_tension: false,
+                wall_pressure: None,
             }
         } else {
             HydrostaticSetup {
@@ -108,6 +113,7 @@ impl HydrostaticSetup {
                 density_error: 0.0,
                 density_diffusion: 0.0,
                 no_tension: false,
+                wall_pressure: None,
             }
         }
     }
@@ -133,6 +139,7 @@ impl HydrostaticSetup {
             correction: Correction {
                 density_error: self.density_error,
                 no_tension: self.no_tension,
+                wall_pressure: self.wall_pressure,
                 ..Correction::paper(5)
             },
             iisph: Default::default(),
@@ -220,12 +227,20 @@ pub fn run_method(s: &HydrostaticSetup, method: Method) -> Result<HydrostaticRun
         .zip(&start)
         .map(|(a, b)| ((*a - *b).length() / s.spacing) as f64)
         .collect();
+    let worst = (0..drifts.len())
+        .max_by(|&a, &b| drifts[a].total_cmp(&drifts[b]))
+        .unwrap_or(0);
+    let drift_max_start = start
+        .get(worst)
+        .map(|x| (0..s.dim).map(|k| x[k] as f64).collect())
+        .unwrap_or_default();
     Ok(HydrostaticRun {
         method: method.name(),
         corrected: method == Method::Bao2009,
         pressure_rel_error: err,
         pressure_bias: bias,
         drift_dx: drifts.iter().cloned().fold(0.0, f64::max),
+        drift_max_start,
         mean_drift_dx: drifts.iter().sum::<f64>() / drifts.len() as f64,
         kinetic_energy: solver.kinetic_energy(),
         particles: np,
