@@ -132,6 +132,54 @@ pub struct Scratch {
     lambda_max: Option<(f32, f32, f64)>,
     /// Upper end of the Chebyshev interval over the lattice's κ_max (0 = not yet set).
     bound_scale: f64,
+    /// The Shepard weights of the wall term (`wall_pressure = "shepard"`).
+    wall_average: WallAverage,
+}
+
+/// Shepard weights `W_ij / Σ_k W_ik` (i itself first, then its row) of the particles within
+/// reach of a wall, built once per step: positions do not move within the loop, so each
+/// iteration's wall average is one multiply-add per pair instead of a kernel evaluation.
+#[derive(Debug, Default, Clone)]
+struct WallAverage {
+    /// Where particle i's weights start in `w` (n + 1 entries; an empty range off the walls).
+    start: Vec<u32>,
+    /// The weights, particle by particle.
+    w: Vec<f32>,
+}
+
+impl WallAverage {
+    fn build(&mut self, ctx: &PairCtx, kernel: &CubicSpline) {
+        let n = ctx.x.len();
+        let near_wall = |i: usize| ctx.wall(i).grad_psi != Vec3A::ZERO;
+        self.start.clear();
+        self.start.push(0);
+        let mut total = 0u32;
+        for i in 0..n {
+            if near_wall(i) {
+                total += ctx.nl.of(i).len() as u32 + 1;
+            }
+            self.start.push(total);
+        }
+        self.w.clear();
+        let w0 = kernel.w(0.0);
+        self.w.par_extend(
+            (0..n)
+                .into_par_iter()
+                .filter(|&i| near_wall(i))
+                .flat_map_iter(|i| {
+                    let row = ctx.nl.of(i);
+                    let xi = ctx.x[i];
+                    let w = move |j: usize| kernel.w((xi - ctx.x[j]).length());
+                    let den = w0 + row.iter().map(|(j, _)| w(j)).sum::<f32>();
+                    std::iter::once(w0 / den).chain(row.iter().map(move |(j, _)| w(j) / den))
+                }),
+        );
+    }
+
+    /// Particle i's weights (empty off the walls).
+    fn of(&self, i: usize) -> &[f32] {
+        &self.w[self.start[i] as usize..self.start[i + 1] as usize]
+    }
 }
 
 impl Scratch {
@@ -141,6 +189,8 @@ impl Scratch {
             + super::vec_bytes(&self.a)
             + super::vec_bytes(&self.applied)
             + super::vec_bytes(&self.held)
+            + super::vec_bytes(&self.wall_average.start)
+            + super::vec_bytes(&self.wall_average.w)
     }
 
     /// δp of the last iteration run.
@@ -304,7 +354,10 @@ pub fn correct(
         step / (r * r)
     };
     let shepard_wall = cfg.wall_pressure() == WallPressure::Shepard;
-    let kernel = CubicSpline::new(ctx.params.h, ctx.params.dim);
+    if shepard_wall {
+        let kernel = CubicSpline::new(ctx.params.h, ctx.params.dim);
+        scratch.wall_average.build(ctx, &kernel);
+    }
     let mut growths = 0;
     for n in 0..cfg.iterations {
         on_iteration(n, v);
@@ -359,12 +412,13 @@ pub fn correct(
         }
         // (15): velocity correction, symmetric gradient of δp.
         let a: &[f32] = &scratch.a;
+        let wall_average = &scratch.wall_average;
         v.par_iter_mut().enumerate().for_each(|(i, vi)| {
             let grad_psi = ctx.wall(i).grad_psi;
             let grad = if shepard_wall && grad_psi != Vec3A::ZERO {
-                velocity_correction::<true>(ctx, &kernel, a, i, grad_psi)
+                velocity_correction::<true>(ctx, wall_average.of(i), a, i, grad_psi)
             } else {
-                velocity_correction::<false>(ctx, &kernel, a, i, grad_psi)
+                velocity_correction::<false>(ctx, &[], a, i, grad_psi)
             };
             *vi -= (big_omega * dt) * grad;
         });
@@ -378,11 +432,11 @@ pub fn correct(
 
 /// Eq 15's gradient for particle i, `Σ_j m (a_i + a_j) ∇_i W_ij + ρ0 (a_i + a_w) ∇Ψ_i` with
 /// `a = δp/ρ²`: the wall's `a_w` is a_i itself (the paper's mirror) or, with `SHEPARD`, the
-/// Shepard average `Σ_j W_ij a_j / Σ_j W_ij` over the row and i, summed in the same pass.
+/// Shepard average over i and its row with the step's `weights` ([`WallAverage`]).
 #[inline(always)]
 fn velocity_correction<const SHEPARD: bool>(
     ctx: &PairCtx,
-    kernel: &CubicSpline,
+    weights: &[f32],
     a: &[f32],
     i: usize,
     grad_psi: Vec3A,
@@ -390,19 +444,20 @@ fn velocity_correction<const SHEPARD: bool>(
     let row = ctx.nl.of(i);
     let xi = ctx.x[i];
     let ai = a[i];
-    let w0 = kernel.w(0.0);
-    let (mut num, mut den) = (w0 * ai, w0);
     let mut s = Vec3A::ZERO;
-    for (j, f) in row.iter() {
-        let xij = xi - ctx.x[j];
-        s += (f * (ai + a[j])) * xij;
-        if SHEPARD {
-            let w = kernel.w(xij.length());
-            num += w * a[j];
-            den += w;
+    let a_wall = if SHEPARD {
+        let mut avg = weights[0] * ai;
+        for ((j, f), w) in row.iter().zip(&weights[1..]) {
+            s += (f * (ai + a[j])) * (xi - ctx.x[j]);
+            avg += w * a[j];
         }
-    }
-    let a_wall = if SHEPARD { num / den } else { ai };
+        avg
+    } else {
+        for (j, f) in row.iter() {
+            s += (f * (ai + a[j])) * (xi - ctx.x[j]);
+        }
+        ai
+    };
     ctx.params.mass * s + (ctx.params.rest_density * (ai + a_wall)) * grad_psi
 }
 
