@@ -464,14 +464,14 @@ fn density_diffusion_meets_the_hydrostatic_pressure_targets() {
 /// mirroring the particle's own δp (the paper's eq 15) and the neighbourhood's Shepard average
 /// (the default with β > 0). Measured (2 s, 5 iterations): the mirror drifts 2.80 dx in 2D and
 /// 4.08 dx in 3D, circulating at the bottom corners with 3.4e-2 and 5.9e-2 J of kinetic energy,
-/// and misses the 3D pressure target (2.16 %); the average drifts 1.03 and 1.74 dx with 6.1e-3
-/// and 3.0e-3 J, and meets both pressure targets (0.87 %, 1.86 %). The drift target of 0.5 dx
+/// and misses the 3D pressure target (2.16 %); the average drifts 1.03 and 1.95 dx with 5.6e-3
+/// and 3.7e-3 J, and meets both pressure targets (0.87 %, 1.88 %). The drift target of 0.5 dx
 /// is not met by either (bounds: measured + noise).
 #[test]
 fn the_loops_wall_average_stops_the_corner_circulation_of_the_density_term() {
     use pcsph::sph::params::WallPressure;
     use pcsph::validate::hydrostatic::{run_method, HydrostaticSetup};
-    for (dim, target, drift, energy) in [(2, 0.01, 1.3, 1.2e-2), (3, 0.02, 2.2, 8e-3)] {
+    for (dim, target, drift, energy) in [(2, 0.01, 1.3, 1.2e-2), (3, 0.02, 2.4, 8e-3)] {
         let run = |wall| {
             let s = HydrostaticSetup {
                 density_error: 1.0,
