@@ -7,7 +7,8 @@
 #   scripts/spheric2_ritter.sh > docs/results/spheric2_ritter.txt
 set -euo pipefail
 cd "$(dirname "$0")/.."
-python3 - docs/results/spheric2_dx0.02_no_tension/probes.csv \
+python3 - docs/results/spheric2_dx0.02_wall_shepard/probes.csv \
+  docs/results/spheric2_dx0.02_no_tension/probes.csv \
   docs/results/spheric2_variants/beta1_no_tension.csv \
   docs/results/spheric2_variants/paper.csv \
   docs/results/spheric2_variants/diffusion.csv <<'PY'
@@ -15,10 +16,11 @@ import bisect, csv, math, sys
 
 G, DEPTH, DAM_X = 9.81, 0.55, 1.992   # the scene: 0.55 m of water from x = 1.992 m to the end wall
 LABELS = {
-    "spheric2_dx0.02_no_tension": "0.02 m, shipped options (β = 1, δ = 0.1, no tension)",
-    "beta1_no_tension": "0.04 m, shipped options",
+    "spheric2_dx0.02_wall_shepard": "0.02 m, shipped options (β = 1, δ = 0.1, no tension, wall average)",
+    "spheric2_dx0.02_no_tension": "0.02 m, the same with the mirrored wall term",
+    "beta1_no_tension": "0.04 m, β = 1, δ = 0.1, no tension, mirrored wall term",
     "paper": "0.04 m, the paper's correction alone",
-    "diffusion": "0.04 m, δ = 0.1 alone",
+    "diffusion": "0.04 m, δ = 0.1 alone (mirrored wall term)",
 }
 # Gauge x (m) and the window (s): the front passes H3 by 0.3 s, and the bore the box
 # reflects at 0.41 s reaches H2 (0.17 m upstream of the face) by 0.45 s and H3 later than 0.8 s.
