@@ -18,6 +18,7 @@ pub mod surface;
 pub mod surface_files;
 pub mod surface_smoothing;
 pub mod surface_stats;
+pub mod surface_weights;
 pub mod sweep_png;
 pub mod vtk;
 pub mod vtk_read;

@@ -1,9 +1,9 @@
 //! The fluid's surface for renderers and mesh tools: splashsurf_lib's reconstruction followed by
 //! its own post-processing, in the order the splashsurf command line applies it (marching-cubes
 //! cleanup, barnacle decimation, Laplacian or Taubin smoothing with feature weights after
-//! Löschner et al. 2023 and a volume correction ([`super::surface_smoothing`]), area-weighted
-//! vertex normals, normal smoothing), plus the particles that are shown as spheres instead of
-//! mesh fragments:
+//! Löschner et al. 2023 ([`super::surface_weights`]) and a volume correction
+//! ([`super::surface_smoothing`]), area-weighted vertex normals, normal smoothing), plus the
+//! particles that are shown as spheres instead of mesh fragments:
 //!
 //! - **droplets**: closed pieces of the mesh that enclose at most `mesh_droplets` particle
 //!   volumes (spacing³) leave it; marching cubes turns a lone particle or a small cluster into
@@ -15,7 +15,6 @@
 //!   `foam_speed > 0`.
 
 use glam::Vec3A;
-use rayon::prelude::*;
 use splashsurf_lib::mesh::{Mesh3d, TriMesh3d};
 use splashsurf_lib::nalgebra::Vector3;
 use splashsurf_lib::Aabb3d;
@@ -26,6 +25,7 @@ use super::frame::{FieldData, FrameView};
 use super::spec::OutputSpec;
 use super::surface_smoothing::{correct_volume, mesh_volume, smooth_vertices};
 pub use super::surface_smoothing::{MeshSmoothing, MeshVolume};
+use super::surface_weights::feature_weights;
 use crate::{Error, Result};
 
 /// Foam spheres are this fraction of the particle radius: flecks on the surface, not lumps.
@@ -254,20 +254,6 @@ fn split_off_droplets(mesh: &mut TriMesh3d<f32>, max_volume: f32) -> (Vec<Vec3A>
     (centres, radii)
 }
 
-/// Distance-weighted neighbour counts Σ (1 − r²/R²) over each particle's neighbour list
-/// (splashsurf's feature-weight input).
-fn weighted_counts(pts: &[Vector3<f32>], nl: &[Vec<usize>], support: f32) -> Vec<f32> {
-    let r2 = support * support;
-    nl.par_iter()
-        .enumerate()
-        .map(|(i, js)| {
-            js.iter()
-                .map(|&j| 1.0 - ((pts[i] - pts[j]).norm_squared() / r2).clamp(0.0, 1.0))
-                .sum()
-        })
-        .collect()
-}
-
 /// Foam: particles at least `foam_speed` fast with fewer than `foam_neighbours` neighbours.
 fn foam_particles(
     positions: &[Vec3A],
@@ -293,28 +279,6 @@ fn foam_particles(
     fast.into_iter()
         .filter(|&i| nl[i].len() < p.foam_neighbours)
         .map(|i| positions[i])
-        .collect()
-}
-
-/// splashsurf's feature weights: the distance-weighted neighbour count interpolated to the
-/// vertices, normalised and put through the quintic smooth step.
-fn feature_weights(
-    mesh: &TriMesh3d<f32>,
-    pts: &[Vector3<f32>],
-    densities: &[f32],
-    counts: &[f32],
-    p: &SurfaceParams,
-) -> Vec<f32> {
-    let mass = 4.0 / 3.0 * std::f32::consts::PI * p.radius.powi(3) * 1000.0;
-    let interp =
-        splashsurf_lib::sph_interpolation::SphInterpolator::new(pts, densities, mass, p.support);
-    interp
-        .interpolate_scalar_quantity(counts, &mesh.vertices, true)
-        .into_par_iter()
-        .map(|c| {
-            let x = (c.max(0.0) / p.post.weights_normalization).min(1.0);
-            x * x * x * (x * (6.0 * x - 15.0) + 10.0)
-        })
         .collect()
 }
 
@@ -384,8 +348,6 @@ pub fn reconstruct(
     let weighted = smoothing && p.post.smoothing_weights;
     let sp = splashsurf_lib::Parameters {
         iso_surface_threshold: p.iso,
-        // The feature weights need the particles' neighbour lists: the reconstruction has them.
-        global_neighborhood_list: weighted,
         ..splashsurf_lib::Parameters::new(p.radius, p.support, p.cube)
     };
     let mut rec = splashsurf_lib::reconstruct_surface::<i64, f32>(&pts, &sp).map_err(|e| {
@@ -414,10 +376,10 @@ pub fn reconstruct(
         connectivity = Some(mesh.vertex_vertex_connectivity());
     }
     if smoothing {
-        let weights = match (&rec.particle_densities, &rec.particle_neighbors) {
-            (Some(d), Some(nl)) if weighted && d.len() == pts.len() && nl.len() == pts.len() => {
-                let counts = weighted_counts(&pts, nl, p.support);
-                feature_weights(&mesh, &pts, d, &counts, p)
+        let weights = match &rec.particle_densities {
+            Some(d) if weighted && d.len() == pts.len() => {
+                let n = p.post.weights_normalization;
+                feature_weights(&mesh.vertices, &pts, d, p.support, n)
             }
             _ => vec![1.0; mesh.vertices.len()],
         };

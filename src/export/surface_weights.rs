@@ -1,0 +1,346 @@
+//! splashsurf's feature weights for the surface smoothing (Löschner et al. 2023): each
+//! particle's distance-weighted neighbour count Σ (1 − r²/R²), interpolated to the mesh
+//! vertices with the first-order-corrected SPH sum Σ cⱼ Vⱼ W / Σ Vⱼ W, normalised and put
+//! through the quintic smooth step. Vertices near few particles (sheets, drops) move less.
+//!
+//! splashsurf's own route (a global neighbour list merged from the reconstruction's
+//! subdomains, then an R-tree over the particles for the vertex queries) is the slow part of
+//! the post-processing; here both sums run over one cell grid of support-sized cells, built
+//! once by sorting, with each query cell's 27 neighbours found once for all its points. The
+//! sums are the same up to their order (round-off).
+
+use rayon::prelude::*;
+use splashsurf_lib::nalgebra::Vector3;
+use std::ops::Range;
+
+/// Integer cell coordinates; sorted lexicographically, the cells (i, j, k−1..=k+1) of one
+/// (i, j) column are neighbours in the sorted order.
+type Cell = [i32; 3];
+
+/// Points sorted by the cube of side `side` (from `origin`) they fall in.
+struct CellGrid {
+    /// Occupied cells, sorted.
+    cells: Vec<Cell>,
+    /// The points of `cells[c]` are `starts[c]..starts[c + 1]` in cell order.
+    starts: Vec<usize>,
+    /// The point index of each position in cell order.
+    order: Vec<usize>,
+}
+
+impl CellGrid {
+    fn new(points: &[Vector3<f32>], origin: Vector3<f32>, side: f32) -> Self {
+        let cell_of = |p: &Vector3<f32>| -> Cell {
+            let q = (p - origin) / side;
+            [q.x.floor() as i32, q.y.floor() as i32, q.z.floor() as i32]
+        };
+        let mut keyed: Vec<(Cell, usize)> = points
+            .par_iter()
+            .enumerate()
+            .map(|(i, p)| (cell_of(p), i))
+            .collect();
+        keyed.par_sort_unstable();
+        let (mut cells, mut starts) = (Vec::new(), Vec::new());
+        for (k, (c, _)) in keyed.iter().enumerate() {
+            if cells.last() != Some(c) {
+                cells.push(*c);
+                starts.push(k);
+            }
+        }
+        starts.push(keyed.len());
+        CellGrid {
+            cells,
+            starts,
+            order: keyed.into_iter().map(|(_, i)| i).collect(),
+        }
+    }
+
+    /// `values` (one per point) in cell order.
+    fn gather<T: Copy + Send + Sync>(&self, values: &[T]) -> Vec<T> {
+        self.order.par_iter().map(|&i| values[i]).collect()
+    }
+
+    /// The points of cell `c` in cell order.
+    fn points_of(&self, c: usize) -> Range<usize> {
+        self.starts[c]..self.starts[c + 1]
+    }
+
+    /// The cells of this grid within one side of cell `c` (which need not be occupied here):
+    /// at most nine runs of cell indices, one per (i, j) column.
+    fn neighbourhood(&self, c: Cell) -> Vec<Range<usize>> {
+        let mut out = Vec::with_capacity(9);
+        for i in c[0] - 1..=c[0] + 1 {
+            for j in c[1] - 1..=c[1] + 1 {
+                let a = self.cells.partition_point(|x| *x < [i, j, c[2] - 1]);
+                let b = self.cells.partition_point(|x| *x <= [i, j, c[2] + 1]);
+                if a < b {
+                    out.push(a..b);
+                }
+            }
+        }
+        out
+    }
+
+    /// The point runs (in cell order) of the cell runs `near`.
+    fn point_runs(&self, near: &[Range<usize>]) -> Vec<Range<usize>> {
+        near.iter()
+            .map(|r| self.starts[r.start]..self.starts[r.end])
+            .collect()
+    }
+}
+
+/// Points as three coordinate arrays, for sums that the compiler can vectorise.
+struct Coordinates {
+    x: Vec<f32>,
+    y: Vec<f32>,
+    z: Vec<f32>,
+}
+
+impl Coordinates {
+    fn new(points: &[Vector3<f32>]) -> Self {
+        Coordinates {
+            x: points.iter().map(|p| p.x).collect(),
+            y: points.iter().map(|p| p.y).collect(),
+            z: points.iter().map(|p| p.z).collect(),
+        }
+    }
+
+    /// Squared distances of the points `run` from `p`, eight at a time into `f(k, d²)` (k
+    /// counts from the run's start) and summed in eight lanes: K sums at once.
+    #[inline(always)]
+    fn lane_sums<const K: usize>(
+        &self,
+        run: Range<usize>,
+        p: &Vector3<f32>,
+        f: impl Fn(usize, f32) -> [f32; K],
+    ) -> [f32; K] {
+        const LANES: usize = 8;
+        let (x, y, z) = (&self.x[run.clone()], &self.y[run.clone()], &self.z[run]);
+        let d2 = |k: usize| {
+            let (dx, dy, dz) = (x[k] - p.x, y[k] - p.y, z[k] - p.z);
+            dx * dx + dy * dy + dz * dz
+        };
+        let n = x.len();
+        let full = n - n % LANES;
+        let mut lanes = [[0.0f32; LANES]; K];
+        for c in (0..full).step_by(LANES) {
+            for l in 0..LANES {
+                let t = f(c + l, d2(c + l));
+                for (lane, t) in lanes.iter_mut().zip(t) {
+                    lane[l] += t;
+                }
+            }
+        }
+        let mut out = [0.0f32; K];
+        for k in full..n {
+            for (o, t) in out.iter_mut().zip(f(k, d2(k))) {
+                *o += t;
+            }
+        }
+        for (o, lane) in out.iter_mut().zip(lanes) {
+            *o += lane.iter().sum::<f32>();
+        }
+        out
+    }
+}
+
+/// The distance-weighted neighbour count Σⱼ≠ᵢ (1 − r²/R²) over the particles within the
+/// support R = `support` of each particle of the cells marked in `wanted` (0 elsewhere);
+/// `pos` and the result are in the cell order of `grid` (cells of side R).
+fn weighted_counts(grid: &CellGrid, pos: &Coordinates, support: f32, wanted: &[bool]) -> Vec<f32> {
+    let inv_r2 = 1.0 / (support * support);
+    let per_cell: Vec<Vec<f32>> = (0..grid.cells.len())
+        .into_par_iter()
+        .map(|c| {
+            if !wanted[c] {
+                return vec![0.0; grid.points_of(c).len()];
+            }
+            let runs = grid.point_runs(&grid.neighbourhood(grid.cells[c]));
+            grid.points_of(c)
+                .map(|i| {
+                    let p = Vector3::new(pos.x[i], pos.y[i], pos.z[i]);
+                    let all: f32 = runs
+                        .iter()
+                        .map(|r| {
+                            pos.lane_sums(r.clone(), &p, |_, d2| [(1.0 - d2 * inv_r2).max(0.0)])[0]
+                        })
+                        .sum();
+                    // The particle itself is among them, at distance 0.
+                    all - 1.0
+                })
+                .collect()
+        })
+        .collect();
+    per_cell.concat()
+}
+
+/// The cubic spline kernel of support h at r = h·√`s2`, s2 = r²/h², up to its constant factor
+/// (which the corrected interpolation divides out): (2 − q)₊³ − 4 (1 − q)₊³ with q = 2r/h,
+/// splashsurf's piecewise form without branches.
+#[inline(always)]
+fn cubic_spline_shape(s2: f32) -> f32 {
+    let q = 2.0 * s2.sqrt();
+    let (a, b) = ((2.0 - q).max(0.0), (1.0 - q).max(0.0));
+    a * a * a - 4.0 * (b * b * b)
+}
+
+/// The feature weight (0–1) of each of `vertices`: each particle's distance-weighted
+/// neighbour count (particles at `pts` with SPH `densities`), interpolated with the cubic
+/// spline of `support` and the particle volumes 1/ρ (splashsurf's m/ρ; the mass cancels in
+/// the corrected sum), over `normalization`, through the quintic smooth step. Only the
+/// particles near some vertex get a count.
+pub fn feature_weights(
+    vertices: &[Vector3<f32>],
+    pts: &[Vector3<f32>],
+    densities: &[f32],
+    support: f32,
+    normalization: f32,
+) -> Vec<f32> {
+    if pts.is_empty() {
+        return vec![0.0; vertices.len()];
+    }
+    let origin = pts
+        .iter()
+        .fold(pts[0], |m, p| m.inf(p))
+        .add_scalar(-support);
+    let grid = CellGrid::new(pts, origin, support);
+    let asked = CellGrid::new(vertices, origin, support);
+    let near: Vec<Vec<Range<usize>>> = asked
+        .cells
+        .par_iter()
+        .map(|&c| grid.neighbourhood(c))
+        .collect();
+    let mut wanted = vec![false; grid.cells.len()];
+    for r in near.iter().flatten() {
+        wanted[r.clone()].fill(true);
+    }
+    let pos = Coordinates::new(&grid.gather(pts));
+    let counts = weighted_counts(&grid, &pos, support, &wanted);
+    let volumes: Vec<f32> = grid
+        .gather(densities)
+        .iter()
+        .map(|&rho| 1.0 / rho)
+        .collect();
+    let inv_r2 = 1.0 / (support * support);
+    let per_cell: Vec<Vec<(usize, f32)>> = (0..asked.cells.len())
+        .into_par_iter()
+        .map(|c| {
+            let runs = grid.point_runs(&near[c]);
+            asked.order[asked.points_of(c)]
+                .iter()
+                .map(|&v| {
+                    let [sum, norm] = runs.iter().fold([0.0, 0.0], |[s, n], r| {
+                        let (vol, cnt) = (&volumes[r.clone()], &counts[r.clone()]);
+                        let [a, b] = pos.lane_sums(r.clone(), &vertices[v], |k, d2| {
+                            let vw = vol[k] * cubic_spline_shape((d2 * inv_r2).min(1.0));
+                            [cnt[k] * vw, vw]
+                        });
+                        [s + a, n + b]
+                    });
+                    // No particle in reach: splashsurf's 0 · ∞ is NaN, which the clamp
+                    // below makes 0.
+                    let c = if norm > 0.0 { sum / norm } else { 0.0 };
+                    let x = (c.max(0.0) / normalization).min(1.0);
+                    (v, x * x * x * (x * (6.0 * x - 15.0) + 10.0))
+                })
+                .collect()
+        })
+        .collect();
+    let mut out = vec![0.0; vertices.len()];
+    for (v, w) in per_cell.into_iter().flatten() {
+        out[v] = w;
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A jittered lattice block with a few stray particles, and points around it.
+    fn cloud() -> (Vec<Vector3<f32>>, Vec<Vector3<f32>>) {
+        let mut s = 1u32;
+        let mut r = || {
+            s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (s >> 8) as f32 / (1u32 << 24) as f32 - 0.5
+        };
+        let mut pts = Vec::new();
+        for i in 0..14 {
+            for j in 0..10 {
+                for k in 0..6 {
+                    let p = Vector3::new(i as f32, j as f32, k as f32);
+                    pts.push((p + Vector3::new(r(), r(), r()) * 0.3) * 0.01);
+                }
+            }
+        }
+        pts.extend([Vector3::new(0.3, 0.05, 0.05), Vector3::new(-0.2, 0.0, 0.3)]);
+        let queries = (0..400)
+            .map(|_| Vector3::new(0.07 + 0.2 * r(), 0.05 + 0.14 * r(), 0.03 + 0.1 * r()))
+            .collect();
+        (pts, queries)
+    }
+
+    #[test]
+    fn the_grid_sums_match_splashsurfs_neighbour_lists_and_interpolator() {
+        let (pts, vertices) = cloud();
+        let (radius, support): (f32, f32) = (0.006, 0.024);
+        let mut domain = splashsurf_lib::Aabb3d::from_points(&pts);
+        domain.grow_uniformly(support);
+        let mut nl = Vec::new();
+        splashsurf_lib::neighborhood_search::neighborhood_search_spatial_hashing_parallel::<i64, f32>(
+            &domain, &pts, support, &mut nl,
+        );
+        let r2 = support * support;
+        let reference: Vec<f32> = nl
+            .iter()
+            .enumerate()
+            .map(|(i, js)| {
+                js.iter()
+                    .map(|&j| 1.0 - ((pts[i] - pts[j]).norm_squared() / r2).clamp(0.0, 1.0))
+                    .sum()
+            })
+            .collect();
+        let origin = pts
+            .iter()
+            .fold(pts[0], |m, p| m.inf(p))
+            .add_scalar(-support);
+        let grid = CellGrid::new(&pts, origin, support);
+        let all = vec![true; grid.cells.len()];
+        let pos = Coordinates::new(&grid.gather(&pts));
+        let counts = weighted_counts(&grid, &pos, support, &all);
+        let mut counts_by_index = vec![0.0; pts.len()];
+        for (k, &i) in grid.order.iter().enumerate() {
+            counts_by_index[i] = counts[k];
+        }
+        let counts = counts_by_index;
+        for (a, b) in counts.iter().zip(&reference) {
+            assert!((a - b).abs() <= 1e-5 * b.max(1.0), "{a} against {b}");
+        }
+        // Interior particles have ~20 weighted neighbours, the two strays none.
+        assert!(counts.iter().cloned().fold(0.0, f32::max) > 15.0);
+        assert_eq!(counts[counts.len() - 2..], [0.0, 0.0]);
+
+        let mass = 4.0 / 3.0 * std::f32::consts::PI * radius.powi(3) * 1000.0;
+        let densities: Vec<f32> = (0..pts.len())
+            .map(|i| 900.0 + (i % 7) as f32 * 30.0)
+            .collect();
+        let interp = splashsurf_lib::sph_interpolation::SphInterpolator::new(
+            &pts, &densities, mass, support,
+        );
+        let smooth_step = |c: f32| {
+            let x = (c.max(0.0) / 13.0).min(1.0);
+            x * x * x * (x * (6.0 * x - 15.0) + 10.0)
+        };
+        let expected: Vec<f32> = interp
+            .interpolate_scalar_quantity(&reference, &vertices, true)
+            .into_iter()
+            .map(smooth_step)
+            .collect();
+        let w = feature_weights(&vertices, &pts, &densities, support, 13.0);
+        for (a, b) in w.iter().zip(&expected) {
+            assert!((a - b).abs() <= 1e-5, "{a} against {b}");
+        }
+        // The queries reach from the block's core (weight 1) to empty space (weight 0).
+        assert!(w.iter().any(|&x| x == 1.0) && w.iter().any(|&x| x == 0.0));
+        assert!(w.iter().any(|&x| x > 0.05 && x < 0.95));
+    }
+}
