@@ -17,15 +17,17 @@
 use glam::Vec3A;
 use splashsurf_lib::mesh::{Mesh3d, TriMesh3d};
 use splashsurf_lib::nalgebra::Vector3;
-use splashsurf_lib::Aabb3d;
+use splashsurf_lib::{Aabb3d, UniformGrid};
 
 use std::sync::{Arc, Mutex};
 
 use super::frame::{FieldData, FrameView};
 use super::spec::OutputSpec;
-use super::surface_smoothing::{correct_volume, mesh_volume, smooth_vertices};
+use super::surface_smoothing::{
+    correct_volume, mesh_volume, smooth_normals, smooth_vertices, Neighbours,
+};
 pub use super::surface_smoothing::{MeshSmoothing, MeshVolume};
-use super::surface_weights::feature_weights;
+use super::surface_weights::NeighbourCounts;
 use crate::{Error, Result};
 
 /// Foam spheres are this fraction of the particle radius: flecks on the surface, not lumps.
@@ -328,6 +330,29 @@ fn volume_target(
     }
 }
 
+/// splashsurf's marching-cubes cleanup and barnacle decimation of `mesh` as `post` asks, and
+/// the vertex-vertex connectivity that smoothing needs (None: no smoothing asked for).
+fn clean_up(
+    mesh: &mut TriMesh3d<f32>,
+    grid: &UniformGrid<i64, f32>,
+    post: &PostProcess,
+) -> Option<Neighbours> {
+    let mut connectivity = None;
+    if post.cleanup {
+        connectivity = Some(splashsurf_lib::postprocessing::marching_cubes_cleanup(
+            mesh, grid, None, 5, false,
+        ));
+    }
+    if post.decimate {
+        connectivity = Some(splashsurf_lib::postprocessing::decimation(mesh, false));
+    }
+    let smoothing = post.smoothing_iters > 0 || post.normal_smoothing_iters > 0;
+    if connectivity.is_none() && smoothing {
+        connectivity = Some(mesh.vertex_vertex_connectivity());
+    }
+    connectivity.map(|c| Neighbours::new(&c))
+}
+
 /// The surface of `fluid` with the post-processing and droplets of `p`. `path` names the file
 /// being written, for errors.
 pub fn reconstruct(
@@ -363,25 +388,18 @@ pub fn reconstruct(
         (out.droplets, out.droplet_radii) = split_off_droplets(&mut mesh, p.droplet_max_volume);
     }
     let target = volume_target(fluid, p, mesh_volume(&mesh), &out.droplet_radii);
-    let mut connectivity = None;
-    if p.post.cleanup {
-        connectivity = Some(splashsurf_lib::postprocessing::marching_cubes_cleanup(
-            &mut mesh, &rec.grid, None, 5, false,
-        ));
-    }
-    if p.post.decimate {
-        connectivity = Some(splashsurf_lib::postprocessing::decimation(&mut mesh, false));
-    }
-    if connectivity.is_none() && (smoothing || p.post.normal_smoothing_iters > 0) {
-        connectivity = Some(mesh.vertex_vertex_connectivity());
-    }
+    // splashsurf's cleanup is serial: the particles' neighbour counts for the feature weights
+    // need no mesh and are counted meanwhile.
+    let densities =
+        (rec.particle_densities.as_deref()).filter(|d| weighted && d.len() == pts.len());
+    let (connectivity, counts) = rayon::join(
+        || clean_up(&mut mesh, &rec.grid, &p.post),
+        || densities.map(|d| NeighbourCounts::new(&pts, d, p.support)),
+    );
     if smoothing {
-        let weights = match &rec.particle_densities {
-            Some(d) if weighted && d.len() == pts.len() => {
-                let n = p.post.weights_normalization;
-                feature_weights(&mesh.vertices, &pts, d, p.support, n)
-            }
-            _ => vec![1.0; mesh.vertices.len()],
+        let weights = match counts {
+            Some(c) => c.feature_weights(&mesh.vertices, p.post.weights_normalization),
+            None => vec![1.0; mesh.vertices.len()],
         };
         if let Some(c) = &connectivity {
             smooth_vertices(
@@ -412,11 +430,7 @@ pub fn reconstruct(
         .collect();
     if let (Some(c), k) = (&connectivity, p.post.normal_smoothing_iters) {
         if k > 0 {
-            splashsurf_lib::postprocessing::par_laplacian_smoothing_normals_inplace(
-                &mut normals,
-                c,
-                k,
-            );
+            smooth_normals(&mut normals, c, k);
             for n in normals.iter_mut() {
                 if !n.iter().all(|c| c.is_finite()) {
                     *n = Vector3::z();

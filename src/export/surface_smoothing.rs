@@ -16,7 +16,6 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use splashsurf_lib::mesh::TriMesh3d;
 use splashsurf_lib::nalgebra::Vector3;
-use splashsurf_lib::postprocessing::par_laplacian_smoothing_inplace;
 
 /// Taubin's shrinking factor. λ = 0.5 with μ = −0.53 gives the pass-band frequency
 /// k = 1/λ + 1/μ ≈ 0.11, in the range Taubin recommends (0.01–0.1 up to ~0.1).
@@ -50,7 +49,81 @@ pub enum MeshVolume {
     Particles,
 }
 
-/// Smooth the vertices of `mesh` over `connectivity` for `iterations` iterations of `mode`;
+/// The vertex-vertex connectivity in one flat array (compressed rows): the smoothing passes
+/// read it 35 times per frame, and one array of `u32` is less memory traffic than a `Vec` of
+/// `usize` per vertex.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Neighbours {
+    starts: Vec<u32>,
+    list: Vec<u32>,
+}
+
+impl Neighbours {
+    /// From splashsurf's per-vertex lists (the order within each list is kept).
+    pub fn new(connectivity: &[Vec<usize>]) -> Self {
+        let mut starts = Vec::with_capacity(connectivity.len() + 1);
+        let mut list = Vec::with_capacity(connectivity.iter().map(Vec::len).sum());
+        starts.push(0);
+        for c in connectivity {
+            list.extend(c.iter().map(|&j| j as u32));
+            starts.push(list.len() as u32);
+        }
+        Neighbours { starts, list }
+    }
+
+    /// The neighbours of vertex `i`.
+    fn of(&self, i: usize) -> &[u32] {
+        &self.list[self.starts[i] as usize..self.starts[i + 1] as usize]
+    }
+}
+
+/// splashsurf's `par_laplacian_smoothing_inplace` on [`Neighbours`], with the same results
+/// bit for bit: each iteration moves vertex i to (1 − β wᵢ) xᵢ + β wᵢ (mean of its
+/// neighbours), where xᵢ comes from the buffer splashsurf swaps in (the position two
+/// iterations back, or the start), the neighbours from the last iteration.
+fn laplacian_steps(
+    vertices: &mut Vec<Vector3<f32>>,
+    neighbours: &Neighbours,
+    iterations: usize,
+    beta: f32,
+    weights: &[f32],
+) {
+    let mut buffer = vertices.clone();
+    for _ in 0..iterations {
+        std::mem::swap(&mut buffer, vertices);
+        vertices.par_iter_mut().enumerate().for_each(|(i, x)| {
+            let b = beta * weights[i];
+            let js = neighbours.of(i);
+            let mut mean = Vector3::zeros();
+            for &j in js {
+                mean += buffer[j as usize];
+            }
+            if !js.is_empty() {
+                mean /= js.len() as f32;
+            }
+            *x = x.scale(1.0 - b) + mean.scale(b);
+        });
+    }
+}
+
+/// splashsurf's `par_laplacian_smoothing_normals_inplace` on [`Neighbours`], bit for bit:
+/// each iteration sets every normal to the normalised sum of its neighbours' (NaN where they
+/// cancel).
+pub fn smooth_normals(normals: &mut Vec<Vector3<f32>>, neighbours: &Neighbours, iterations: usize) {
+    let mut old = vec![Vector3::zeros(); normals.len()];
+    for _ in 0..iterations {
+        std::mem::swap(&mut old, normals);
+        normals.par_iter_mut().enumerate().for_each(|(i, n)| {
+            *n = Vector3::zeros();
+            for &j in neighbours.of(i) {
+                *n += old[j as usize];
+            }
+            n.normalize_mut();
+        });
+    }
+}
+
+/// Smooth the vertices of `mesh` over `neighbours` for `iterations` iterations of `mode`;
 /// `weights` (one per vertex, 0–1) scale each vertex's step.
 ///
 /// Taubin's pair is applied with unit weights and each vertex then moves the fraction w of
@@ -59,21 +132,21 @@ pub enum MeshVolume {
 /// smoothing at all, or a slight inflation.
 pub fn smooth_vertices(
     mesh: &mut TriMesh3d<f32>,
-    connectivity: &[Vec<usize>],
+    neighbours: &Neighbours,
     iterations: usize,
     mode: MeshSmoothing,
     weights: &[f32],
 ) {
     match mode {
         MeshSmoothing::Laplacian => {
-            par_laplacian_smoothing_inplace(mesh, connectivity, iterations, 1.0, weights)
+            laplacian_steps(&mut mesh.vertices, neighbours, iterations, 1.0, weights)
         }
         MeshSmoothing::Taubin => {
             let ones = vec![1.0; mesh.vertices.len()];
             for _ in 0..iterations {
                 let before = mesh.vertices.clone();
-                par_laplacian_smoothing_inplace(mesh, connectivity, 1, TAUBIN_LAMBDA, &ones);
-                par_laplacian_smoothing_inplace(mesh, connectivity, 1, TAUBIN_MU, &ones);
+                laplacian_steps(&mut mesh.vertices, neighbours, 1, TAUBIN_LAMBDA, &ones);
+                laplacian_steps(&mut mesh.vertices, neighbours, 1, TAUBIN_MU, &ones);
                 mesh.vertices
                     .par_iter_mut()
                     .zip(before.par_iter().zip(weights.par_iter()))
@@ -171,8 +244,8 @@ mod tests {
 
     #[test]
     fn taubin_keeps_a_spheres_volume_where_laplacian_shrinks_it() {
-        let connectivity = sphere(1.0).vertex_vertex_connectivity();
-        let w = vec![1.0; connectivity.len()];
+        let connectivity = Neighbours::new(&sphere(1.0).vertex_vertex_connectivity());
+        let w = vec![1.0; sphere(1.0).vertices.len()];
         let v0 = mesh_volume(&sphere(1.0));
         let mut lap = sphere(1.0);
         smooth_vertices(&mut lap, &connectivity, 25, MeshSmoothing::Laplacian, &w);
@@ -183,5 +256,41 @@ mod tests {
         // lifts the lowest frequencies, the sphere's own, by ~(−λ − μ) k per iteration).
         assert!((-0.62..-0.52).contains(&l), "Laplacian {l:+.4}");
         assert!((0.018..0.028).contains(&t), "Taubin {t:+.4}");
+    }
+
+    #[test]
+    fn the_flat_smoothing_passes_are_splashsurfs_bit_for_bit() {
+        let mut m = sphere(1.0);
+        // A rough sphere and uneven weights, so every term of the update matters.
+        for (i, v) in m.vertices.iter_mut().enumerate() {
+            *v *= 1.0 + 0.05 * ((i * 7919) % 13) as f32 / 13.0;
+        }
+        let connectivity = m.vertex_vertex_connectivity();
+        let neighbours = Neighbours::new(&connectivity);
+        let w: Vec<f32> = (0..m.vertices.len())
+            .map(|i| (i % 5) as f32 / 4.0)
+            .collect();
+        let mut ours = m.clone();
+        laplacian_steps(&mut ours.vertices, &neighbours, 7, 0.9, &w);
+        let mut theirs = m.clone();
+        splashsurf_lib::postprocessing::par_laplacian_smoothing_inplace(
+            &mut theirs,
+            &connectivity,
+            7,
+            0.9,
+            &w,
+        );
+        assert_eq!(ours.vertices, theirs.vertices);
+        assert_ne!(ours.vertices, m.vertices);
+        let normals: Vec<Vector3<f32>> = m.vertices.iter().map(|v| v.normalize()).collect();
+        let (mut ours, mut theirs) = (normals.clone(), normals.clone());
+        smooth_normals(&mut ours, &neighbours, 3);
+        splashsurf_lib::postprocessing::par_laplacian_smoothing_normals_inplace(
+            &mut theirs,
+            &connectivity,
+            3,
+        );
+        assert_eq!(ours, theirs);
+        assert_ne!(ours, normals);
     }
 }

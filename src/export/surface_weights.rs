@@ -144,16 +144,13 @@ impl Coordinates {
 }
 
 /// The distance-weighted neighbour count Σⱼ≠ᵢ (1 − r²/R²) over the particles within the
-/// support R = `support` of each particle of the cells marked in `wanted` (0 elsewhere);
-/// `pos` and the result are in the cell order of `grid` (cells of side R).
-fn weighted_counts(grid: &CellGrid, pos: &Coordinates, support: f32, wanted: &[bool]) -> Vec<f32> {
+/// support R = `support` of each particle; `pos` and the result are in the cell order of
+/// `grid` (cells of side R).
+fn weighted_counts(grid: &CellGrid, pos: &Coordinates, support: f32) -> Vec<f32> {
     let inv_r2 = 1.0 / (support * support);
     let per_cell: Vec<Vec<f32>> = (0..grid.cells.len())
         .into_par_iter()
         .map(|c| {
-            if !wanted[c] {
-                return vec![0.0; grid.points_of(c).len()];
-            }
             let runs = grid.point_runs(&grid.neighbourhood(grid.cells[c]));
             grid.points_of(c)
                 .map(|i| {
@@ -183,73 +180,79 @@ fn cubic_spline_shape(s2: f32) -> f32 {
     a * a * a - 4.0 * (b * b * b)
 }
 
-/// The feature weight (0–1) of each of `vertices`: each particle's distance-weighted
-/// neighbour count (particles at `pts` with SPH `densities`), interpolated with the cubic
-/// spline of `support` and the particle volumes 1/ρ (splashsurf's m/ρ; the mass cancels in
-/// the corrected sum), over `normalization`, through the quintic smooth step. Only the
-/// particles near some vertex get a count.
-pub fn feature_weights(
-    vertices: &[Vector3<f32>],
-    pts: &[Vector3<f32>],
-    densities: &[f32],
+/// The particles' distance-weighted neighbour counts, on their cell grid: the half of the
+/// feature weights that needs no mesh (so it can run while the mesh is cleaned up).
+pub struct NeighbourCounts {
+    grid: CellGrid,
+    origin: Vector3<f32>,
     support: f32,
-    normalization: f32,
-) -> Vec<f32> {
-    if pts.is_empty() {
-        return vec![0.0; vertices.len()];
+    /// Positions, counts and volumes 1/ρ, in cell order.
+    pos: Coordinates,
+    counts: Vec<f32>,
+    volumes: Vec<f32>,
+}
+
+impl NeighbourCounts {
+    /// The counts of the particles at `pts` (SPH `densities`) within `support`.
+    pub fn new(pts: &[Vector3<f32>], densities: &[f32], support: f32) -> Self {
+        let low = pts.iter().copied().reduce(|m, p| m.inf(&p));
+        let origin = low.unwrap_or_default().add_scalar(-support);
+        let grid = CellGrid::new(pts, origin, support);
+        let pos = Coordinates::new(&grid.gather(pts));
+        let counts = weighted_counts(&grid, &pos, support);
+        let volumes = grid
+            .gather(densities)
+            .iter()
+            .map(|&rho| 1.0 / rho)
+            .collect();
+        NeighbourCounts {
+            grid,
+            origin,
+            support,
+            pos,
+            counts,
+            volumes,
+        }
     }
-    let origin = pts
-        .iter()
-        .fold(pts[0], |m, p| m.inf(p))
-        .add_scalar(-support);
-    let grid = CellGrid::new(pts, origin, support);
-    let asked = CellGrid::new(vertices, origin, support);
-    let near: Vec<Vec<Range<usize>>> = asked
-        .cells
-        .par_iter()
-        .map(|&c| grid.neighbourhood(c))
-        .collect();
-    let mut wanted = vec![false; grid.cells.len()];
-    for r in near.iter().flatten() {
-        wanted[r.clone()].fill(true);
-    }
-    let pos = Coordinates::new(&grid.gather(pts));
-    let counts = weighted_counts(&grid, &pos, support, &wanted);
-    let volumes: Vec<f32> = grid
-        .gather(densities)
-        .iter()
-        .map(|&rho| 1.0 / rho)
-        .collect();
-    let inv_r2 = 1.0 / (support * support);
-    let per_cell: Vec<Vec<(usize, f32)>> = (0..asked.cells.len())
-        .into_par_iter()
-        .map(|c| {
-            let runs = grid.point_runs(&near[c]);
-            asked.order[asked.points_of(c)]
-                .iter()
-                .map(|&v| {
-                    let [sum, norm] = runs.iter().fold([0.0, 0.0], |[s, n], r| {
-                        let (vol, cnt) = (&volumes[r.clone()], &counts[r.clone()]);
-                        let [a, b] = pos.lane_sums(r.clone(), &vertices[v], |k, d2| {
-                            let vw = vol[k] * cubic_spline_shape((d2 * inv_r2).min(1.0));
-                            [cnt[k] * vw, vw]
+
+    /// The feature weight (0–1) of each of `vertices`: the counts interpolated with the cubic
+    /// spline of the support and the particle volumes 1/ρ (splashsurf's m/ρ; the mass cancels
+    /// in the corrected sum), over `normalization`, through the quintic smooth step.
+    pub fn feature_weights(&self, vertices: &[Vector3<f32>], normalization: f32) -> Vec<f32> {
+        let (grid, pos) = (&self.grid, &self.pos);
+        let asked = CellGrid::new(vertices, self.origin, self.support);
+        let inv_r2 = 1.0 / (self.support * self.support);
+        let per_cell: Vec<Vec<(usize, f32)>> = (0..asked.cells.len())
+            .into_par_iter()
+            .map(|c| {
+                let runs = grid.point_runs(&grid.neighbourhood(asked.cells[c]));
+                asked.order[asked.points_of(c)]
+                    .iter()
+                    .map(|&v| {
+                        let [sum, norm] = runs.iter().fold([0.0, 0.0], |[s, n], r| {
+                            let vol = &self.volumes[r.clone()];
+                            let cnt = &self.counts[r.clone()];
+                            let [a, b] = pos.lane_sums(r.clone(), &vertices[v], |k, d2| {
+                                let vw = vol[k] * cubic_spline_shape((d2 * inv_r2).min(1.0));
+                                [cnt[k] * vw, vw]
+                            });
+                            [s + a, n + b]
                         });
-                        [s + a, n + b]
-                    });
-                    // No particle in reach: splashsurf's 0 · ∞ is NaN, which the clamp
-                    // below makes 0.
-                    let c = if norm > 0.0 { sum / norm } else { 0.0 };
-                    let x = (c.max(0.0) / normalization).min(1.0);
-                    (v, x * x * x * (x * (6.0 * x - 15.0) + 10.0))
-                })
-                .collect()
-        })
-        .collect();
-    let mut out = vec![0.0; vertices.len()];
-    for (v, w) in per_cell.into_iter().flatten() {
-        out[v] = w;
+                        // No particle in reach: splashsurf's 0 · ∞ is NaN, which the clamp
+                        // below makes 0.
+                        let c = if norm > 0.0 { sum / norm } else { 0.0 };
+                        let x = (c.max(0.0) / normalization).min(1.0);
+                        (v, x * x * x * (x * (6.0 * x - 15.0) + 10.0))
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut out = vec![0.0; vertices.len()];
+        for (v, w) in per_cell.into_iter().flatten() {
+            out[v] = w;
+        }
+        out
     }
-    out
 }
 
 #[cfg(test)]
@@ -299,19 +302,11 @@ mod tests {
                     .sum()
             })
             .collect();
-        let origin = pts
-            .iter()
-            .fold(pts[0], |m, p| m.inf(p))
-            .add_scalar(-support);
-        let grid = CellGrid::new(&pts, origin, support);
-        let all = vec![true; grid.cells.len()];
-        let pos = Coordinates::new(&grid.gather(&pts));
-        let counts = weighted_counts(&grid, &pos, support, &all);
-        let mut counts_by_index = vec![0.0; pts.len()];
-        for (k, &i) in grid.order.iter().enumerate() {
-            counts_by_index[i] = counts[k];
+        let nc = NeighbourCounts::new(&pts, &vec![1000.0; pts.len()], support);
+        let mut counts = vec![0.0; pts.len()];
+        for (k, &i) in nc.grid.order.iter().enumerate() {
+            counts[i] = nc.counts[k];
         }
-        let counts = counts_by_index;
         for (a, b) in counts.iter().zip(&reference) {
             assert!((a - b).abs() <= 1e-5 * b.max(1.0), "{a} against {b}");
         }
@@ -335,7 +330,7 @@ mod tests {
             .into_iter()
             .map(smooth_step)
             .collect();
-        let w = feature_weights(&vertices, &pts, &densities, support, 13.0);
+        let w = NeighbourCounts::new(&pts, &densities, support).feature_weights(&vertices, 13.0);
         for (a, b) in w.iter().zip(&expected) {
             assert!((a - b).abs() <= 1e-5, "{a} against {b}");
         }
