@@ -335,7 +335,7 @@ mod tests {
             assert!((a - b).abs() <= 1e-5, "{a} against {b}");
         }
         // The queries reach from the block's core (weight 1) to empty space (weight 0).
-        assert!(w.iter().any(|&x| x == 1.0) && w.iter().any(|&x| x == 0.0));
+        assert!(w.contains(&1.0) && w.contains(&0.0));
         assert!(w.iter().any(|&x| x > 0.05 && x < 0.95));
     }
 }

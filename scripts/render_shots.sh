@@ -1,0 +1,67 @@
+#!/bin/bash
+# The full-size "after" renders of docs/renders.md (and the terrain's "before"): export the
+# frame's POV-Ray include with the scene's current [output] settings and templates, render it at
+# 1280 x 720 on 2 threads (nice 10), scale it to 720 px wide into docs/img, and collect povray's
+# resolution and Trace Time of every shot into docs/render_times_full.txt:
+#   scripts/render_shots.sh [NAME ...]   # wetbed, terrain_full, terrain_full_before; times
+# "times" only re-reads the povray logs. Runs: out/wetbed01 (docs/renders.md), and
+# out/terrain_full / out/terrain_full_before, each holding run.json and ply/frame_00050.ply of
+# the full-size terrain run ($TERRAIN_FULL, copied so the shared run directory is not written).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BIN=${PCSPH:-target/release/pcsph}
+[ -x "$BIN" ] || cargo build --release --quiet
+mkdir -p out/sc
+
+# Copies of the run's run.json and frame 50, so exports do not write into $TERRAIN_FULL.
+copy_terrain() {
+  mkdir -p "out/$1/ply"
+  [ -f "out/$1/run.json" ] || cp "$TERRAIN_FULL/run.json" "out/$1/"
+  [ -f "out/$1/ply/frame_00050.ply" ] || cp "$TERRAIN_FULL/ply/frame_00050.ply" "out/$1/ply/"
+}
+
+# The terrain scene with absolute DEM paths and, for "before", all post-processing off: the
+# marching-cubes mesh of splashsurf alone (radius 0.8, cube 0.75 as the scene).
+before_scene() {
+  sed "s|\"\\.\\./terrains/|\"$PWD/terrains/|; /^\[output\]/a mesh_cleanup = false\nmesh_smoothing_iters = 0\nmesh_normal_smoothing_iters = 0\nmesh_droplets = 0\nmesh_volume = \"free\"" \
+    scenes/terrain.toml > out/sc/terrain_before.toml
+  echo out/sc/terrain_before.toml
+}
+
+# shot RUN FRAME SCENE IMAGE: export, render, scale.
+shot() {
+  local run=$1 frame=$2 scene=$3 image=$4 k
+  k=$(printf '%05d' "$frame")
+  "$BIN" export "out/$run" --formats pov --first "$frame" --last "$frame" --scene "$scene" --threads 2
+  (cd out && nice -n 10 bash "$run/pov/render.sh" "$run" --first "$frame" --last "$frame" \
+    --width 1280 --height 720 --no-video --threads 2 --log "render/povray_$image.log")
+  python3 -c 'import sys; from PIL import Image
+im = Image.open(sys.argv[1]); w = 720
+im.resize((w, round(im.height * w / im.width)), Image.LANCZOS).save(sys.argv[2], optimize=True)' \
+    "out/$run/render/frame_$k.png" "docs/img/$image.png"
+}
+
+times() {
+  for case in "wetbed01 wetbed01_after_t0.34" "terrain_full terrain_full_after_t2.0" \
+    "terrain_full_before terrain_full_before_t2.0"; do
+    set -- $case
+    local log="out/$1/render/povray_$2.log"
+    [ -f "$log" ] || continue
+    echo "== docs/img/$2.png: out/$1, $(grep -m1 -o 'Image Resolution [0-9]* x [0-9]*' "$log")"
+    grep -A1 "Trace Time:" "$log" | tr '\r' '\n' | grep -v '^--$'
+  done | tee docs/render_times_full.txt
+}
+
+for name in "${@:-wetbed terrain_full terrain_full_before times}"; do
+  for n in $name; do
+    case $n in
+      wetbed) shot wetbed01 17 scenes/wetbed.toml wetbed01_after_t0.34 ;;
+      terrain_full) copy_terrain terrain_full
+        shot terrain_full 50 scenes/terrain.toml terrain_full_after_t2.0 ;;
+      terrain_full_before) copy_terrain terrain_full_before
+        shot terrain_full_before 50 "$(before_scene)" terrain_full_before_t2.0 ;;
+      times) times ;;
+      *) echo "render_shots.sh: unknown shot $n" >&2; exit 1 ;;
+    esac
+  done
+done
