@@ -2,7 +2,8 @@
 //! dam-break-like frame: reconstruction (splashsurf_lib + vertex normals), each post-processing
 //! step added in turn (droplet search, marching-cubes cleanup, feature-weighted smoothing,
 //! the volume correction, normal smoothing: the `[output]` defaults; then Taubin smoothing
-//! in place of Laplacian), and writing the `mesh2` include, timed
+//! in place of Laplacian), the feature weights alone by splashsurf's route and by
+//! the cell grid, and writing the `mesh2` include, timed
 //! separately. `PCSPH_BENCH_N` sets the particle count (300 000),
 //! `PCSPH_BENCH_REPS` the repetitions (5), `PCSPH_BENCH_MESH_CUBE` the marching-cubes cell as
 //! a factor of the particle radius (the default of `[output] mesh_cube`). Prints min and median.
@@ -14,6 +15,7 @@ use pcsph::export::frame::FrameView;
 use pcsph::export::pov::{self, PovFluidParams};
 use pcsph::export::spec::{OutputSpec, PovFluid};
 use pcsph::export::surface::{self, MeshSmoothing, MeshVolume, PostProcess, SurfaceParams};
+use pcsph::export::surface_weights::NeighbourCounts;
 
 /// A uniform number in [0, 1) from `i` (splitmix64).
 fn unit(i: u64) -> f32 {
@@ -98,6 +100,79 @@ fn report(name: &str, (wall, cpu): Times) {
         print!("  (cpu min {:9.3} ms)", stats(cpu).0 * 1e3);
     }
     println!();
+}
+
+/// The feature weights alone, on the raw mesh's vertices: splashsurf's route (counts over the
+/// reconstruction's global neighbour lists, its R-tree SPH interpolator; the lists' merge in
+/// the reconstruction not counted) against the cell grid of `surface_weights`.
+fn feature_weight_rows(
+    positions: &[Vec3A],
+    p: &SurfaceParams,
+    time: &dyn Fn(&mut dyn FnMut()) -> Times,
+) {
+    use rayon::prelude::*;
+    use splashsurf_lib::nalgebra::Vector3;
+    let pts: Vec<Vector3<f32>> = positions
+        .iter()
+        .map(|v| Vector3::new(v.x, v.y, v.z))
+        .collect();
+    let sp = splashsurf_lib::Parameters {
+        iso_surface_threshold: p.iso,
+        global_neighborhood_list: true,
+        ..splashsurf_lib::Parameters::new(p.radius, p.support, p.cube)
+    };
+    let rec = splashsurf_lib::reconstruct_surface::<i64, f32>(&pts, &sp).expect("surface");
+    let (Some(densities), Some(lists)) = (&rec.particle_densities, &rec.particle_neighbors) else {
+        return;
+    };
+    let vertices = &rec.mesh.vertices;
+    let norm = p.post.weights_normalization;
+    let smooth_step = |c: f32| {
+        let x = (c.max(0.0) / norm).min(1.0);
+        x * x * x * (x * (6.0 * x - 15.0) + 10.0)
+    };
+    let mut splashsurf_route = Vec::new();
+    report(
+        "weights: neighbour lists + R-tree",
+        time(&mut || {
+            let r2 = p.support * p.support;
+            let counts: Vec<f32> = lists
+                .par_iter()
+                .enumerate()
+                .map(|(i, js)| {
+                    js.iter()
+                        .map(|&j| 1.0 - ((pts[i] - pts[j]).norm_squared() / r2).clamp(0.0, 1.0))
+                        .sum()
+                })
+                .collect();
+            let mass = 4.0 / 3.0 * std::f32::consts::PI * p.radius.powi(3) * 1000.0;
+            let interp = splashsurf_lib::sph_interpolation::SphInterpolator::new(
+                &pts, densities, mass, p.support,
+            );
+            splashsurf_route = interp
+                .interpolate_scalar_quantity(&counts, vertices, true)
+                .into_iter()
+                .map(smooth_step)
+                .collect();
+        }),
+    );
+    let mut grid_route = Vec::new();
+    report(
+        "weights: cell grid",
+        time(&mut || {
+            grid_route =
+                NeighbourCounts::new(&pts, densities, p.support).feature_weights(vertices, norm);
+        }),
+    );
+    let diff = splashsurf_route
+        .iter()
+        .zip(&grid_route)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0f32, f32::max);
+    println!(
+        "  ({} vertices, largest difference of the weights {diff:.1e})",
+        vertices.len()
+    );
 }
 
 fn main() {
@@ -226,6 +301,7 @@ fn main() {
             }),
         );
     }
+    feature_weight_rows(&positions, &params.surface, &time);
     report(
         "mesh2 text + write",
         time(&mut || {
