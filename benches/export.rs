@@ -15,7 +15,7 @@ use pcsph::export::frame::FrameView;
 use pcsph::export::pov::{self, PovFluidParams};
 use pcsph::export::spec::{OutputSpec, PovFluid};
 use pcsph::export::surface::{self, MeshSmoothing, MeshVolume, PostProcess, SurfaceParams};
-use pcsph::export::surface_weights::NeighbourCounts;
+use pcsph::export::surface_weights::{self, NeighbourCounts};
 
 /// A uniform number in [0, 1) from `i` (splitmix64).
 fn unit(i: u64) -> f32 {
@@ -110,7 +110,6 @@ fn feature_weight_rows(
     p: &SurfaceParams,
     time: &dyn Fn(&mut dyn FnMut()) -> Times,
 ) {
-    use rayon::prelude::*;
     use splashsurf_lib::nalgebra::Vector3;
     let pts: Vec<Vector3<f32>> = positions
         .iter()
@@ -127,33 +126,19 @@ fn feature_weight_rows(
     };
     let vertices = &rec.mesh.vertices;
     let norm = p.post.weights_normalization;
-    let smooth_step = |c: f32| {
-        let x = (c.max(0.0) / norm).min(1.0);
-        x * x * x * (x * (6.0 * x - 15.0) + 10.0)
-    };
     let mut splashsurf_route = Vec::new();
     report(
         "weights: neighbour lists + R-tree",
         time(&mut || {
-            let r2 = p.support * p.support;
-            let counts: Vec<f32> = lists
-                .par_iter()
-                .enumerate()
-                .map(|(i, js)| {
-                    js.iter()
-                        .map(|&j| 1.0 - ((pts[i] - pts[j]).norm_squared() / r2).clamp(0.0, 1.0))
-                        .sum()
-                })
-                .collect();
-            let mass = 4.0 / 3.0 * std::f32::consts::PI * p.radius.powi(3) * 1000.0;
-            let interp = splashsurf_lib::sph_interpolation::SphInterpolator::new(
-                &pts, densities, mass, p.support,
-            );
-            splashsurf_route = interp
-                .interpolate_scalar_quantity(&counts, vertices, true)
-                .into_iter()
-                .map(smooth_step)
-                .collect();
+            splashsurf_route = surface_weights::feature_weights_by_splashsurf(
+                vertices,
+                &pts,
+                densities,
+                lists,
+                (p.radius, p.support),
+                norm,
+            )
+            .1;
         }),
     );
     let mut grid_route = Vec::new();

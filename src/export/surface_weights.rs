@@ -241,8 +241,7 @@ impl NeighbourCounts {
                         // No particle in reach: splashsurf's 0 · ∞ is NaN, which the clamp
                         // below makes 0.
                         let c = if norm > 0.0 { sum / norm } else { 0.0 };
-                        let x = (c.max(0.0) / normalization).min(1.0);
-                        (v, x * x * x * (x * (6.0 * x - 15.0) + 10.0))
+                        (v, smooth_step(c, normalization))
                     })
                     .collect()
             })
@@ -253,6 +252,45 @@ impl NeighbourCounts {
         }
         out
     }
+}
+
+/// An interpolated count `c` over `normalization`, clamped to 0–1, through the quintic smooth
+/// step 6x⁵ − 15x⁴ + 10x³.
+fn smooth_step(c: f32, normalization: f32) -> f32 {
+    let x = (c.max(0.0) / normalization).min(1.0);
+    x * x * x * (x * (6.0 * x - 15.0) + 10.0)
+}
+
+/// The same weights by splashsurf's own route, for comparison: the counts over `lists` (the
+/// reconstruction's global neighbour lists of the particles at `pts`), then its R-tree SPH
+/// interpolator with the mass of a particle of `radius`. Returns (counts, weights).
+pub fn feature_weights_by_splashsurf(
+    vertices: &[Vector3<f32>],
+    pts: &[Vector3<f32>],
+    densities: &[f32],
+    lists: &[Vec<usize>],
+    (radius, support): (f32, f32),
+    normalization: f32,
+) -> (Vec<f32>, Vec<f32>) {
+    let r2 = support * support;
+    let counts: Vec<f32> = lists
+        .par_iter()
+        .enumerate()
+        .map(|(i, js)| {
+            js.iter()
+                .map(|&j| 1.0 - ((pts[i] - pts[j]).norm_squared() / r2).clamp(0.0, 1.0))
+                .sum()
+        })
+        .collect();
+    let mass = 4.0 / 3.0 * std::f32::consts::PI * radius.powi(3) * 1000.0;
+    let interp =
+        splashsurf_lib::sph_interpolation::SphInterpolator::new(pts, densities, mass, support);
+    let weights = interp
+        .interpolate_scalar_quantity(&counts, vertices, true)
+        .into_par_iter()
+        .map(|c| smooth_step(c, normalization))
+        .collect();
+    (counts, weights)
 }
 
 #[cfg(test)]
@@ -292,16 +330,17 @@ mod tests {
         splashsurf_lib::neighborhood_search::neighborhood_search_spatial_hashing_parallel::<i64, f32>(
             &domain, &pts, support, &mut nl,
         );
-        let r2 = support * support;
-        let reference: Vec<f32> = nl
-            .iter()
-            .enumerate()
-            .map(|(i, js)| {
-                js.iter()
-                    .map(|&j| 1.0 - ((pts[i] - pts[j]).norm_squared() / r2).clamp(0.0, 1.0))
-                    .sum()
-            })
+        let densities: Vec<f32> = (0..pts.len())
+            .map(|i| 900.0 + (i % 7) as f32 * 30.0)
             .collect();
+        let (reference, expected) = feature_weights_by_splashsurf(
+            &vertices,
+            &pts,
+            &densities,
+            &nl,
+            (radius, support),
+            13.0,
+        );
         let nc = NeighbourCounts::new(&pts, &vec![1000.0; pts.len()], support);
         let mut counts = vec![0.0; pts.len()];
         for (k, &i) in nc.grid.order.iter().enumerate() {
@@ -314,22 +353,6 @@ mod tests {
         assert!(counts.iter().cloned().fold(0.0, f32::max) > 15.0);
         assert_eq!(counts[counts.len() - 2..], [0.0, 0.0]);
 
-        let mass = 4.0 / 3.0 * std::f32::consts::PI * radius.powi(3) * 1000.0;
-        let densities: Vec<f32> = (0..pts.len())
-            .map(|i| 900.0 + (i % 7) as f32 * 30.0)
-            .collect();
-        let interp = splashsurf_lib::sph_interpolation::SphInterpolator::new(
-            &pts, &densities, mass, support,
-        );
-        let smooth_step = |c: f32| {
-            let x = (c.max(0.0) / 13.0).min(1.0);
-            x * x * x * (x * (6.0 * x - 15.0) + 10.0)
-        };
-        let expected: Vec<f32> = interp
-            .interpolate_scalar_quantity(&reference, &vertices, true)
-            .into_iter()
-            .map(smooth_step)
-            .collect();
         let w = NeighbourCounts::new(&pts, &densities, support).feature_weights(&vertices, 13.0);
         for (a, b) in w.iter().zip(&expected) {
             assert!((a - b).abs() <= 1e-5, "{a} against {b}");
