@@ -62,7 +62,7 @@ pub const CORE_STIFFNESS: f32 = 2.0;
 pub const CORE_REACH: f32 = 0.75;
 
 /// The repulsive core `w(r) = (1 − r/r_c)³` (r < r_c) and −dw/dr.
-fn core(r: f32, rc: f32) -> (f32, f32) {
+pub(crate) fn core(r: f32, rc: f32) -> (f32, f32) {
     if r >= rc {
         return (0.0, 0.0);
     }
@@ -90,42 +90,62 @@ impl EnergyScratch {
 }
 
 /// φ(s) = √(s² + ε²) − ε and the normal's scale 1/√(s² + ε²), for s² = `s2`.
-fn rounded_norm(s2: f32, eps: f32) -> (f32, f32) {
+pub(crate) fn rounded_norm(s2: f32, eps: f32) -> (f32, f32) {
     let root = (s2 + eps * eps).sqrt();
     // s²/(root + ε) = root − ε without the cancellation at small s.
     (s2 / (root + eps), 1.0 / root)
 }
 
-/// I = Σ_layers φ(|g_l|) dx across a flat free surface of the lattice (dimensionless, ≈ ½):
-/// the sum over the lattice's layers parallel to a face, each layer's particles carrying the
-/// area dx^(d−1) and the volume dx^d.
-pub fn flat_face_integral(kernel: &CubicSpline, dx: f32) -> f64 {
-    let dim = kernel.dim();
+/// The kernel sums of a flat lattice face, layer by layer: for the layer at depth l spacings
+/// (l = 0 the outer one, the half space at depth ≥ 0 along y), `(Σ_j w_j W_lj, Σ_j w_j ∇_l W_lj·ŷ)`
+/// over the half space's particles with the weight `w_j = weight(depth of j)` (the layer's own
+/// particle included in the first sum with its own weight, not in the second: ∇W(0) = 0).
+pub(crate) fn face_sums(
+    kernel: &CubicSpline,
+    dx: f32,
+    layers: usize,
+    weight: impl Fn(usize) -> f64,
+) -> Vec<(f64, f64)> {
     let reach = (kernel.support() / dx).ceil() as i32;
-    let zr = if dim == 3 { reach } else { 0 };
-    let v0 = (dx as f64).powi(dim as i32);
-    let eps = EPSILON_H / kernel.h();
-    let mut total = 0.0f64;
-    // Layer l lies l spacings inside; the half space is the layers at depth ≥ 0, along y.
-    for l in 0..=reach {
-        let (mut g, mut d) = (0.0f64, kernel.w(0.0) as f64);
-        for z in -zr..=zr {
-            for y in -reach..=reach {
-                for x in -reach..=reach {
-                    if l + y < 0 || (x, y, z) == (0, 0, 0) {
-                        continue;
+    let zr = if kernel.dim() == 3 { reach } else { 0 };
+    (0..layers as i32)
+        .map(|l| {
+            let (mut d, mut g) = (weight(l as usize) * kernel.w(0.0) as f64, 0.0f64);
+            for z in -zr..=zr {
+                for y in -reach..=reach {
+                    for x in -reach..=reach {
+                        if l + y < 0 || (x, y, z) == (0, 0, 0) {
+                            continue;
+                        }
+                        let r = Vec3A::new(x as f32, y as f32, z as f32) * dx;
+                        let w = weight((l + y) as usize);
+                        d += w * kernel.w(r.length()) as f64;
+                        // ∇_l W(x_l − x_j) with x_l at the origin: the y component (the rest
+                        // cancel).
+                        g += w * (kernel.grad_factor(r.length()) * -r.y) as f64;
                     }
-                    let r = Vec3A::new(x as f32, y as f32, z as f32) * dx;
-                    d += kernel.w(r.length()) as f64;
-                    // ∇_i W(x_i − x_j) with x_i at the origin: the y component (the rest cancel).
-                    g += (kernel.grad_factor(r.length()) * -r.y) as f64;
                 }
             }
-        }
-        let g = (v0 * g) as f32;
-        total += rounded_norm(g * g, eps).0 as f64 / (v0 * d) * dx as f64;
-    }
-    total
+            (d, g)
+        })
+        .collect()
+}
+
+/// I = Σ_layers φ(|g_l|) dx / d_l across a flat free surface of the lattice (dimensionless, ≈ ½):
+/// the layers parallel to a face, each layer's particles carrying the area dx^(d−1) and the
+/// volume dx^d.
+pub fn flat_face_integral(kernel: &CubicSpline, dx: f32) -> f64 {
+    let reach = (kernel.support() / dx).ceil() as usize;
+    let v0 = (dx as f64).powi(kernel.dim() as i32);
+    let eps = EPSILON_H / kernel.h();
+    // Deeper than `reach` a layer's neighbourhood is full and g = 0.
+    face_sums(kernel, dx, reach + 1, |_| 1.0)
+        .into_iter()
+        .map(|(d, g)| {
+            let g = (v0 * g) as f32;
+            rounded_norm(g * g, eps).0 as f64 / (v0 * d) * dx as f64
+        })
+        .sum()
 }
 
 /// The energy model for one run: k, ε and the kernel.

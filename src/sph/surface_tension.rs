@@ -44,6 +44,10 @@ use serde::{Deserialize, Serialize};
 
 use super::pair_potential::PairPotential;
 use super::surface_energy::{EnergyScratch, SurfaceEnergy};
+use super::surface_energy_normalised::{
+    NormalisedScratch, NormalisedSurfaceEnergy, CORE_STIFFNESS as NORMALISED_CORE,
+    NORMALISATION_EXPONENT,
+};
 use super::terms::PairCtx;
 use crate::kernel::CubicSpline;
 
@@ -66,6 +70,10 @@ pub enum Model {
     /// energy; but its discrete energy is lowered by stretching the surface layers apart, and
     /// the drop's interior ends in tension (docs/surface_tension.md).
     SurfaceEnergy,
+    /// The gradient of the same area energy with the colour normalised by the local number
+    /// density ([`NormalisedSurfaceEnergy`]), so that a uniform compression or expansion of
+    /// the drop does not change it (docs/surface_tension.md).
+    SurfaceEnergyNormalised,
 }
 
 impl Model {
@@ -75,6 +83,7 @@ impl Model {
             Model::ColourField => "colour_field",
             Model::PairPotential => "pair_potential",
             Model::SurfaceEnergy => "surface_energy",
+            Model::SurfaceEnergyNormalised => "surface_energy_normalised",
         }
     }
 
@@ -84,6 +93,7 @@ impl Model {
             Model::ColourField,
             Model::PairPotential,
             Model::SurfaceEnergy,
+            Model::SurfaceEnergyNormalised,
         ]
         .into_iter()
         .find(|m| m.name() == name)
@@ -109,7 +119,21 @@ pub fn add_model_acceleration(
         Model::SurfaceEnergy => {
             surface_energy(sigma, ctx, kernel).add_acceleration(ctx, &mut s.energy, acc)
         }
+        Model::SurfaceEnergyNormalised => surface_energy_normalised(sigma, ctx, kernel)
+            .add_acceleration(ctx, &mut s.normalised, acc),
     }
+}
+
+/// The [`NormalisedSurfaceEnergy`] of a run with surface tension `sigma` on `kernel`.
+pub fn surface_energy_normalised(
+    sigma: f32,
+    ctx: &PairCtx,
+    kernel: &CubicSpline,
+) -> NormalisedSurfaceEnergy {
+    let p = ctx.params;
+    let v0 = p.mass / p.rest_density;
+    let alpha = NORMALISATION_EXPONENT;
+    NormalisedSurfaceEnergy::new(sigma, *kernel, (p.spacing, v0), alpha, NORMALISED_CORE)
 }
 
 /// The [`SurfaceEnergy`] of a run with surface tension `sigma` on `kernel`.
@@ -140,6 +164,8 @@ pub struct SurfaceScratch {
     pub accel: Vec<Vec3A>,
     /// The sums of [`Model::SurfaceEnergy`].
     pub energy: EnergyScratch,
+    /// The sums of [`Model::SurfaceEnergyNormalised`].
+    pub normalised: NormalisedScratch,
 }
 
 impl SurfaceScratch {
@@ -151,6 +177,7 @@ impl SurfaceScratch {
             + vec_bytes(&self.force)
             + vec_bytes(&self.accel)
             + self.energy.bytes()
+            + self.normalised.bytes()
     }
 }
 
@@ -543,5 +570,28 @@ pub(crate) mod tests {
             pair > 11.0 && pair < 12.2,
             "pair potential: {pair}× Laplace"
         );
+    }
+
+    /// The normalised area energy on the static lattice balls: the jump it holds over Laplace's
+    /// (2σ/R in 3D, σ/R in 2D). Measured: 3D R = 6, 8, 10 dx 0.446, 0.955, 0.992×; 2D R = 8,
+    /// 12, 20 dx 0.881, 0.942, 0.944×. R = 6 dx, with 3 spacings of bulk inside the surface
+    /// layer, is below the scale the model resolves.
+    #[test]
+    fn the_normalised_energy_on_a_ball_measured() {
+        for (dim, radius, measured) in [
+            (3, 6.0, 0.446),
+            (3, 8.0, 0.955),
+            (3, 10.0, 0.992),
+            (2, 8.0, 0.881),
+            (2, 12.0, 0.942),
+            (2, 20.0, 0.944),
+        ] {
+            let ball = LatticeBall::new(dim, radius);
+            let held = ball.model_jump(Model::SurfaceEnergyNormalised, 0.0728) / ball.laplace(0.0728);
+            assert!(
+                (held - measured).abs() < 0.005,
+                "{dim}D R = {radius} dx: {held:.4}× Laplace"
+            );
+        }
     }
 }

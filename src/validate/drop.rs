@@ -26,7 +26,8 @@ use crate::pipeline::build_solver;
 use crate::scene;
 use crate::sph::solver::{det_sum, Solver};
 use crate::sph::surface_tension::{
-    colour_field, pair_potential, surface_energy, Model, SurfaceScratch, NORMAL_THRESHOLD,
+    colour_field, pair_potential, surface_energy, surface_energy_normalised, Model,
+    SurfaceScratch, NORMAL_THRESHOLD,
 };
 
 /// The shipped scene (embedded so the command works from any directory).
@@ -309,6 +310,12 @@ fn surface_energy_now(s: &Solver, model: Model, colour_area: (f64, f64)) -> f64 
     match model {
         Model::SurfaceEnergy => {
             let e = surface_energy(sigma, &ctx, &s.kernel);
+            let mut sc = Default::default();
+            e.gather(&ctx, &mut sc);
+            e.energy(&sc)
+        }
+        Model::SurfaceEnergyNormalised => {
+            let e = surface_energy_normalised(sigma, &ctx, &s.kernel);
             let mut sc = Default::default();
             e.gather(&ctx, &mut sc);
             e.energy(&sc)
