@@ -1,7 +1,7 @@
 //! `cargo bench --bench surface_tension`: the surface-tension force of each model, side by side
 //! in one run, on the shipped cube drop (scenes/drop.toml, 15,625 particles at its 0.2 mm;
 //! `PCSPH_BENCH_DX` overrides the spacing, `PCSPH_BENCH_REPS` the repetitions) after one step.
-//! Prints min and median per model and the median's ratio to the paper's colour field.
+//! Prints min and median per model and their ratios to the paper's colour field's.
 
 use std::path::Path;
 use std::time::Instant;
@@ -29,7 +29,7 @@ fn main() {
     );
     let ctx = solver.ctx();
     let sigma = solver.surface_tension;
-    let mut base = f64::NAN;
+    let mut base = (f64::NAN, f64::NAN);
     for model in [
         Model::ColourField,
         Model::SurfaceEnergy,
@@ -56,14 +56,15 @@ fn main() {
         t.sort_by(f64::total_cmp);
         let (min, med) = (t[0], t[t.len() / 2]);
         if model == Model::ColourField {
-            base = med;
+            base = (min, med);
         }
         println!(
-            "{:<28} min {:9.3} ms  median {:9.3} ms  {:5.2}x colour_field",
+            "{:<28} min {:9.3} ms  median {:9.3} ms  ({:5.2}x, {:5.2}x colour_field's)",
             model.name(),
             min * 1e3,
             med * 1e3,
-            med / base
+            min / base.0,
+            med / base.1
         );
     }
 }

@@ -3,8 +3,9 @@
 //! energy measures the interface's area alone.
 //!
 //! `sph::surface_energy` sums `∫ |∇c| dV` with the colour `c = V0 Σ W`: at a fixed h its jump
-//! is the bulk number density × V0, so expanding the whole drop lowers the energy (E ∝ λ⁻¹
-//! under a dilation λ instead of λ²), a negative pressure of the order of 3σ/R. Here, with
+//! is the bulk number density × V0, so expanding the whole drop lowers the energy (on the
+//! lattice ball d ln E / d ln λ = −1.69 under a dilation λ, instead of the area's 2), a
+//! negative pressure of the order of 3σ/R. Here, with
 //! (j over neighbours, i itself included in d_i) the number density `d_i = V0 Σ_j W_ij`
 //! (dimensionless with V0 = m/ρ0: ≈ 1 in the bulk of the lattice), the Shepard colour
 //! `c(x) = V0 Σ_j W(x − x_j)/d_j` and its gradient `g_i = V0 Σ_j ∇_i W_ij / d_j` (1/m, into the
@@ -35,24 +36,32 @@
 //! odd), so the forces sum to zero; E does not change under a rotation, so the torques do not
 //! either. Four gathers over the neighbour lists (d; g, n, a; b; F), each a function of the
 //! positions alone, so the result does not depend on the thread count.
+//!
+//! The code carries a general exponent α ([`NORMALISATION_EXPONENT`]),
+//! `g_i = V0 Σ_j ∇_i W_ij d_i^(−α) d_j^(α−1)` (α = 0 above; still invariant under a uniform
+//! compression). With `m_i = d_i^(−α) n_i` and `p_j = d_j^(α−1)`, the direct term becomes
+//! `a_i = −k φ_i/d_i² − α n_i·g_i/d_i`, `b_j = a_j + (α − 1) V0 (p_j/d_j) Σ_i m_i·∇_i W_ij`, and
+//! `F_p = −V0 Σ_j [H_pj (m_p p_j − m_j p_p) + (b_p + b_j) ∇_p W_pj]`.
+//!
+//! What it does not do (docs/surface_tension.md): the sum sees only the fluid's side of the
+//! colour's transition, and how much of it depends on the outer layers' arrangement: a flat
+//! face's energy falls when its outer layer moves out, and the drop's surface layers rearrange
+//! to below σ per area, so the inside pressure stays short of Laplace's.
 
 use glam::Vec3A;
 use rayon::prelude::*;
 
 use super::solver::det_sum;
-use super::surface_energy::{core, face_sums, rounded_norm, EPSILON_H};
+use super::surface_energy::{core, face_sums, rounded_norm, CORE_REACH, EPSILON_H};
 use super::terms::PairCtx;
 use crate::kernel::CubicSpline;
 
-/// The core's stiffness k_core h / k (as `sph::surface_energy::CORE_STIFFNESS`; 0 turns the
-/// core off).
-pub const CORE_STIFFNESS: f32 = 2.0;
-/// The core's reach r_c / dx.
-pub const CORE_REACH: f32 = 0.75;
-
-/// α of the normalisation `g_i = V0 Σ_j ∇_i W_ij d_i^(−α) d_j^(α−1)`: ½, symmetric in i and j
-/// (docs/surface_tension.md: with α = 0, `c = V0 Σ W/d_j`, a flat face's energy falls by 20 %
-/// when its outer layer moves 0.3 dx outward, and the drop's surface layer drifts out).
+/// α of the normalisation `g_i = V0 Σ_j ∇_i W_ij d_i^(−α) d_j^(α−1)`: 0, the Shepard colour
+/// `c = V0 Σ W/d_j`. With α = ½ (symmetric in i and j) a flat face's energy hardly changes when
+/// its outer layer moves (test `a_flat_face_with_its_outer_layer_moved_out_measured`; with 0
+/// it falls by 20 % at 0.3 dx), but the drop came out worse: with this constant at ½ the 2D
+/// square's inside pressure was −65 % off σ/R (−23 % at 0) and the 0.5 mm cube's −150 %
+/// (−125 % at 0), the model's energy ending at the same 0.6–0.7 of σ × the round shape's area.
 pub const NORMALISATION_EXPONENT: f32 = 0.0;
 
 /// Per-particle results of the gathers (k factored out: E/k, m/k, b/k).
@@ -240,7 +249,7 @@ impl NormalisedSurfaceEnergy {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sph::surface_energy::{EnergyScratch, SurfaceEnergy};
+    use crate::sph::surface_energy::{EnergyScratch, SurfaceEnergy, CORE_STIFFNESS};
     use crate::sph::surface_tension::tests::LatticeBall;
 
     /// A lattice ball of R = `radius_dx` spacings, jittered by up to ±0.1 dx per axis.
@@ -362,7 +371,9 @@ mod tests {
         let layer_energy = |dim: usize, alpha: Option<f64>, delta: f64| -> f64 {
             let kernel = CubicSpline::new(1.3, dim);
             let eps = (EPSILON_H / 1.3) as f64;
-            let depth: Vec<f64> = (0..14).map(|l| l as f64 - if l == 0 { delta } else { 0.0 }).collect();
+            let depth: Vec<f64> = (0..14)
+                .map(|l| l as f64 - if l == 0 { delta } else { 0.0 })
+                .collect();
             let zr = if dim == 3 { 3 } else { 0 };
             let sum = |l: usize, f: &dyn Fn(usize, f64, f64) -> f64| {
                 let mut t = 0.0;

@@ -43,10 +43,9 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::pair_potential::PairPotential;
-use super::surface_energy::{EnergyScratch, SurfaceEnergy};
+use super::surface_energy::{EnergyScratch, SurfaceEnergy, CORE_STIFFNESS};
 use super::surface_energy_normalised::{
-    NormalisedScratch, NormalisedSurfaceEnergy, CORE_STIFFNESS as NORMALISED_CORE,
-    NORMALISATION_EXPONENT,
+    NormalisedScratch, NormalisedSurfaceEnergy, NORMALISATION_EXPONENT,
 };
 use super::terms::PairCtx;
 use crate::kernel::CubicSpline;
@@ -133,7 +132,7 @@ pub fn surface_energy_normalised(
     let p = ctx.params;
     let v0 = p.mass / p.rest_density;
     let alpha = NORMALISATION_EXPONENT;
-    NormalisedSurfaceEnergy::new(sigma, *kernel, (p.spacing, v0), alpha, NORMALISED_CORE)
+    NormalisedSurfaceEnergy::new(sigma, *kernel, (p.spacing, v0), alpha, CORE_STIFFNESS)
 }
 
 /// The [`SurfaceEnergy`] of a run with surface tension `sigma` on `kernel`.
@@ -587,7 +586,8 @@ pub(crate) mod tests {
             (2, 20.0, 0.944),
         ] {
             let ball = LatticeBall::new(dim, radius);
-            let held = ball.model_jump(Model::SurfaceEnergyNormalised, 0.0728) / ball.laplace(0.0728);
+            let held =
+                ball.model_jump(Model::SurfaceEnergyNormalised, 0.0728) / ball.laplace(0.0728);
             assert!(
                 (held - measured).abs() < 0.005,
                 "{dim}D R = {radius} dx: {held:.4}× Laplace"

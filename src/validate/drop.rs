@@ -26,8 +26,8 @@ use crate::pipeline::build_solver;
 use crate::scene;
 use crate::sph::solver::{det_sum, Solver};
 use crate::sph::surface_tension::{
-    colour_field, pair_potential, surface_energy, surface_energy_normalised, Model,
-    SurfaceScratch, NORMAL_THRESHOLD,
+    colour_field, pair_potential, surface_energy, surface_energy_normalised, Model, SurfaceScratch,
+    NORMAL_THRESHOLD,
 };
 
 /// The shipped scene (embedded so the command works from any directory).
@@ -608,6 +608,46 @@ mod tests {
             rep.laplace_rel_error > -2.3 && rep.laplace_rel_error < -1.8,
             "Laplace rel. error {}",
             rep.laplace_rel_error
+        );
+    }
+
+    /// The 2D square under the normalised surface energy to 0.15 s, about 8–12 s of one core.
+    /// Measured (commit of this test): no particle lost; energy injected 3.2e-8 J/m (0.02 % of
+    /// σΔA: the target ≤ 1 % is met); the inside pressure positive but −23.7 % off σ/R (−23.1 %
+    /// to 0.25 s in docs/results/drop_surface_energy_normalised_0.0002_2d; −24.5 % from a build
+    /// whose float rounding differed: the run-to-run noise); volume change −4.9e-5; the model's
+    /// energy from 1.443e-3 to 8.41e-4 J/m, 0.652 of the circle's σ 2πR: the surface layer
+    /// rearranges to below σ per length (docs/surface_tension.md). The last two are the
+    /// model's gap, asserted at their measured values.
+    #[test]
+    fn the_normalised_square_holds_a_positive_inside_pressure() {
+        let opts = DropOptions {
+            dim: Some(2),
+            model: Some(Model::SurfaceEnergyNormalised),
+            until: Some(0.15),
+            ..Default::default()
+        };
+        let rep = run(&opts).unwrap().report;
+        assert_eq!(rep.particles_lost, 0);
+        let injected = rep.energy_injected_j / rep.releasable_surface_energy_j;
+        assert!(injected < 0.01, "energy injected: {injected:.4} of σΔA");
+        assert!(
+            rep.laplace_rel_error > -0.30 && rep.laplace_rel_error < -0.17,
+            "Laplace rel. error {}",
+            rep.laplace_rel_error
+        );
+        assert!(
+            rep.volume_change.abs() < 5e-4,
+            "volume change {}",
+            rep.volume_change
+        );
+        let circle = 0.0728 * 2.0 * std::f64::consts::PI * (25e-6f64 / std::f64::consts::PI).sqrt();
+        let end = rep.surface_energy_end_j / circle;
+        assert!(
+            end > 0.62 && end < 0.69,
+            "surface energy {:.3e} -> {:.3e} J/m ({end:.3} of the circle's)",
+            rep.surface_energy_start_j,
+            rep.surface_energy_end_j
         );
     }
 }
