@@ -252,72 +252,28 @@ mod tests {
     use crate::sph::surface_energy::{EnergyScratch, SurfaceEnergy, CORE_STIFFNESS};
     use crate::sph::surface_tension::tests::LatticeBall;
 
-    /// A lattice ball of R = `radius_dx` spacings, jittered by up to ±0.1 dx per axis.
-    fn jittered_ball(dim: usize, radius_dx: f32) -> LatticeBall {
-        let mut ball = LatticeBall::new(dim, radius_dx);
-        let dx = ball.params.spacing;
-        for (i, p) in ball.x.iter_mut().enumerate() {
-            let h = (i as f32 * 0.618_034).fract() - 0.5;
-            let g = (i as f32 * 0.414_213).fract() - 0.5;
-            *p += Vec3A::new(h, g, if dim == 3 { h * g } else { 0.0 }) * (0.2 * dx);
-        }
-        ball
-    }
-
-    /// The force is minus the gradient of the energy (central differences of E against each
-    /// coordinate of a surface, an interior and a third particle of a jittered ball), and the
-    /// forces have no net force or torque; with and without the core.
+    /// The force is minus the gradient of the energy (central differences of E at four
+    /// particles of a jittered ball), with no net force or torque; at α = 0 without the core
+    /// and at α = ½ with it.
     #[test]
     fn the_normalised_force_is_minus_the_energy_gradient() {
         for dim in [2, 3] {
-            let mut ball = jittered_ball(dim, 4.0);
-            let dx = ball.params.spacing;
+            let mut ball = LatticeBall::new(dim, 4.0);
+            ball.jitter();
             let v0 = ball.params.mass / ball.params.rest_density;
-            for (alpha, stiffness) in [(0.0, 0.0), (NORMALISATION_EXPONENT, CORE_STIFFNESS)] {
+            for (alpha, stiffness) in [(0.0, 0.0), (0.5, CORE_STIFFNESS)] {
+                let dx_v0 = (ball.params.spacing, v0);
                 let model =
-                    NormalisedSurfaceEnergy::new(0.0728, ball.kernel, (dx, v0), alpha, stiffness);
-                let mut s = NormalisedScratch::default();
+                    NormalisedSurfaceEnergy::new(0.0728, ball.kernel, dx_v0, alpha, stiffness);
                 let mut acc = vec![Vec3A::ZERO; ball.x.len()];
-                model.add_acceleration(&ball.ctx(), &mut s, &mut acc);
-                let m = ball.params.mass;
-                let net = acc.iter().fold(Vec3A::ZERO, |s, a| s + *a);
-                let total = acc.iter().map(|a| a.length()).sum::<f32>();
-                assert!(net.length() < 1e-5 * total, "{dim}D: net {net} of {total}");
-                let torque = ball
-                    .x
-                    .iter()
-                    .zip(&acc)
-                    .fold(Vec3A::ZERO, |s, (x, a)| s + x.cross(*a));
-                let arm = ball
-                    .x
-                    .iter()
-                    .zip(&acc)
-                    .map(|(x, a)| x.length() * a.length())
-                    .sum::<f32>();
-                assert!(
-                    torque.length() < 1e-5 * arm,
-                    "{dim}D: torque {torque} of {arm}"
-                );
-                let e = 1e-3 * dx;
-                for i in [0, ball.x.len() / 2, ball.x.len() / 3, ball.x.len() - 1] {
-                    for axis in 0..dim {
-                        let mut energy_at = |shift: f32| {
-                            let keep = ball.x[i];
-                            ball.x[i][axis] += shift;
-                            let mut s = NormalisedScratch::default();
-                            model.gather(&ball.ctx(), &mut s);
-                            ball.x[i] = keep;
-                            model.energy(&s)
-                        };
-                        let fd = -(energy_at(e) - energy_at(-e)) / (2.0 * e as f64);
-                        let f = (m * acc[i][axis]) as f64;
-                        let scale = (m * acc[i].length()) as f64;
-                        assert!(
-                            (fd - f).abs() < 0.01 * scale,
-                            "{dim}D α {alpha} core {stiffness} particle {i} axis {axis}: -dE/dx {fd:.4e} vs F {f:.4e}"
-                        );
-                    }
-                }
+                model.add_acceleration(&ball.ctx(), &mut NormalisedScratch::default(), &mut acc);
+                let energy = |b: &LatticeBall| {
+                    let mut s = NormalisedScratch::default();
+                    model.gather(&b.ctx(), &mut s);
+                    model.energy(&s)
+                };
+                let label = format!("{dim}D α {alpha} core {stiffness}");
+                ball.assert_minus_gradient(&acc, &energy, &label);
             }
         }
     }

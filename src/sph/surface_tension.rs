@@ -488,6 +488,61 @@ pub(crate) mod tests {
                 .sum::<f64>()
         }
 
+        /// Move every particle by up to ±0.1 dx per axis (a fixed pseudo-random pattern).
+        pub fn jitter(&mut self) {
+            let (dx, dim) = (self.params.spacing, self.params.dim);
+            for (i, p) in self.x.iter_mut().enumerate() {
+                let h = (i as f32 * 0.618_034).fract() - 0.5;
+                let g = (i as f32 * 0.414_213).fract() - 0.5;
+                *p += Vec3A::new(h, g, if dim == 3 { h * g } else { 0.0 }) * (0.2 * dx);
+            }
+        }
+
+        /// Assert that the accelerations `acc` are −∇E/m for the energy `energy` of the
+        /// ball's positions: no net force or torque (to f32 rounding), and central differences
+        /// of E at four particles within 1 % of |F|.
+        pub fn assert_minus_gradient(
+            &mut self,
+            acc: &[Vec3A],
+            energy: &dyn Fn(&LatticeBall) -> f64,
+            label: &str,
+        ) {
+            let (m, dim) = (self.params.mass, self.params.dim);
+            // Pairwise antisymmetric: the forces cancel.
+            let net = acc.iter().fold(Vec3A::ZERO, |s, a| s + *a);
+            let total = acc.iter().map(|a| a.length()).sum::<f32>();
+            assert!(net.length() < 1e-5 * total, "{label}: net {net} of {total}");
+            // E is unchanged by a rotation, so the forces have no net torque either.
+            let torque = (self.x.iter().zip(acc)).fold(Vec3A::ZERO, |s, (x, a)| s + x.cross(*a));
+            let arm = (self.x.iter().zip(acc))
+                .map(|(x, a)| x.length() * a.length())
+                .sum::<f32>();
+            assert!(
+                torque.length() < 1e-5 * arm,
+                "{label}: torque {torque} of {arm}"
+            );
+            let e = 1e-3 * self.params.spacing;
+            let n = self.x.len();
+            for i in [0, n / 3, n / 2, n - 1] {
+                for axis in 0..dim {
+                    let mut energy_at = |shift: f32| {
+                        let keep = self.x[i];
+                        self.x[i][axis] += shift;
+                        let value = energy(self);
+                        self.x[i] = keep;
+                        value
+                    };
+                    let fd = -(energy_at(e) - energy_at(-e)) / (2.0 * e as f64);
+                    let f = (m * acc[i][axis]) as f64;
+                    let scale = (m * acc[i].length()) as f64;
+                    assert!(
+                        (fd - f).abs() < 0.01 * scale,
+                        "{label} particle {i} axis {axis}: -dE/dx {fd:.4e} vs F {f:.4e}"
+                    );
+                }
+            }
+        }
+
         /// Laplace's jump for the ball: 2σ/R in 3D, σ/R in 2D.
         pub fn laplace(&self, sigma: f64) -> f64 {
             (self.params.dim as f64 - 1.0) * sigma / self.r_eq

@@ -572,6 +572,28 @@ mod tests {
         assert!(settling(&ts, &ys, 0.1).1.is_nan());
     }
 
+    /// The 2D square under `model` to 0.15 s, checked for the targets an energy model meets: no
+    /// particle lost, energy injected below 1 % of σΔA.
+    fn square_keeping_its_particles_and_energy(model: Model) -> DropReport {
+        let opts = DropOptions {
+            dim: Some(2),
+            model: Some(model),
+            until: Some(0.15),
+            ..Default::default()
+        };
+        let rep = run(&opts).unwrap().report;
+        assert_eq!(rep.particles_lost, 0, "{}", model.name());
+        let injected = rep.energy_injected_j / rep.releasable_surface_energy_j;
+        assert!(injected < 0.01, "energy injected: {injected:.4} of σΔA");
+        rep
+    }
+
+    /// The model's surface energy at the end over the circle's σ 2πR (R = 5 mm/√π).
+    fn share_of_the_circle(rep: &DropReport) -> f64 {
+        let circle = 0.0728 * 2.0 * std::f64::consts::PI * (25e-6f64 / std::f64::consts::PI).sqrt();
+        rep.surface_energy_end_j / circle
+    }
+
     /// The 2D square (625 particles, the paper's spacing and step) under the surface-energy
     /// model to 0.15 s, about 2 s of one core. Measured (commit of this test): no particle
     /// lost; energy injected 5.9e-8 J/m (0.04 % of σΔA = 1.66e-4 J/m; the target 1 % is met);
@@ -581,23 +603,13 @@ mod tests {
     /// The last two are the model's known gap, asserted at their measured values.
     #[test]
     fn the_surface_energy_square_keeps_its_particles_and_injects_no_energy() {
-        let opts = DropOptions {
-            dim: Some(2),
-            model: Some(Model::SurfaceEnergy),
-            until: Some(0.15),
-            ..Default::default()
-        };
-        let rep = run(&opts).unwrap().report;
-        assert_eq!(rep.particles_lost, 0);
-        let injected = rep.energy_injected_j / rep.releasable_surface_energy_j;
-        assert!(injected < 0.01, "energy injected: {injected:.4} of σΔA");
+        let rep = square_keeping_its_particles_and_energy(Model::SurfaceEnergy);
         assert!(
             rep.l4_period_rel_error.abs() < 0.15,
             "l = 4 period error {}",
             rep.l4_period_rel_error
         );
-        let circle = 0.0728 * 2.0 * std::f64::consts::PI * (25e-6f64 / std::f64::consts::PI).sqrt();
-        let end = rep.surface_energy_end_j / circle;
+        let end = share_of_the_circle(&rep);
         assert!(
             rep.surface_energy_end_j < rep.surface_energy_start_j && end > 0.65 && end < 0.77,
             "surface energy {:.3e} -> {:.3e} J/m ({end:.3} of the circle's)",
@@ -621,16 +633,7 @@ mod tests {
     /// model's gap, asserted at their measured values.
     #[test]
     fn the_normalised_square_holds_a_positive_inside_pressure() {
-        let opts = DropOptions {
-            dim: Some(2),
-            model: Some(Model::SurfaceEnergyNormalised),
-            until: Some(0.15),
-            ..Default::default()
-        };
-        let rep = run(&opts).unwrap().report;
-        assert_eq!(rep.particles_lost, 0);
-        let injected = rep.energy_injected_j / rep.releasable_surface_energy_j;
-        assert!(injected < 0.01, "energy injected: {injected:.4} of σΔA");
+        let rep = square_keeping_its_particles_and_energy(Model::SurfaceEnergyNormalised);
         assert!(
             rep.laplace_rel_error > -0.30 && rep.laplace_rel_error < -0.17,
             "Laplace rel. error {}",
@@ -641,8 +644,7 @@ mod tests {
             "volume change {}",
             rep.volume_change
         );
-        let circle = 0.0728 * 2.0 * std::f64::consts::PI * (25e-6f64 / std::f64::consts::PI).sqrt();
-        let end = rep.surface_energy_end_j / circle;
+        let end = share_of_the_circle(&rep);
         assert!(
             end > 0.62 && end < 0.69,
             "surface energy {:.3e} -> {:.3e} J/m ({end:.3} of the circle's)",
