@@ -46,7 +46,8 @@
 //! What it does not do (docs/surface_tension.md): the sum sees only the fluid's side of the
 //! colour's transition, and how much of it depends on the outer layers' arrangement: a flat
 //! face's energy falls when its outer layer moves out, and the drop's surface layers rearrange
-//! to below σ per area, so the inside pressure stays short of Laplace's.
+//! to an energy below σ per area, so the drop's inside pressure is not Laplace's (−42 % at
+//! 0.33 mm, +23 % at 0.2 mm, −23 % in 2D).
 
 use glam::Vec3A;
 use rayon::prelude::*;
