@@ -70,6 +70,14 @@ pub(crate) fn core(r: f32, rc: f32) -> (f32, f32) {
     (t * t * t, 3.0 * t * t / rc)
 }
 
+/// The repulsive core's term of the pair k, j in the energy models' force sums,
+/// `scale (−w'(r)) x̂_kj` (to be subtracted); None outside the core's reach.
+#[inline(always)]
+pub(crate) fn core_push(xkj: Vec3A, r: f32, rc: f32, scale: f32) -> Option<Vec3A> {
+    let push = core(r, rc).1;
+    (push > 0.0).then(|| (scale * push / r.max(1e-30)) * xkj)
+}
+
 /// Per-particle results of the first gather.
 #[derive(Debug, Clone, Default)]
 pub struct EnergyScratch {
@@ -215,6 +223,7 @@ impl SurfaceEnergy {
     pub fn add_acceleration(&self, ctx: &PairCtx, s: &mut EnergyScratch, acc: &mut [Vec3A]) {
         self.gather(ctx, s);
         let scale = self.k * self.v0 / ctx.params.mass;
+        let core_scale = self.core_ratio / self.v0;
         let (a, b) = (&s.a, &s.b);
         acc.par_iter_mut().enumerate().for_each(|(k, out)| {
             let xk = ctx.x[k];
@@ -225,9 +234,8 @@ impl SurfaceEnergy {
                 let r = xkj.length();
                 let fkj = self.kernel.grad_factor(r);
                 f += self.kernel.hessian_dot(xkj, r, a[k] - a[j]) - ((b[k] + b[j]) * fkj) * xkj;
-                let push = core(r, self.rc).1;
-                if push > 0.0 {
-                    f -= (self.core_ratio / self.v0 * push / r.max(1e-30)) * xkj;
+                if let Some(push) = core_push(xkj, r, self.rc, core_scale) {
+                    f -= push;
                 }
             }
             *out -= scale * f;

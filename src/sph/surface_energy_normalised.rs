@@ -53,7 +53,7 @@ use glam::Vec3A;
 use rayon::prelude::*;
 
 use super::solver::det_sum;
-use super::surface_energy::{core, face_sums, rounded_norm, CORE_REACH, EPSILON_H};
+use super::surface_energy::{core, core_push, face_sums, rounded_norm, CORE_REACH, EPSILON_H};
 use super::terms::PairCtx;
 use crate::kernel::CubicSpline;
 
@@ -237,9 +237,8 @@ impl NormalisedSurfaceEnergy {
                 let h_term = mp * pw[j] - mv[j] * pp;
                 f += self.kernel.hessian_dot(xpj, r, h_term)
                     + ((bp + b[j]) * self.kernel.grad_factor(r)) * xpj;
-                let push = core(r, self.rc).1;
-                if push > 0.0 {
-                    f -= (core_scale * push / r.max(1e-30)) * xpj;
+                if let Some(push) = core_push(xpj, r, self.rc, core_scale) {
+                    f -= push;
                 }
             }
             *out -= scale * f;
