@@ -239,7 +239,7 @@ pub fn run_method(s: &HydrostaticSetup, method: Method) -> Result<HydrostaticRun
         corrected: method == Method::Bao2009,
         pressure_rel_error: err,
         pressure_bias: bias,
-        drift_dx: drifts.iter().cloned().fold(0.0, f64::max),
+        drift_dx: drifts.get(worst).copied().unwrap_or(0.0),
         drift_max_start,
         mean_drift_dx: drifts.iter().sum::<f64>() / drifts.len() as f64,
         kinetic_energy: solver.kinetic_energy(),
