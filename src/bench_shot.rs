@@ -10,10 +10,10 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::bench::{machine, Machine};
-use crate::error::{Error, Result};
+use crate::error::{Diagnostic, Error, Result};
 use crate::pipeline;
 use crate::scene::Setup;
-use crate::validate::measure::run_frames;
+use crate::sph::advance::{frame_count, frame_time};
 
 /// Results of a whole-shot benchmark (the JSON of `pcsph bench --shot ... --json`).
 #[derive(Debug, Clone, Serialize)]
@@ -50,8 +50,12 @@ pub struct ShotReport {
     pub wall_s: f64,
     /// Wall seconds of the set-up (seeding, boundary from its cache, first lists).
     pub setup_s: f64,
-    /// Relative change of the water's volume Σ m/ρ from the start to the end.
+    /// Relative change of the volume per particle, Σ m/ρ over the particle count, from the
+    /// start to the end (per particle, so that water leaving an open side does not count).
     pub volume_change: f64,
+    /// The largest relative change of the volume per particle at any frame time (signed), as
+    /// `pcsph check` reports a run's peak.
+    pub volume_change_peak: f64,
     /// max |ρ/ρ0 − 1| at the end.
     pub max_density_error_end: f64,
     /// Mean seconds per step for each stage of the step.
@@ -68,8 +72,27 @@ pub fn run(setup: &Setup, until: Option<f64>) -> Result<ShotReport> {
     let start = solver.summary();
     let setup_s = t0.elapsed().as_secs_f64();
     let end = until.unwrap_or(setup.end);
+    let per_particle = |s: &crate::sph::solver::Summary| s.total_volume / s.particles.max(1) as f64;
+    let v0 = per_particle(&start);
+    let mut peak = 0.0f64;
     let t1 = Instant::now();
-    run_frames(&mut solver, setup.fps, end, |_| {}, |_, _| {}).map_err(Error::Unstable)?;
+    // Step as `pcsph run` does (`pipeline`): frame time by frame time, without snapping the
+    // clock to it, and with the lists rebuilt at each frame as the run does after its
+    // checkpoint, so that the shot is the run's computation bit for bit.
+    for k in 0..=frame_count(end, setup.fps) {
+        solver
+            .advance_to(
+                frame_time(k, setup.fps),
+                |_| Ok::<(), Box<Diagnostic>>(()),
+                |_, _| Ok(()),
+            )
+            .map_err(Error::Unstable)?;
+        let dev = per_particle(&solver.summary()) / v0 - 1.0;
+        if dev.abs() > peak.abs() {
+            peak = dev;
+        }
+        solver.rebuild_neighbors();
+    }
     let wall_s = t1.elapsed().as_secs_f64();
     let last = solver.summary();
     let c = &setup.params.correction;
@@ -90,7 +113,8 @@ pub fn run(setup: &Setup, until: Option<f64>) -> Result<ShotReport> {
         s_per_step: wall_s / solver.steps.max(1) as f64,
         wall_s,
         setup_s,
-        volume_change: (last.total_volume - start.total_volume) / start.total_volume,
+        volume_change: per_particle(&last) / v0 - 1.0,
+        volume_change_peak: peak,
         max_density_error_end: last.max_density_error,
         stages: solver.stages.per_step(),
         machine: machine(),
@@ -108,7 +132,7 @@ pub fn table(r: &ShotReport) -> String {
         format!("{} iterations", r.max_iterations)
     };
     format!(
-        "machine: {} ({} cores), threads: {}\nshot: {} ({}D, dx = {} m), {} particles, to t = {} s\ncorrection: acceleration {}, {tol}\nsteps: {}  mean iterations: {:.2}  s/step: {:.3} ms  wall: {:.2} s (set-up {:.2} s)\nvolume change: {:+.3} %  max density error at the end: {:.4}\n",
+        "machine: {} ({} cores), threads: {}\nshot: {} ({}D, dx = {} m), {} particles, to t = {} s\ncorrection: acceleration {}, {tol}\nsteps: {}  mean iterations: {:.2}  s/step: {:.3} ms  wall: {:.2} s (set-up {:.2} s)\nvolume per particle: peak {:+.3} %, end {:+.3} %  max density error at the end: {:.4}\n",
         r.machine.cpu,
         r.machine.cores,
         r.threads,
@@ -123,6 +147,7 @@ pub fn table(r: &ShotReport) -> String {
         r.s_per_step * 1e3,
         r.wall_s,
         r.setup_s,
+        r.volume_change_peak * 100.0,
         r.volume_change * 100.0,
         r.max_density_error_end,
     )
