@@ -91,8 +91,8 @@ fn drop_preview() {
     );
 }
 
-/// Measured peak −0.06 % to 0.08 s and −0.18 % to 0.72 s (the paper's form: +1.76 % at
-/// 0.06 s).
+/// Measured (5 iterations, 2026-12-24) largest |change| 0.20 % to 0.08 s and −0.34 % over the
+/// whole 0.72 s (docs/results/iterations_scan.txt; the paper's form: +1.76 % at 0.06 s).
 #[test]
 fn wetbed_preview() {
     shot("scenes/wetbed.toml", "0.08", 0.005, 0.1);
@@ -107,8 +107,8 @@ fn wetbed_c14_preview_keeps_volume_within_one_percent() {
 }
 
 /// The DEM shot at preview spacing (0.1 m, ~21k particles) to 0.5 s: the water released at
-/// 3 m/s has run 1.5 m over the terrain. Measured peak −0.06 % to 0.5 s and over the whole
-/// 7.9 s (the paper's form at c = 20: ≤ 0.3 % to 0.6 s, +1.41 % at 3 s).
+/// 3 m/s has run 1.5 m over the terrain. Measured (5 iterations) largest |change| 0.10 % to 0.5 s
+/// and −0.10 % over the whole 7.9 s (the paper's form at c = 20: ≤ 0.3 % to 0.6 s, +1.41 % at 3 s).
 #[test]
 fn terrain_preview() {
     let m = shot("scenes/terrain.toml", "0.5", 0.005, 0.1);
@@ -120,8 +120,8 @@ fn terrain_preview() {
 /// frame. The letters' strokes are 0.02 m wide, one preview spacing: the scene's
 /// `max_boundary_cell = 0.01 m` gives them two grid cells, and no particle enters them (measured:
 /// 0.000 m at every frame to 4.64 s; with one cell per stroke a particle sat 0.24 dx deep, and the
-/// run failed the density guard at 3.6 s). Volume per particle: measured peak −0.29 % to
-/// 1.14 s and over the whole 4.64 s (the paper's form: +2.95 %).
+/// run failed the density guard at 3.6 s). Volume per particle (5 iterations): measured largest
+/// |change| 0.42 % to 1.14 s, −0.42 % over the whole 4.64 s (the paper's form: +2.95 %).
 fn casa2009_preview() {
     let m = shot("scenes/casa2009.toml", "1.14", 0.005, 0.01);
     assert!(m.frames.last().unwrap().time >= 1.14 - 1e-9);
