@@ -76,9 +76,8 @@ pub fn run(setup: &Setup, until: Option<f64>) -> Result<ShotReport> {
     let v0 = per_particle(&start);
     let mut peak = 0.0f64;
     let t1 = Instant::now();
-    // Step as `pcsph run` does (`pipeline`): frame time by frame time, without snapping the
-    // clock to it, and with the lists rebuilt at each frame as the run does after its
-    // checkpoint, so that the shot is the run's computation bit for bit.
+    // Step as `pcsph run` does: frame time by frame time, without snapping the clock to it, and
+    // ending each frame as the run does, so that the shot is the run's computation bit for bit.
     for k in 0..=frame_count(end, setup.fps) {
         solver
             .advance_to(
@@ -91,7 +90,7 @@ pub fn run(setup: &Setup, until: Option<f64>) -> Result<ShotReport> {
         if dev.abs() > peak.abs() {
             peak = dev;
         }
-        solver.rebuild_neighbors();
+        pipeline::end_frame(&mut solver);
     }
     let wall_s = t1.elapsed().as_secs_f64();
     let last = solver.summary();

@@ -307,6 +307,14 @@ pub fn frame_fields<'a>(solver: &'a Solver, fields: &[OutputField]) -> Vec<Field
         .collect()
 }
 
+/// What a run does to the solver once a frame is recorded, before stepping on: a run resumed
+/// from the frame's checkpoint starts with fresh lists, so the lists are rebuilt here too, which
+/// keeps the two runs identical (an extra rebuild per frame; they come every few steps anyway).
+/// `pcsph bench --shot` calls it as well, so that its shot is the run's computation.
+pub fn end_frame(solver: &mut Solver) {
+    solver.rebuild_neighbors();
+}
+
 /// The scene at its preview spacing. A fixed dt is scaled by preview/full spacing, so the
 /// preview keeps the full run's CFL number c·δt/h and the correction loop's κ = Ω c²δt² λ_max
 /// (∝ (c·δt/h)²): at the full run's dt a coarse preview would have a correction 10–20× weaker
@@ -519,9 +527,7 @@ impl<'a> LiveRun<'a> {
             self.manifest.wall_s,
         )?;
         solver.stages.add("checkpoint", t);
-        // A run resumed from this checkpoint starts with fresh lists: rebuilding them here too
-        // keeps the two runs identical (an extra rebuild per frame; they come every few steps).
-        solver.rebuild_neighbors();
+        end_frame(solver);
         Ok(())
     }
 
