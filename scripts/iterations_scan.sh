@@ -3,13 +3,12 @@
 # `[solver.correction] iterations` replaced by each count, one thread per run, two runs at a
 # time; a row per run with its wall and CPU time, the volume per particle's peak and end change
 # (`pcsph check`) and the largest density error of any step (stats.csv):
-#   scripts/iterations_scan.sh "wetbed casa2009 terrain" "3 5 10" > docs/results/iterations_scan.txt
-# With FULL=1 the runs are at full size on 2 threads, one at a time.
+#   scripts/iterations_scan.sh "wetbed casa2009 terrain" "3 4 5 10" > docs/results/iterations_scan.txt
 # shellcheck source=lib/preamble.sh
 . "$(dirname "$0")/lib/preamble.sh" || exit 1
 SCENES=${1:-"wetbed casa2009 terrain"}
 COUNTS=${2:-"3 5 10"}
-if [ "${FULL:-0}" = 1 ]; then SIZE=""; THREADS=2; PARALLEL=1; else SIZE="--preview"; THREADS=1; PARALLEL=2; fi
+SIZE="--preview"; THREADS=1; PARALLEL=2
 echo "# commit $(git rev-parse --short HEAD), $(date -u '+%F %H:%M'), $(nproc) cores, load at start: $(cut -d' ' -f1-3 /proc/loadavg)"
 echo "# pcsph --threads $THREADS run $SIZE SCENE (iterations = N); $PARALLEL run(s) at a time"
 # The scene copies sit in a scenes/ beside a link to terrains/, so that their relative DEM paths
