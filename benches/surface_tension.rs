@@ -34,6 +34,7 @@ fn main() {
         Model::ColourField,
         Model::SurfaceEnergy,
         Model::SurfaceEnergyNormalised,
+        Model::SurfaceEnergyGrid,
     ] {
         let mut scratch = SurfaceScratch::default();
         let mut acc = vec![Vec3A::ZERO; solver.particles.len()];

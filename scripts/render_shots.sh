@@ -4,12 +4,15 @@
 # 1280 x 720 on 2 threads (nice 10), scale it to 720 px wide into docs/img, and collect povray's
 # resolution and Trace Time of every shot into docs/render_times_full.txt:
 #   scripts/render_shots.sh [NAME ...]   # wetbed, terrain_full, terrain_full_before, times;
-#                                        # drop_full, drop_full_before, drop_times
+#                                        # drop_full, drop_full_before, drop_times;
+#                                        # casa_full, casa_full_before, casa_times
 # "times" only re-reads the povray logs. Runs: out/wetbed01 (docs/renders.md), and
 # out/terrain_full / out/terrain_full_before, each holding run.json and ply/frame_00050.ply of
 # the full-size terrain run ($TERRAIN_FULL, copied so the shared run directory is not written);
 # out/drop_full, the full-size cube drop (scenes/drop.toml, the paper's settings) run here to
-# the paper's 0.114 s frame (frame 27 at 240 fps, 0.1125 s), and a copy of it for "before".
+# the paper's 0.114 s frame (frame 27 at 240 fps, 0.1125 s), and a copy of it for "before";
+# out/casa_full / out/casa_full_before, run.json and frame 57 (the paper's 1.14 s) of the
+# full-size CASA 2009 run ($CASA_FULL).
 # shellcheck source=lib/preamble.sh
 . "$(dirname "$0")/lib/preamble.sh" || exit 1
 mkdir -p out/sc
@@ -80,10 +83,16 @@ for name in "${@:-wetbed terrain_full terrain_full_before times}"; do
       drop_full_before) run_drop
         copy_frame out/drop_full drop_full_before 27
         shot drop_full_before 27 "$(before_scene drop)" drop_full_before_t0.1125 ;;
+      casa_full) copy_frame "$CASA_FULL" casa_full 57
+        shot casa_full 57 scenes/casa2009.toml casa2009_full_after_t1.14 ;;
+      casa_full_before) copy_frame "$CASA_FULL" casa_full_before 57
+        shot casa_full_before 57 "$(before_scene casa2009)" casa2009_full_before_t1.14 ;;
       times) times docs/render_times_full.txt "wetbed01 wetbed01_after_t0.34" \
         "terrain_full terrain_full_after_t2.0" "terrain_full_before terrain_full_before_t2.0" ;;
       drop_times) times docs/render_times_drop_full.txt "drop_full drop_full_after_t0.1125" \
         "drop_full_before drop_full_before_t0.1125" ;;
+      casa_times) times docs/render_times_casa_full.txt "casa_full casa2009_full_after_t1.14" \
+        "casa_full_before casa2009_full_before_t1.14" ;;
       *) echo "render_shots.sh: unknown shot $n" >&2; exit 1 ;;
     esac
   done

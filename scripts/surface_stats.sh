@@ -5,9 +5,11 @@
 # the mesh's pieces and holes on the terrain preview for larger particle radii and lower iso
 # levels, and both smoothings at more iterations. Writes docs/surface_stats_NAME.txt / .json,
 # docs/surface_stats_thin_sheets.txt and docs/surface_stats_iterations.txt:
-#   scripts/surface_stats.sh [NAME ...]   # wetbed, terrain, casa2009, terrain_full, thin, iterations
+#   scripts/surface_stats.sh [NAME ...]   # wetbed, terrain, casa2009, terrain_full, casa_full,
+#                                         # thin, iterations
 # from the run directories made by the commands in docs/renders.md (out/wetbed01,
-# out/terrain, out/casa2009; terrain_full: $TERRAIN_FULL, frame $TERRAIN_FULL_FRAME).
+# out/terrain, out/casa2009; terrain_full: $TERRAIN_FULL, frame $TERRAIN_FULL_FRAME;
+# casa_full: $CASA_FULL, frame 57, the paper's 1.14 s).
 # shellcheck source=lib/preamble.sh
 . "$(dirname "$0")/lib/preamble.sh" || exit 1
 
@@ -73,6 +75,7 @@ for name in "${@:-wetbed terrain casa2009 thin iterations}"; do
           "$(variant scenes/terrain.toml 'mesh_radius = 0.6\nmesh_cube = 1.0')" \
           | tee docs/surface_stats_terrain_full_radius06.txt
         ;;
+      casa_full) stats casa2009_full "$CASA_FULL" 57 scenes/casa2009.toml ;;
       thin) thin ;;
       iterations) iterations ;;
       *) echo "surface_stats.sh: unknown case $n" >&2; exit 1 ;;

@@ -91,7 +91,13 @@ impl CubicSpline {
         let s = self.sigma * self.inv_h * self.inv_h;
         // (W'' − F)/r², per branch, written so that it stays finite as r → 0.
         let (f, radial) = if q < 1.0 {
-            (s * (-3.0 + 2.25 * q), s * 2.25 * self.inv_h / r.max(1e-30))
+            // At r = 0 the radial part multiplies x_ij = 0: 1/r would overflow f32 first.
+            let radial = if r > 0.0 {
+                s * 2.25 * self.inv_h / r
+            } else {
+                0.0
+            };
+            (s * (-3.0 + 2.25 * q), radial)
         } else if q < 2.0 {
             let t = 2.0 - q;
             let f = -s * 0.75 * t * t / q;

@@ -150,7 +150,7 @@ pub enum Case {
         /// End time (default 0.1 s).
         #[arg(long)]
         until: Option<f64>,
-        /// Surface-tension model: surface_energy_normalised, surface_energy, colour_field (eqs 16-17) or
+        /// Surface-tension model: surface_energy_grid, surface_energy_normalised, surface_energy, colour_field (eqs 16-17) or
         /// pair_potential
         /// (default: the scene's `[physics] surface_tension_model`).
         #[arg(long)]
@@ -481,7 +481,7 @@ pub fn run(a: &ValidateArgs) -> pcsph::Result<()> {
                         "--model",
                         "",
                         format!("is not a surface-tension model (got {name})"),
-                        "give surface_energy_normalised, surface_energy, colour_field or pair_potential",
+                        "give surface_energy_grid, surface_energy_normalised, surface_energy, colour_field or pair_potential",
                     )
                 })?),
                 None => None,

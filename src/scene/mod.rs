@@ -637,7 +637,7 @@ impl Validator<'_> {
                 self.bad(
                     "physics.surface_tension_model",
                     format!("is not a surface-tension model (got \"{name}\")"),
-                    "give \"colour_field\" (the paper's eqs 16-17, the default), \"surface_energy\", \"surface_energy_normalised\" or \"pair_potential\"",
+                    "give \"colour_field\" (the paper's eqs 16-17, the default), \"surface_energy\", \"surface_energy_normalised\", \"surface_energy_grid\" or \"pair_potential\"",
                 )
             })?,
             None => SurfaceModel::default(),

@@ -15,6 +15,7 @@ pub mod solver;
 pub mod stability;
 pub mod stages;
 pub mod surface_energy;
+pub mod surface_energy_grid;
 pub mod surface_energy_normalised;
 pub mod surface_tension;
 pub mod terms;

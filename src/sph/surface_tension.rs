@@ -44,6 +44,7 @@ use serde::{Deserialize, Serialize};
 
 use super::pair_potential::PairPotential;
 use super::surface_energy::{EnergyScratch, SurfaceEnergy, CORE_STIFFNESS};
+use super::surface_energy_grid::{GridScratch, GridSurfaceEnergy};
 use super::surface_energy_normalised::{
     NormalisedScratch, NormalisedSurfaceEnergy, NORMALISATION_EXPONENT,
 };
@@ -73,6 +74,10 @@ pub enum Model {
     /// density ([`NormalisedSurfaceEnergy`]), so that a uniform compression or expansion of
     /// the drop does not change it (docs/surface_tension.md).
     SurfaceEnergyNormalised,
+    /// The gradient of the same normalised area energy integrated on a background grid fixed
+    /// in space ([`GridSurfaceEnergy`]), so that its quadrature does not move with the
+    /// particles (docs/surface_tension.md).
+    SurfaceEnergyGrid,
 }
 
 impl Model {
@@ -83,6 +88,7 @@ impl Model {
             Model::PairPotential => "pair_potential",
             Model::SurfaceEnergy => "surface_energy",
             Model::SurfaceEnergyNormalised => "surface_energy_normalised",
+            Model::SurfaceEnergyGrid => "surface_energy_grid",
         }
     }
 
@@ -93,6 +99,7 @@ impl Model {
             Model::PairPotential,
             Model::SurfaceEnergy,
             Model::SurfaceEnergyNormalised,
+            Model::SurfaceEnergyGrid,
         ]
         .into_iter()
         .find(|m| m.name() == name)
@@ -120,7 +127,17 @@ pub fn add_model_acceleration(
         }
         Model::SurfaceEnergyNormalised => surface_energy_normalised(sigma, ctx, kernel)
             .add_acceleration(ctx, &mut s.normalised, acc),
+        Model::SurfaceEnergyGrid => {
+            surface_energy_grid(sigma, ctx, kernel).add_acceleration(ctx, &mut s.grid, acc)
+        }
     }
+}
+
+/// The [`GridSurfaceEnergy`] of a run with surface tension `sigma` on `kernel`.
+pub fn surface_energy_grid(sigma: f32, ctx: &PairCtx, kernel: &CubicSpline) -> GridSurfaceEnergy {
+    let p = ctx.params;
+    let v0 = p.mass / p.rest_density;
+    GridSurfaceEnergy::new(sigma, *kernel, (p.spacing, v0), CORE_STIFFNESS)
 }
 
 /// The [`NormalisedSurfaceEnergy`] of a run with surface tension `sigma` on `kernel`.
@@ -165,6 +182,8 @@ pub struct SurfaceScratch {
     pub energy: EnergyScratch,
     /// The sums of [`Model::SurfaceEnergyNormalised`].
     pub normalised: NormalisedScratch,
+    /// The sums of [`Model::SurfaceEnergyGrid`].
+    pub grid: GridScratch,
 }
 
 impl SurfaceScratch {
@@ -177,6 +196,7 @@ impl SurfaceScratch {
             + vec_bytes(&self.accel)
             + self.energy.bytes()
             + self.normalised.bytes()
+            + self.grid.bytes()
     }
 }
 
@@ -364,7 +384,7 @@ pub fn add_acceleration(
 /// 0.05 to 0.3 s; 5e-9 with the removal). The sums run in index order in f64, so the result
 /// does not depend on the thread count. With several separate bodies the correction is shared between them (it is a
 /// global momentum fix).
-fn remove_net_force_and_torque(a: &mut [Vec3A], x: &[Vec3A]) {
+pub(crate) fn remove_net_force_and_torque(a: &mut [Vec3A], x: &[Vec3A]) {
     let carriers: Vec<usize> = (0..a.len()).filter(|&i| a[i] != Vec3A::ZERO).collect();
     if carriers.is_empty() {
         return;
@@ -507,7 +527,6 @@ pub(crate) mod tests {
             energy: &dyn Fn(&LatticeBall) -> f64,
             label: &str,
         ) {
-            let (m, dim) = (self.params.mass, self.params.dim);
             // Pairwise antisymmetric: the forces cancel.
             let net = acc.iter().fold(Vec3A::ZERO, |s, a| s + *a);
             let total = acc.iter().map(|a| a.length()).sum::<f32>();
@@ -521,6 +540,18 @@ pub(crate) mod tests {
                 torque.length() < 1e-5 * arm,
                 "{label}: torque {torque} of {arm}"
             );
+            self.assert_gradient(acc, energy, label);
+        }
+
+        /// Assert that central differences of `energy` at four particles are within 1 % of
+        /// |F| = m |acc| (the forces need not sum to zero).
+        pub fn assert_gradient(
+            &mut self,
+            acc: &[Vec3A],
+            energy: &dyn Fn(&LatticeBall) -> f64,
+            label: &str,
+        ) {
+            let (m, dim) = (self.params.mass, self.params.dim);
             let e = 1e-3 * self.params.spacing;
             let n = self.x.len();
             for i in [0, n / 3, n / 2, n - 1] {

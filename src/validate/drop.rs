@@ -26,8 +26,8 @@ use crate::pipeline::build_solver;
 use crate::scene;
 use crate::sph::solver::{det_sum, Solver};
 use crate::sph::surface_tension::{
-    colour_field, pair_potential, surface_energy, surface_energy_normalised, Model, SurfaceScratch,
-    NORMAL_THRESHOLD,
+    colour_field, pair_potential, surface_energy, surface_energy_grid, surface_energy_normalised,
+    Model, SurfaceScratch, NORMAL_THRESHOLD,
 };
 
 /// The shipped scene (embedded so the command works from any directory).
@@ -319,6 +319,9 @@ fn surface_energy_now(s: &Solver, model: Model, colour_area: (f64, f64)) -> f64 
             let mut sc = Default::default();
             e.gather(&ctx, &mut sc);
             e.energy(&sc)
+        }
+        Model::SurfaceEnergyGrid => {
+            surface_energy_grid(sigma, &ctx, &s.kernel).energy(&ctx, &mut Default::default())
         }
         Model::PairPotential => pair_potential(sigma, &ctx, &s.kernel).energy(&ctx),
         Model::ColourField => {
