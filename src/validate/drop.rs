@@ -655,4 +655,28 @@ mod tests {
             rep.surface_energy_end_j
         );
     }
+
+    /// The 2D square under the grid surface energy to 0.15 s. Measured (commit of this test):
+    /// no particle lost; energy injected 7.7e-6 of σΔA; the inside pressure +3.5 % off σ/R
+    /// (+3.3 % to 0.25 s in docs/results/drop_surface_energy_grid_0.0002_2d); sphericity 0.9885
+    /// (the square's 0.889); the model's energy ends at 0.963 of the circle's σ 2πR: the fixed
+    /// grid keeps the surface layers from lowering it by rearranging, as they do under the
+    /// particle sums (0.65–0.71 above).
+    #[test]
+    fn the_grid_square_holds_laplaces_jump_and_the_circles_energy() {
+        let rep = square_keeping_its_particles_and_energy(Model::SurfaceEnergyGrid);
+        assert!(
+            rep.laplace_rel_error > 0.025 && rep.laplace_rel_error < 0.045,
+            "Laplace rel. error {}",
+            rep.laplace_rel_error
+        );
+        let end = share_of_the_circle(&rep);
+        assert!(
+            end > 0.955 && end < 0.97,
+            "surface energy {:.3e} -> {:.3e} J/m ({end:.3} of the circle's)",
+            rep.surface_energy_start_j,
+            rep.surface_energy_end_j
+        );
+        assert!(rep.sphericity > 0.985, "sphericity {}", rep.sphericity);
+    }
 }
