@@ -3,7 +3,6 @@
 //! velocities with a clear error. No timed assertions: only what was benchmarked is checked.
 
 use std::path::Path;
-use std::process::Command;
 
 mod common;
 
@@ -11,9 +10,7 @@ use common::run_ok;
 use pcsph::export::frame::{FieldValues, FrameView};
 use pcsph::export::spec::PlyEncoding;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_pcsph"))
-}
+use common::pcsph as bin;
 
 /// The bench's built-in block (a 0.5 m column in a 1.2 m tank), writing PLY frames with
 /// velocities and densities (the state to restart from); run coarse (`--spacing 0.04`, about 1.5k particles).

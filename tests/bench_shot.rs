@@ -1,16 +1,13 @@
 //! `pcsph bench --shot`: a whole shot without frames reports the same steps and the same volume
 //! per particle as `pcsph run` of the scene writes into its frames. No timed assertions.
 
-use std::process::Command;
 
 mod common;
 
 use common::run_ok;
 use pcsph::export::frame::FieldValues;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_pcsph"))
-}
+use common::pcsph as bin;
 
 /// Σ 1/ρ over a PLY frame's particles divided by their count: the volume per particle up to
 /// the particle mass, which every frame shares.

@@ -1,11 +1,9 @@
 //! `pcsph terrain` and `pcsph sdf` through the binary.
 
 use std::path::Path;
-use std::process::Command;
 
-fn pcsph() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_pcsph"))
-}
+mod common;
+use common::pcsph;
 
 fn dem(name: &str) -> String {
     Path::new(env!("CARGO_MANIFEST_DIR"))

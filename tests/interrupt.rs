@@ -7,9 +7,8 @@ use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_pcsph"))
-}
+mod common;
+use common::pcsph as bin;
 
 fn frames_written(run: &Path) -> usize {
     std::fs::read_to_string(run.join("run.json"))

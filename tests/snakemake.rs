@@ -21,9 +21,7 @@ fn repo() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
-fn pcsph() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_pcsph"))
-}
+use common::pcsph;
 
 /// The snakemake executable, or None (skip) outside CI.
 fn snakemake() -> Option<PathBuf> {

@@ -10,9 +10,7 @@ use common::run_ok;
 use pcsph::run_dir::RunDir;
 use pcsph::workflow::cost::{estimate, CostOptions};
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_pcsph"))
-}
+use common::pcsph as bin;
 
 fn dem(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))

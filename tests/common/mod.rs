@@ -157,3 +157,8 @@ dt = 2e-4
 fps = 50
 end = 0.06
 "#;
+
+/// The `pcsph` binary under test, as a command to add arguments to.
+pub fn pcsph() -> std::process::Command {
+    std::process::Command::new(env!("CARGO_BIN_EXE_pcsph"))
+}
