@@ -87,6 +87,13 @@ impl CubicSpline {
     /// `F d + ((W'' − F)/r²)(x_ij·d) x_ij` with F = W'/r. Even in x_ij. Finite at r = 0.
     #[inline(always)]
     pub fn hessian_dot(&self, rij: Vec3A, r: f32, d: Vec3A) -> Vec3A {
+        self.hessian_dot_and_grad_factor(rij, r, d).0
+    }
+
+    /// [`CubicSpline::hessian_dot`] and F = [`CubicSpline::grad_factor`] (r > 0 in its outer
+    /// branch), from one evaluation of the branch.
+    #[inline(always)]
+    pub fn hessian_dot_and_grad_factor(&self, rij: Vec3A, r: f32, d: Vec3A) -> (Vec3A, f32) {
         let q = r * self.inv_h;
         let s = self.sigma * self.inv_h * self.inv_h;
         // (W'' − F)/r², per branch, written so that it stays finite as r → 0.
@@ -103,9 +110,9 @@ impl CubicSpline {
             let f = -s * 0.75 * t * t / q;
             (f, (s * 1.5 * t - f) / (r * r))
         } else {
-            return Vec3A::ZERO;
+            return (Vec3A::ZERO, 0.0);
         };
-        f * d + (radial * rij.dot(d)) * rij
+        (f * d + (radial * rij.dot(d)) * rij, f)
     }
 }
 

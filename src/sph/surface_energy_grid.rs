@@ -422,9 +422,9 @@ impl GridSurfaceEnergy {
                     };
                     bins.for_nodes_in(bins.coords(k), xp, |local, r, r2| {
                         let nc = n[local];
-                        let len = r2.sqrt();
-                        a += self.kernel.hessian_dot(r, len, nc);
-                        b += self.kernel.grad_factor(len) * nc.dot(r);
+                        let (h, f) = self.kernel.hessian_dot_and_grad_factor(r, r2.sqrt(), nc);
+                        a += h;
+                        b += f * nc.dot(r);
                     });
                 }
                 (a, -self.v0 * b / (d[p] * d[p]))
