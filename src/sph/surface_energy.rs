@@ -70,6 +70,30 @@ pub(crate) fn core(r: f32, rc: f32) -> (f32, f32) {
     (t * t * t, 3.0 * t * t / rc)
 }
 
+/// Per particle, the number density `V0 Σ_j W_ij` (i included) and the core sum `Σ_j w(r_ij)`
+/// over its row: the first gather of the normalised and grid energy models.
+pub(crate) fn density_and_core(
+    ctx: &PairCtx,
+    kernel: &CubicSpline,
+    v0: f32,
+    rc: f32,
+) -> Vec<(f32, f32)> {
+    let w0 = kernel.w(0.0);
+    (0..ctx.x.len())
+        .into_par_iter()
+        .map(|i| {
+            let xi = ctx.x[i];
+            let (mut d, mut c) = (w0, 0.0f32);
+            for &j in ctx.nl.of(i).j {
+                let r = (xi - ctx.x[j as usize]).length();
+                d += kernel.w(r);
+                c += core(r, rc).0;
+            }
+            (v0 * d, c)
+        })
+        .collect()
+}
+
 /// The repulsive core's term of the pair k, j in the energy models' force sums,
 /// `scale (−w'(r)) x̂_kj` (to be subtracted); None outside the core's reach.
 #[inline(always)]

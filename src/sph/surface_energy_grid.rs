@@ -35,7 +35,9 @@ use std::sync::Mutex;
 use glam::Vec3A;
 use rayon::prelude::*;
 
-use super::surface_energy::{core, pair_force_sum, rounded_norm, CORE_REACH, EPSILON_H};
+use super::surface_energy::{
+    density_and_core, pair_force_sum, rounded_norm, CORE_REACH, EPSILON_H,
+};
 use super::terms::PairCtx;
 use crate::kernel::CubicSpline;
 
@@ -320,20 +322,7 @@ impl GridSurfaceEnergy {
 
     /// d per particle and the core's energy.
     fn densities(&self, ctx: &PairCtx, s: &mut GridScratch) {
-        let w0 = self.kernel.w(0.0);
-        let dc: Vec<(f32, f32)> = (0..ctx.x.len())
-            .into_par_iter()
-            .map(|i| {
-                let xi = ctx.x[i];
-                let (mut d, mut c) = (w0, 0.0f32);
-                for &j in ctx.nl.of(i).j {
-                    let r = (xi - ctx.x[j as usize]).length();
-                    d += self.kernel.w(r);
-                    c += core(r, self.rc).0;
-                }
-                (self.v0 * d, c)
-            })
-            .collect();
+        let dc = density_and_core(ctx, &self.kernel, self.v0, self.rc);
         s.d = dc.iter().map(|t| t.0).collect();
         let core_energy: f64 = dc.iter().map(|t| t.1 as f64).sum();
         s.energy.1 = 0.5 * self.k_core as f64 * core_energy;
@@ -375,8 +364,9 @@ impl GridSurfaceEnergy {
         (per_bin.into_iter().map(|t| t.0).collect(), energy)
     }
 
-    /// The energy E (J) at the particles' positions.
-    pub fn energy(&self, ctx: &PairCtx, s: &mut GridScratch) -> f64 {
+    /// d, the bins and every node's n_c at the particles' positions; the energy and the node
+    /// count into `s`.
+    fn fill(&self, ctx: &PairCtx, s: &mut GridScratch) -> (NodeBins, Vec<Vec<Vec3A>>) {
         self.densities(ctx, s);
         let bins = NodeBins::new(ctx.x, ctx.params.dim, self.delta, self.kernel.support());
         let (nodes, e) = self.nodes(ctx, &bins, &s.d);
@@ -386,7 +376,13 @@ impl GridSurfaceEnergy {
             .filter(|n| **n != Vec3A::ZERO)
             .count();
         s.energy.0 = e;
-        e + s.energy.1
+        (bins, nodes)
+    }
+
+    /// The energy E (J) at the particles' positions.
+    pub fn energy(&self, ctx: &PairCtx, s: &mut GridScratch) -> f64 {
+        self.fill(ctx, s);
+        s.energy.0 + s.energy.1
     }
 
     /// Add `F_p / m` to `acc`, its net force and torque removed.
@@ -400,15 +396,7 @@ impl GridSurfaceEnergy {
 
     /// `F_p / m` = −∂E/∂x_p / m of every particle.
     pub fn accelerations(&self, ctx: &PairCtx, s: &mut GridScratch) -> Vec<Vec3A> {
-        self.densities(ctx, s);
-        let bins = NodeBins::new(ctx.x, ctx.params.dim, self.delta, self.kernel.support());
-        let (nodes, e) = self.nodes(ctx, &bins, &s.d);
-        s.nodes = nodes
-            .iter()
-            .flatten()
-            .filter(|n| **n != Vec3A::ZERO)
-            .count();
-        s.energy.0 = e;
+        let (bins, nodes) = self.fill(ctx, s);
         let d = &s.d;
         // A_p and β_p: gathers over the nodes within the support of each particle.
         let ab: Vec<(Vec3A, f32)> = (0..ctx.x.len())

@@ -53,7 +53,9 @@ use glam::Vec3A;
 use rayon::prelude::*;
 
 use super::solver::det_sum;
-use super::surface_energy::{core, face_sums, pair_force_sum, rounded_norm, CORE_REACH, EPSILON_H};
+use super::surface_energy::{
+    density_and_core, face_sums, pair_force_sum, rounded_norm, CORE_REACH, EPSILON_H,
+};
 use super::terms::PairCtx;
 use crate::kernel::CubicSpline;
 
@@ -157,19 +159,8 @@ impl NormalisedSurfaceEnergy {
     /// The first two gathers: d, d^(α−1), m, a (in `b`) and the energy shares.
     pub fn gather(&self, ctx: &PairCtx, s: &mut NormalisedScratch) {
         let n = ctx.x.len();
-        let w0 = self.kernel.w(0.0);
         let alpha = self.alpha;
-        let mut dc = vec![(0.0f32, 0.0f32); n];
-        dc.par_iter_mut().enumerate().for_each(|(i, out)| {
-            let xi = ctx.x[i];
-            let (mut d, mut c) = (w0, 0.0f32);
-            for &j in ctx.nl.of(i).j {
-                let r = (xi - ctx.x[j as usize]).length();
-                d += self.kernel.w(r);
-                c += core(r, self.rc).0;
-            }
-            *out = (self.v0 * d, c);
-        });
+        let dc = density_and_core(ctx, &self.kernel, self.v0, self.rc);
         s.d = dc.iter().map(|t| t.0).collect();
         s.p = s.d.iter().map(|d| d.powf(alpha - 1.0)).collect();
         let (d, pw) = (&s.d, &s.p);
