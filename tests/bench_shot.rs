@@ -1,7 +1,6 @@
 //! `pcsph bench --shot`: a whole shot without frames reports the same steps and the same volume
 //! per particle as `pcsph run` of the scene writes into its frames. No timed assertions.
 
-
 mod common;
 
 use common::run_ok;
