@@ -484,7 +484,7 @@ mod tests {
 
     /// The jump the grid energy holds on the static lattice balls over Laplace's (2σ/R in 3D,
     /// σ/R in 2D). Measured: 3D R = 6, 8, 10 dx 0.679, 0.948, 0.919×; 2D R = 8, 12, 20 dx
-    /// 0.824, 0.704, 0.575×. The 2D shortfall is a constant −0.022 σ/dx whatever R: the
+    /// 0.824, 0.704, 0.575×. The 2D shortfall is 0.021–0.025 σ/dx whatever R: the
     /// lattice's staircase surface, not a relaxed one, is what the grid integrates here (the
     /// relaxed 2D drop holds +3 %, docs/surface_tension.md).
     #[test]
