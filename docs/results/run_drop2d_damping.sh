@@ -1,6 +1,7 @@
 #!/bin/sh
 # What damps the 2D drop with surface_energy_grid (docs/surface_tension.md): the shipped
-# scenes/drop2d.toml (the paper's correction, α = 0.02) against WCSPH, α = 0 and both, to 0.25 s,
+# scenes/drop2d.toml (the paper's correction, α = 0.02) against WCSPH, α = 0, both, and both with
+# no laminar viscosity (ν = 0), to 0.25 s,
 # one thread per run, all at once. Writes docs/results/drop2d_grid_damping/VARIANT.txt.
 #   docs/results/run_drop2d_damping.sh
 set -e
@@ -14,7 +15,8 @@ sed 's/^method = "bao2009"/method = "wcsph"/' scenes/drop2d.toml > "$tmp/wcsph.t
 sed 's/^artificial_viscosity = 0.02/artificial_viscosity = 0.0/' scenes/drop2d.toml > "$tmp/alpha0.toml"
 sed 's/^artificial_viscosity = 0.02/artificial_viscosity = 0.0/; s/^method = "bao2009"/method = "wcsph"/' \
     scenes/drop2d.toml > "$tmp/wcsph_alpha0.toml"
-for v in shipped wcsph alpha0 wcsph_alpha0; do
+sed 's/^viscosity = 1e-6/viscosity = 0.0/' "$tmp/wcsph_alpha0.toml" > "$tmp/wcsph_alpha0_nu0.toml"
+for v in shipped wcsph alpha0 wcsph_alpha0 wcsph_alpha0_nu0; do
     grep -q . "$tmp/$v.toml"
     "${PCSPH:-./target/release/pcsph}" --threads 1 validate drop --scene "$tmp/$v.toml" --dim 2 \
         --model surface_energy_grid --until 0.25 > "$out/$v.txt" 2>&1 &
