@@ -538,8 +538,14 @@ pub fn run(a: &ValidateArgs) -> pcsph::Result<()> {
                 rep.kinetic_energy_max_j, rep.kinetic_energy_end_j
             );
             println!(
-                "sphericity {:.4} (cube at t = 0: {:.4}); inside pressure {:.2} Pa vs 2σ/R = {:.2} Pa (rel. error {:+.3}); volume change {:+.3e}",
-                rep.sphericity, rep.sphericity_start, r.pressure.0, r.pressure.1, rep.laplace_rel_error, rep.volume_change
+                "sphericity {:.4} (cube at t = 0: {:.4}); inside pressure {:.2} Pa vs {} = {:.2} Pa (rel. error {:+.3}); volume change {:+.3e}",
+                rep.sphericity,
+                rep.sphericity_start,
+                r.pressure.0,
+                if rep.dim == 2 { "σ/R" } else { "2σ/R" },
+                r.pressure.1,
+                rep.laplace_rel_error,
+                rep.volume_change
             );
             write_json(json, rep)
         }
