@@ -272,19 +272,15 @@ impl NodeBins {
 pub struct GridScratch {
     /// d_i = V0 Σ_j W_ij, i included.
     pub d: Vec<f32>,
-    /// β_i (J/m per unit of d: ∂E/∂d_i).
-    pub beta: Vec<f32>,
     /// The grid's part of E (J) and the core's, of the last gather.
     pub energy: (f64, f64),
-    /// Nodes with a non-zero colour gradient in the last gather.
-    pub nodes: usize,
 }
 
 impl GridScratch {
     /// Bytes held.
     pub fn bytes(&self) -> usize {
         use super::vec_bytes;
-        vec_bytes(&self.d) + vec_bytes(&self.beta)
+        vec_bytes(&self.d)
     }
 }
 
@@ -364,17 +360,11 @@ impl GridSurfaceEnergy {
         (per_bin.into_iter().map(|t| t.0).collect(), energy)
     }
 
-    /// d, the bins and every node's n_c at the particles' positions; the energy and the node
-    /// count into `s`.
+    /// d, the bins and every node's n_c at the particles' positions; the energy into `s`.
     fn fill(&self, ctx: &PairCtx, s: &mut GridScratch) -> (NodeBins, Vec<Vec<Vec3A>>) {
         self.densities(ctx, s);
         let bins = NodeBins::new(ctx.x, ctx.params.dim, self.delta, self.kernel.support());
         let (nodes, e) = self.nodes(ctx, &bins, &s.d);
-        s.nodes = nodes
-            .iter()
-            .flatten()
-            .filter(|n| **n != Vec3A::ZERO)
-            .count();
         s.energy.0 = e;
         (bins, nodes)
     }
@@ -418,8 +408,7 @@ impl GridSurfaceEnergy {
                 (a, -self.v0 * b / (d[p] * d[p]))
             })
             .collect();
-        s.beta = ab.iter().map(|t| t.1).collect();
-        let beta = &s.beta;
+        let beta: Vec<f32> = ab.iter().map(|t| t.1).collect();
         let core_scale = self.k_core / self.v0;
         let to_acc = self.v0 / ctx.params.mass;
         (0..ctx.x.len())
