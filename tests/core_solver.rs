@@ -1,19 +1,14 @@
 //! Core solver: the paper's divergence test, conservation, determinism, guard and scene errors.
 
 use std::path::Path;
-use std::process::Command;
 
 use glam::Vec3A;
 use pcsph::sph::params::*;
 use pcsph::sph::solver::{Particles, Solver};
 use pcsph::validate::divergence::{run as divergence, DivergenceSetup};
 
-fn pcsph(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_pcsph"))
-        .args(args)
-        .output()
-        .expect("binary runs")
-}
+mod common;
+use common::pcsph_output as pcsph;
 
 #[test]
 fn divergence_decreases_monotonically_with_paper_like_ratios() {

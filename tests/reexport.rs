@@ -2,14 +2,10 @@
 //! itself writes, and run.json lists them.
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn pcsph(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pcsph"))
-        .args(args)
-        .output()
-        .unwrap()
-}
+mod common;
+use common::pcsph_output as pcsph;
 
 fn ok(o: &Output) -> String {
     assert!(

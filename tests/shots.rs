@@ -3,16 +3,11 @@
 //! particle ends up inside a solid. Also the open-side removal and the obstacle generator.
 
 use std::path::Path;
-use std::process::Command;
 
 use pcsph::export::manifest::RunManifest;
 
-fn pcsph(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_pcsph"))
-        .args(args)
-        .output()
-        .expect("binary runs")
-}
+mod common;
+use common::pcsph_output as pcsph;
 
 fn ok(out: &std::process::Output, what: &str) {
     assert!(

@@ -162,12 +162,7 @@ fn sweep_writes_csv_and_charts_and_survives_failures() {
     }
 }
 
-fn pcsph(args: &[&str]) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_pcsph"))
-        .args(args)
-        .output()
-        .expect("pcsph runs")
-}
+use common::pcsph_output as pcsph;
 
 /// The cell path of `pcsph sweep`: the plan lists the cells in CSV order; the in-process
 /// sweep's own cell files merge into the same bytes (CSV and every chart); a merge with a

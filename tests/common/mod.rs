@@ -162,3 +162,8 @@ end = 0.06
 pub fn pcsph() -> std::process::Command {
     std::process::Command::new(env!("CARGO_BIN_EXE_pcsph"))
 }
+
+/// Run the `pcsph` binary with `args` and collect its exit status and output.
+pub fn pcsph_output(args: &[&str]) -> std::process::Output {
+    pcsph().args(args).output().expect("the pcsph binary runs")
+}
