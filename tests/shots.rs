@@ -420,6 +420,103 @@ fn validate_drop_in_2d_reports_period_energy_and_losses() {
     assert_eq!(num("particles_lost"), 0.0);
 }
 
+/// `--l2-velocity U` at t = 0 starts the 10 × 10 square (0.5 mm) with the straining flow
+/// `(U/R)(−x, y)`: its kinetic energy at t = 0 is `½ m (U/R)² Σ r²` over the lattice's
+/// cell centres, `Σ r² = 2 · 10 · Σ_k ((k − 4.5) dx)² = 1650 dx²`, and the series file has the
+/// step's rows with the quadrupole 0 at the start (the square is symmetric).
+#[test]
+fn validate_drop_starts_the_l2_straining_flow_and_writes_its_series() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("series.csv");
+    let o = pcsph(&[
+        "validate",
+        "drop",
+        "--dim",
+        "2",
+        "--spacing",
+        "0.0005",
+        "--until",
+        "0.001",
+        "--l2-velocity",
+        "0.03",
+        "--series",
+        csv.to_str().unwrap(),
+    ]);
+    ok(&o, "validate drop --l2-velocity");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("time,cubic,anisotropy,quadrupole,kinetic_energy_j")
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 21, "0.001 s at 5e-5 s: 20 steps and the start");
+    let dx = 0.0005f64;
+    let r = 0.005 / std::f64::consts::PI.sqrt();
+    let s = 0.03 / r;
+    let expected = 0.5 * 1000.0 * dx * dx * s * s * 1650.0 * dx * dx;
+    assert!(
+        (rows[0][4] / expected - 1.0).abs() < 1e-4,
+        "kinetic energy {} against {expected}",
+        rows[0][4]
+    );
+    assert!(
+        rows[0][3].abs() < 1e-6,
+        "quadrupole at t = 0: {}",
+        rows[0][3]
+    );
+    assert!(
+        rows[20][3] > 1e-3,
+        "the flow stretches the square along y: {}",
+        rows[20][3]
+    );
+}
+
+/// The kicked round drop (`--l2-velocity 0.03 --l2-at 0.05`, the 2D square at 0.2 mm, 625
+/// particles, to 0.2 s, ~8 s) with `surface_energy_normalised`: the quadrupole oscillates and
+/// its period is measured against Lamb's 2D l = 2 period (0.0450 s). Measured: 0.0390 s,
+/// 13.4 % short (the target, 5 %, is not reached), largest quadrupole 0.096 after the kick
+/// (linear theory without damping, `2U/(ω₂R)`: 0.152; the first swing loses much of it),
+/// every particle kept.
+#[test]
+fn a_kicked_2d_drop_oscillates_at_its_measured_l2_period() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("drop.json");
+    let o = pcsph(&[
+        "validate",
+        "drop",
+        "--dim",
+        "2",
+        "--model",
+        "surface_energy_normalised",
+        "--until",
+        "0.2",
+        "--l2-velocity",
+        "0.03",
+        "--l2-at",
+        "0.05",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    ok(&o, "validate drop --l2-at");
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let num = |k: &str| {
+        j[k].as_f64()
+            .unwrap_or_else(|| panic!("key {k} missing or not a number: {j}"))
+    };
+    assert_eq!(j["l2_measure"], "quadrupole");
+    assert!((num("l2_at_s") - 0.05).abs() < 1e-9);
+    assert_eq!(num("l2_velocity_m_s"), 0.03);
+    let err = num("l2_period_rel_error");
+    assert!((err + 0.134).abs() < 0.03, "l = 2 period error {err}");
+    let q = num("quadrupole_max");
+    assert!((q - 0.096).abs() < 0.015, "largest quadrupole {q}");
+    assert_eq!(num("particles_lost"), 0.0);
+}
+
 /// Without a fixed dt the step follows eq 8 under the capillary and correction-loop caps: the
 /// 2D drop at cfl = 1 asks eq 8 for 1.04e-4 s, above the capillary bound 9.351e-5 s that a
 /// fixed dt is refused at; adaptively it loads, every step stays under both caps (κ of the

@@ -158,9 +158,20 @@ pub enum Case {
         /// 2: the 2D drop (scenes/drop2d.toml, a square becoming a circle); 3: the cube.
         #[arg(long)]
         dim: Option<usize>,
+        /// Start the block with the l = 2 straining flow of this amplitude (m/s), so that the
+        /// l = 2 period is measured (a cube alone never excites it); e.g. 0.03.
+        #[arg(long)]
+        l2_velocity: Option<f64>,
+        /// When the l = 2 flow is added (s; default 0, the start): after the block has rounded
+        /// (e.g. 0.05) the oscillation is about a round drop, as in Lamb's analysis.
+        #[arg(long)]
+        l2_at: Option<f64>,
         /// Write the report as JSON.
         #[arg(long)]
         json: Option<PathBuf>,
+        /// Write the shape measures and kinetic energy of every step as CSV.
+        #[arg(long)]
+        series: Option<PathBuf>,
     },
     /// SPHERIC Test 2: the 3D dam break against a box, water levels H1–H4 and pressures P1–P8
     /// against the MARIN experiment.
@@ -473,7 +484,10 @@ pub fn run(a: &ValidateArgs) -> pcsph::Result<()> {
             until,
             model,
             dim,
+            l2_velocity,
+            l2_at,
             json,
+            series,
         } => {
             let model = match model {
                 Some(name) => Some(Model::from_name(name).ok_or_else(|| {
@@ -502,6 +516,8 @@ pub fn run(a: &ValidateArgs) -> pcsph::Result<()> {
                 until: *until,
                 model,
                 dim: *dim,
+                l2_velocity: *l2_velocity,
+                l2_at: *l2_at,
             };
             let r = drop::run(&opts)?;
             let rep = &r.report;
@@ -516,9 +532,15 @@ pub fn run(a: &ValidateArgs) -> pcsph::Result<()> {
                 r.s_per_step
             );
             println!(
-                "l = 2 period {:.5} s vs Lamb {:.5} s (rel. error {:+.3}); l = 4 period rel. error {:+.3}",
-                rep.l2_period_s, rep.lamb_l2_period_s, rep.l2_period_rel_error, rep.l4_period_rel_error
+                "l = 2 period ({}) {:.5} s vs Lamb {:.5} s (rel. error {:+.3}); l = 4 period rel. error {:+.3}",
+                rep.l2_measure, rep.l2_period_s, rep.lamb_l2_period_s, rep.l2_period_rel_error, rep.l4_period_rel_error
             );
+            if rep.l2_velocity_m_s != 0.0 {
+                println!(
+                    "l = 2 straining flow {} m/s at {} s: quadrupole max {:.3e} after it, {:.3} of it kept per half period, settled at {:.2e}",
+                    rep.l2_velocity_m_s, rep.l2_at_s, rep.quadrupole_max, rep.l2_half_period_ratio, rep.l2_settled
+                );
+            }
             println!(
                 "energy injected {:.3e} J ({:.2} % of the releasable σΔA = {:.3e} J; surface energy from {}: {:.3e} -> {:.3e} J)",
                 rep.energy_injected_j, 100.0 * rep.energy_injected_j / rep.releasable_surface_energy_j,
@@ -547,6 +569,9 @@ pub fn run(a: &ValidateArgs) -> pcsph::Result<()> {
                 rep.laplace_rel_error,
                 rep.volume_change
             );
+            if let Some(p) = series {
+                r.write_series(p)?;
+            }
             write_json(json, rep)
         }
         Case::Spheric2 {

@@ -8,6 +8,18 @@
 //!   and the l = 4 mode is the one the cube excites; its period is `period_s`.
 //! * `aniso = (I_max − I_min)/I_mean` from the principal moments of inertia (the l = 2 mode;
 //!   only numerical asymmetry excites it here); its period is printed when it has one.
+//! * `quadrupole`: the signed l = 2 measure along the axes of the start velocity below,
+//!   `(Σz² − ½Σ(x²+y²))/Σr²` (2D: `(Σy² − Σx²)/Σr²`), 0 for the cube and the sphere alike.
+//!
+//! **Exciting l = 2.** A cube keeps its cubic symmetry, so it never excites the l = 2 mode that
+//! Lamb's lowest period belongs to. `l2_velocity = U` starts the block with the
+//! divergence-free straining flow `v = (U/R)(−x/2, −y/2, z)` (2D: `(U/R)(−x, y)`) about its
+//! centre, the velocity field of an l = 2 oscillation through its round shape (a surface
+//! displacement of about `U/(ω₂ R)` of the radius), added to the velocity at `l2_at` about the
+//! centroid (at 0 the cube's own collapse, which releases about 25 times that energy, swamps
+//! it; once the block has rounded, the kick sets off an l = 2 oscillation about a round drop,
+//! Lamb's case). The l = 2 period then comes from the quadrupole's extrema after the kick; the
+//! anisotropy rectifies the oscillation (it peaks twice a period).
 //!
 //! A period is twice the mean time between successive extrema of a measure (extrema are
 //! local over ±1 ms, so lattice noise does not count). `sphericity = 1 − rms(r_s − r̄_s)/r̄_s`
@@ -15,6 +27,7 @@
 //! the inside pressure is the EOS pressure of particles within R/2 of the centroid,
 //! time-averaged over the last 30 % of the run.
 
+use std::io::Write;
 use std::path::Path;
 use std::time::Instant;
 
@@ -48,6 +61,10 @@ pub struct DropOptions {
     pub model: Option<Model>,
     /// 2 or 3 (default 3; with a scene, the scene's and it must agree).
     pub dim: Option<usize>,
+    /// Amplitude U (m/s) of the l = 2 straining flow added to the velocity (None or 0: none).
+    pub l2_velocity: Option<f64>,
+    /// When the straining flow is added (s; default 0).
+    pub l2_at: Option<f64>,
 }
 
 /// Kinetic plus surface energy is sampled this often (s).
@@ -98,8 +115,23 @@ pub struct DropReport {
     pub model: String,
     /// Dimension (2: a square becoming a circle; 3: the cube).
     pub dim: usize,
-    /// Period of the l = 2 measure (inertia anisotropy) (s); NaN if it has < 2 extrema.
+    /// Period of the l = 2 measure (s): the quadrupole's with `l2_velocity`, else the inertia
+    /// anisotropy's; NaN if it has < 2 extrema.
     pub l2_period_s: f64,
+    /// The straining flow's amplitude U (m/s; 0 = none).
+    pub l2_velocity_m_s: f64,
+    /// When it was added (s).
+    pub l2_at_s: f64,
+    /// Which measure `l2_period_s` comes from: "quadrupole" or "anisotropy".
+    pub l2_measure: String,
+    /// Largest |quadrupole| over the run (after `l2_at_s`).
+    pub quadrupole_max: f64,
+    /// What the l = 2 measure keeps of its distance from its settled value from one extremum
+    /// to the next (half a period; geometric mean; NaN with fewer than two extrema).
+    pub l2_half_period_ratio: f64,
+    /// The l = 2 measure's settled value (the mean of the run's last fifth): 0 for a drop that
+    /// ends round, not 0 for one that stays elongated.
+    pub l2_settled: f64,
     /// (l2_period_s − lamb_l2_period_s)/lamb_l2_period_s.
     pub l2_period_rel_error: f64,
     /// (period_s − lamb_l4_period_s)/lamb_l4_period_s (the l = 4 measure).
@@ -136,8 +168,25 @@ pub struct DropRun {
     pub pressure: (f64, f64),
     /// Times of the extrema of the cubic measure (s).
     pub extrema: Vec<f64>,
-    /// (t, cubic, aniso) samples.
-    pub series: Vec<(f64, f64, f64)>,
+    /// (t, cubic, aniso, quadrupole) samples, every step.
+    pub series: Vec<(f64, f64, f64, f64)>,
+    /// Kinetic energy Σ ½ m v² (J) at the same samples.
+    pub kinetic_energy: Vec<f64>,
+}
+
+impl DropRun {
+    /// Write the shape measures and the kinetic energy, one row per step, as CSV
+    /// (`time,cubic,anisotropy,quadrupole,kinetic_energy_j`), whole or not at all.
+    pub fn write_series(&self, path: &Path) -> Result<()> {
+        crate::export::io::write_atomic(path, |w| {
+            writeln!(w, "time,cubic,anisotropy,quadrupole,kinetic_energy_j")?;
+            for (&(t, c, a, q), e) in self.series.iter().zip(&self.kinetic_energy) {
+                writeln!(w, "{t:.7},{c:.6e},{a:.6e},{q:.6e},{e:.6e}")?;
+            }
+            Ok(())
+        })
+        .map(|_| ())
+    }
 }
 
 /// Lamb's period of mode l for radius r (3D drop).
@@ -252,22 +301,83 @@ pub fn shape_measures(x: &[Vec3A]) -> (f64, f64) {
     (s4 / r4.max(1e-300) - 0.6, (e[2] - e[0]) / mean.max(1e-300))
 }
 
+/// The signed l = 2 measure about the centroid: `(Σz² − ½Σ(x²+y²))/Σr²` in 3D,
+/// `(Σy² − Σx²)/Σr²` in 2D (0 for a sphere, a circle, a cube and a square).
+pub fn quadrupole(x: &[Vec3A], dim: usize) -> f64 {
+    let n = x.len().max(1) as f64;
+    let c = x.iter().fold([0.0f64; 3], |s, p| {
+        [s[0] + p.x as f64, s[1] + p.y as f64, s[2] + p.z as f64]
+    });
+    let c = [c[0] / n, c[1] / n, c[2] / n];
+    let (mut along, mut across, mut r2) = (0.0f64, 0.0f64, 0.0f64);
+    for p in x {
+        let d = [p.x as f64 - c[0], p.y as f64 - c[1], p.z as f64 - c[2]];
+        let (a, b) = if dim == 3 {
+            (d[2] * d[2], 0.5 * (d[0] * d[0] + d[1] * d[1]))
+        } else {
+            (d[1] * d[1], d[0] * d[0])
+        };
+        along += a;
+        across += b;
+        r2 += d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    }
+    (along - across) / r2.max(1e-300)
+}
+
+/// The l = 2 straining flow `(U/R)(−x/2, −y/2, z)` (2D: `(U/R)(−x, y)`) about `centre`:
+/// divergence-free, and `U` at the round shape's poles.
+pub fn l2_straining_velocity(p: Vec3A, centre: Vec3A, u: f64, radius: f64, dim: usize) -> Vec3A {
+    let d = p - centre;
+    let s = (u / radius) as f32;
+    if dim == 3 {
+        s * Vec3A::new(-0.5 * d.x, -0.5 * d.y, d.z)
+    } else {
+        s * Vec3A::new(-d.x, d.y, 0.0)
+    }
+}
+
+fn l2_ys_max(ys: &[f64]) -> f64 {
+    ys.iter().fold(0.0, |a, &b| a.max(b.abs()))
+}
+
 /// Times of the local extrema of `ys` (strict over ±`w` samples, not at the ends).
 pub fn extrema(ts: &[f64], ys: &[f64], w: usize) -> Vec<f64> {
-    let mut out = Vec::new();
+    extrema_at(ys, w).into_iter().map(|k| ts[k]).collect()
+}
+
+/// Indices of the local extrema of `ys` (strict over ±`w` samples, not at the ends).
+fn extrema_at(ys: &[f64], w: usize) -> Vec<usize> {
     if ys.len() < 2 * w + 1 {
-        return out;
+        return Vec::new();
     }
-    for k in w..ys.len() - w {
-        let win = &ys[k - w..=k + w];
-        let y = ys[k];
-        let is_max = win.iter().enumerate().all(|(q, &v)| q == w || v < y);
-        let is_min = win.iter().enumerate().all(|(q, &v)| q == w || v > y);
-        if is_max || is_min {
-            out.push(ts[k]);
-        }
+    (w..ys.len() - w)
+        .filter(|&k| {
+            let win = &ys[k - w..=k + w];
+            let y = ys[k];
+            let is_max = win.iter().enumerate().all(|(q, &v)| q == w || v < y);
+            let is_min = win.iter().enumerate().all(|(q, &v)| q == w || v > y);
+            is_max || is_min
+        })
+        .collect()
+}
+
+/// How much an oscillation keeps from one extremum to the next (half a period): the geometric
+/// mean of `|y_{k+1} − ȳ| / |y_k − ȳ|` over successive extrema before `settle_time`, ȳ the
+/// settled value; NaN with fewer than two extrema. Lamb's viscous decay keeps
+/// `exp(−γ T/2)` of it, γ = (l − 1)(2l + 1) ν/R² in 3D.
+pub fn half_period_ratio(ts: &[f64], ys: &[f64], w: usize, settled: f64, settle_time: f64) -> f64 {
+    let at: Vec<usize> = extrema_at(ys, w)
+        .into_iter()
+        .filter(|&k| settle_time.is_nan() || ts[k] < settle_time)
+        .collect();
+    if at.len() < 2 {
+        return f64::NAN;
     }
-    out
+    let logs: f64 = at
+        .windows(2)
+        .map(|p| ((ys[p[1]] - settled).abs() / (ys[p[0]] - settled).abs().max(1e-300)).ln())
+        .sum();
+    (logs / (at.len() - 1) as f64).exp()
 }
 
 /// Where a measure settles and when: the mean of its last fifth, and the time after which it
@@ -400,6 +510,35 @@ pub fn run(opts: &DropOptions) -> Result<DropRun> {
     };
     let dt = setup.max_dt();
     let mut solver = build_solver(&setup)?;
+    let l2_velocity = opts.l2_velocity.unwrap_or(0.0);
+    if !l2_velocity.is_finite() {
+        return Err(Error::input(
+            "--l2-velocity",
+            "",
+            format!("must be a finite speed (got {l2_velocity})"),
+            "give the start velocity's amplitude in m/s, e.g. --l2-velocity 0.03",
+        ));
+    }
+    let l2_at = opts.l2_at.unwrap_or(0.0);
+    if !(l2_at >= 0.0 && l2_at.is_finite()) {
+        return Err(Error::input(
+            "--l2-at",
+            "",
+            format!("must be a time at or after 0 (got {l2_at})"),
+            "give the time of the kick in seconds, e.g. --l2-at 0.05",
+        ));
+    }
+    let kick_step = (l2_at / dt).round() as u64;
+    let kick = |s: &mut Solver| {
+        let p = &mut s.particles;
+        let centre = p.x.iter().fold(Vec3A::ZERO, |a, &x| a + x) / p.x.len().max(1) as f32;
+        for (v, &x) in p.v.iter_mut().zip(&p.x) {
+            *v += l2_straining_velocity(x, centre, l2_velocity, radius, dim);
+        }
+    };
+    if l2_velocity != 0.0 && kick_step == 0 {
+        kick(&mut solver);
+    }
     let n0 = solver.particles.len() as u64;
     let v0 = solver.summary().total_volume;
     let surface = |s: &Solver| -> f64 {
@@ -423,10 +562,11 @@ pub fn run(opts: &DropOptions) -> Result<DropRun> {
         Model::ColourField => "colour_gradient",
         _ => "model",
     };
-    let mut series = vec![{
-        let (a, b) = shape_measures_in(&solver.particles.x, dim);
-        (0.0, a, b)
-    }];
+    let measures = |s: &Solver, t: f64| {
+        let (a, b) = shape_measures_in(&s.particles.x, dim);
+        (t, a, b, quadrupole(&s.particles.x, dim))
+    };
+    let mut series = vec![measures(&solver, 0.0)];
     let mut ke = vec![solver.kinetic_energy()];
     let es0 = surface_energy_now(&solver, model, colour_area);
     let (mut e_t, mut e_tot) = (vec![0.0], vec![ke[0] + es0]);
@@ -438,9 +578,11 @@ pub fn run(opts: &DropOptions) -> Result<DropRun> {
     let mut surface_s = 0.0f64;
     let started = Instant::now();
     for k in 1..=nsteps {
+        if l2_velocity != 0.0 && k == kick_step {
+            kick(&mut solver);
+        }
         solver.step(dt).map_err(Error::Unstable)?;
-        let (a, b) = shape_measures_in(&solver.particles.x, dim);
-        series.push((k as f64 * dt, a, b));
+        series.push(measures(&solver, k as f64 * dt));
         ke.push(solver.kinetic_energy());
         if k % energy_every == 0 || k == nsteps {
             let t0 = Instant::now();
@@ -470,11 +612,19 @@ pub fn run(opts: &DropOptions) -> Result<DropRun> {
     let ts: Vec<f64> = series.iter().map(|s| s.0).collect();
     let cubic: Vec<f64> = series.iter().map(|s| s.1).collect();
     let aniso: Vec<f64> = series.iter().map(|s| s.2).collect();
+    let quad: Vec<f64> = series.iter().map(|s| s.3).collect();
     let w = ((1e-3 / dt).round() as usize).max(2);
     let (_, settle_time) = settling(&ts, &cubic, 0.1);
-    let (_, settle_time_l2) = settling(&ts, &aniso, 0.1);
     let ext = before(extrema(&ts, &cubic, w), settle_time);
-    let ext2 = before(extrema(&ts, &aniso, w), settle_time_l2);
+    let (l2_series, l2_measure, from) = if l2_velocity != 0.0 {
+        (&quad, "quadrupole", kick_step as usize)
+    } else {
+        (&aniso, "anisotropy", 0)
+    };
+    let (l2_ts, l2_ys) = (&ts[from.min(ts.len())..], &l2_series[from.min(ts.len())..]);
+    let (settled_l2, settle_time_l2) = settling(l2_ts, l2_ys, 0.1);
+    let ext2 = before(extrema(l2_ts, l2_ys, w), settle_time_l2);
+    let l2_ratio = half_period_ratio(l2_ts, l2_ys, w, settled_l2, settle_time_l2);
     let laplace = (dim as f64 - 1.0) * sigma / radius;
     let p_in = p_sum / p_n.max(1) as f64;
     let v1 = solver.summary().total_volume;
@@ -504,6 +654,12 @@ pub fn run(opts: &DropOptions) -> Result<DropRun> {
             model: model.name().into(),
             dim,
             l2_period_s: period2,
+            l2_velocity_m_s: l2_velocity,
+            l2_measure: l2_measure.into(),
+            l2_at_s: kick_step as f64 * dt,
+            quadrupole_max: l2_ys_max(&quad[from.min(quad.len())..]),
+            l2_half_period_ratio: l2_ratio,
+            l2_settled: settled_l2,
             l2_period_rel_error: (period2 - lamb2) / lamb2,
             l4_period_rel_error: (period4 - lamb4) / lamb4,
             energy_injected_j: largest_rise(&e_t, &e_tot, ENERGY_FROM, ENERGY_WINDOW),
@@ -519,6 +675,7 @@ pub fn run(opts: &DropOptions) -> Result<DropRun> {
         pressure: (p_in, laplace),
         extrema: ext,
         series,
+        kinetic_energy: ke,
     })
 }
 
@@ -554,6 +711,56 @@ mod tests {
     }
 
     #[test]
+    fn the_quadrupole_of_an_ellipse_and_the_straining_flow() {
+        // A uniformly filled ellipse, semi-axes a along x and b along y: Σx² ∝ a², Σy² ∝ b²,
+        // so q = (b² − a²)/(a² + b²). A spheroid, a along x and y, b along z:
+        // q = (b² − a²)/(2a² + b²).
+        let (a, b, n) = (1.0f32, 1.2f32, 120);
+        let cell = |k: i32| (k as f32 + 0.5) / n as f32 * 2.0 - 1.0;
+        let mut disc = Vec::new();
+        let mut ball = Vec::new();
+        for i in -n..n {
+            for j in -n..n {
+                let (u, v) = (cell(i), cell(j));
+                if u * u + v * v <= 1.0 {
+                    disc.push(Vec3A::new(a * u, b * v, 0.0));
+                }
+            }
+        }
+        let m = 40;
+        let cell3 = |k: i32| (k as f32 + 0.5) / m as f32 * 2.0 - 1.0;
+        for i in -m..m {
+            for j in -m..m {
+                for k in -m..m {
+                    let (u, v, w) = (cell3(i), cell3(j), cell3(k));
+                    if u * u + v * v + w * w <= 1.0 {
+                        ball.push(Vec3A::new(a * u, a * v, b * w));
+                    }
+                }
+            }
+        }
+        let (a2, b2) = ((a * a) as f64, (b * b) as f64);
+        let q2 = quadrupole(&disc, 2);
+        assert!((q2 - (b2 - a2) / (a2 + b2)).abs() < 1e-3, "{q2}");
+        let q3 = quadrupole(&ball, 3);
+        assert!((q3 - (b2 - a2) / (2.0 * a2 + b2)).abs() < 1e-3, "{q3}");
+        // The straining flow is divergence-free and U at the poles.
+        for dim in [2, 3] {
+            let v = |p: Vec3A| l2_straining_velocity(p, Vec3A::ZERO, 0.03, 0.003, dim);
+            let e = 1e-4f32;
+            let div: f32 = (0..dim)
+                .map(|k| {
+                    let d = Vec3A::AXES[k] * e;
+                    (v(d) - v(-d))[k] / (2.0 * e)
+                })
+                .sum();
+            assert!(div.abs() < 1e-3, "{dim}D: ∇·v = {div}");
+            let pole = Vec3A::AXES[dim - 1] * 0.003;
+            assert!((v(pole)[dim - 1] - 0.03).abs() < 1e-6);
+        }
+    }
+
+    #[test]
     fn a_damped_oscillation_settles_where_its_envelope_drops_below_the_band() {
         // y = e^(−t/τ) cos(2πt/T) about 0.3: |y − 0.3| ≤ e^(−t/τ) < 0.1 from t = τ ln 10.
         let (tau, period) = (0.1, 0.05);
@@ -570,6 +777,10 @@ mod tests {
         );
         let ext = before(extrema(&ts, &ys, 2), t);
         assert!((period_from(&ext) - period).abs() < 1e-3, "{ext:?}");
+        // Half a period keeps e^(−T/2τ) of the distance from the settled value.
+        let kept = half_period_ratio(&ts, &ys, 2, settled, t);
+        let exact = (-0.5 * period / tau).exp();
+        assert!((kept - exact).abs() < 0.01, "{kept} against {exact}");
         // Undamped: never settles before the last fifth.
         let ys: Vec<f64> = ts.iter().map(|t| (40.0 * t).sin()).collect();
         assert!(settling(&ts, &ys, 0.1).1.is_nan());
