@@ -35,6 +35,7 @@ fn main() {
         Model::SurfaceEnergy,
         Model::SurfaceEnergyNormalised,
         Model::SurfaceEnergyGrid,
+        Model::SurfaceEnergyShiftedGrid,
     ] {
         let mut scratch = SurfaceScratch::default();
         let mut acc = vec![Vec3A::ZERO; solver.particles.len()];
@@ -43,6 +44,7 @@ fn main() {
                 let s = Instant::now();
                 add_model_acceleration(
                     model,
+                    solver.steps,
                     sigma,
                     &ctx,
                     &solver.particles.rho,

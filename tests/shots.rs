@@ -479,7 +479,7 @@ fn validate_drop_starts_the_l2_straining_flow_and_writes_its_series() {
 /// its period is measured against Lamb's 2D l = 2 period (0.0450 s). Measured: 0.0390 s,
 /// 13.4 % short (the target, 5 %, is not reached), largest quadrupole 0.096 after the kick
 /// (linear theory without damping, `2U/(ω₂R)`: 0.152; the first swing loses much of it),
-/// every particle kept.
+/// 0.577 of the swing kept from one extremum to the next, every particle kept.
 #[test]
 fn a_kicked_2d_drop_oscillates_at_its_measured_l2_period() {
     let dir = tempfile::tempdir().unwrap();
@@ -514,7 +514,92 @@ fn a_kicked_2d_drop_oscillates_at_its_measured_l2_period() {
     assert!((err + 0.134).abs() < 0.03, "l = 2 period error {err}");
     let q = num("quadrupole_max");
     assert!((q - 0.096).abs() < 0.015, "largest quadrupole {q}");
+    // Overdamped: Lamb's viscous decay at ν = 1e-6 m²/s would keep 0.99 per half period.
+    let kept = num("l2_half_period_ratio");
+    assert!((kept - 0.577).abs() < 0.08, "kept per half period {kept}");
     assert_eq!(num("particles_lost"), 0.0);
+}
+
+/// The same kicked drop with `surface_energy_shifted_grid` (~25 s): the grid energy with its
+/// grid shifted at every step oscillates where the fixed grid pins the drop elongated (its
+/// quadrupole never crosses zero after the kick: the first test below). Measured: period
+/// 0.0489 s, 8.6 % longer than Lamb's (target 5 %), 0.755 of each swing kept (Lamb's viscous
+/// decay: 0.99), Laplace's σ/R within 3.3 %, 0.31 % of σΔA injected (target ≤ 1 %).
+#[test]
+fn the_shifted_grid_lets_a_kicked_2d_drop_oscillate_where_the_fixed_grid_pins_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |model: &str, until: &str| {
+        let json = dir.path().join(format!("{model}.json"));
+        let o = pcsph(&[
+            "validate",
+            "drop",
+            "--dim",
+            "2",
+            "--model",
+            model,
+            "--until",
+            until,
+            "--l2-velocity",
+            "0.03",
+            "--l2-at",
+            "0.05",
+            "--json",
+            json.to_str().unwrap(),
+        ]);
+        ok(&o, model);
+        let j: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        j
+    };
+    let num = |j: &serde_json::Value, k: &str| {
+        j[k].as_f64()
+            .unwrap_or_else(|| panic!("key {k} missing or not a number: {j}"))
+    };
+    // The fixed grid, to 0.12 s: the quadrupole rises after the kick and stays above 0.01
+    // from 0.06 s on (measured: 0.025–0.054; it settles at 0.027).
+    let series = dir.path().join("fixed.csv");
+    let o = pcsph(&[
+        "validate",
+        "drop",
+        "--dim",
+        "2",
+        "--model",
+        "surface_energy_grid",
+        "--until",
+        "0.12",
+        "--l2-velocity",
+        "0.03",
+        "--l2-at",
+        "0.05",
+        "--series",
+        series.to_str().unwrap(),
+    ]);
+    ok(&o, "surface_energy_grid");
+    let text = std::fs::read_to_string(&series).unwrap();
+    let q_after: Vec<f64> = text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            l.split(',')
+                .map(|v| v.parse::<f64>().unwrap())
+                .collect::<Vec<_>>()
+        })
+        .filter(|r| r[0] >= 0.06)
+        .map(|r| r[3])
+        .collect();
+    assert!(q_after.len() > 1000);
+    let low = q_after.iter().cloned().fold(f64::INFINITY, f64::min);
+    assert!(low > 0.01, "the fixed grid's quadrupole falls to {low}");
+    let shifted = run("surface_energy_shifted_grid", "0.2");
+    let err = num(&shifted, "l2_period_rel_error");
+    assert!((err - 0.086).abs() < 0.03, "l = 2 period error {err}");
+    let kept = num(&shifted, "l2_half_period_ratio");
+    assert!((kept - 0.755).abs() < 0.08, "kept per half period {kept}");
+    assert!(num(&shifted, "laplace_rel_error").abs() < 0.05);
+    let injected =
+        num(&shifted, "energy_injected_j") / num(&shifted, "releasable_surface_energy_j");
+    assert!(injected < 0.01, "injected {injected} of σΔA");
+    assert_eq!(num(&shifted, "particles_lost"), 0.0);
 }
 
 /// Without a fixed dt the step follows eq 8 under the capillary and correction-loop caps: the

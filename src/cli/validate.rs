@@ -150,8 +150,8 @@ pub enum Case {
         /// End time (default 0.1 s).
         #[arg(long)]
         until: Option<f64>,
-        /// Surface-tension model: surface_energy_grid, surface_energy_normalised, surface_energy, colour_field (eqs 16-17) or
-        /// pair_potential
+        /// Surface-tension model: surface_energy_shifted_grid, surface_energy_grid,
+        /// surface_energy_normalised, surface_energy, colour_field (eqs 16-17) or pair_potential
         /// (default: the scene's `[physics] surface_tension_model`).
         #[arg(long)]
         model: Option<String>,
@@ -495,7 +495,7 @@ pub fn run(a: &ValidateArgs) -> pcsph::Result<()> {
                         "--model",
                         "",
                         format!("is not a surface-tension model (got {name})"),
-                        "give surface_energy_grid, surface_energy_normalised, surface_energy, colour_field or pair_potential",
+                        format!("give one of {}", Model::names()),
                     )
                 })?),
                 None => None,

@@ -637,7 +637,10 @@ impl Validator<'_> {
                 self.bad(
                     "physics.surface_tension_model",
                     format!("is not a surface-tension model (got \"{name}\")"),
-                    "give \"colour_field\" (the paper's eqs 16-17, the default), \"surface_energy\", \"surface_energy_normalised\", \"surface_energy_grid\" or \"pair_potential\"",
+                    format!(
+                        "give one of {} (\"colour_field\", the paper's eqs 16-17, is the default)",
+                        SurfaceModel::names()
+                    ),
                 )
             })?,
             None => SurfaceModel::default(),

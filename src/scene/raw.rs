@@ -147,7 +147,7 @@ pub struct RawPhysics {
     pub surface_tension: Option<Quantity>,
     /// δ of the δ-SPH density diffusion with the hydrostatic correction (default 0 = off).
     pub density_diffusion: Option<f64>,
-    /// `colour_field` (eqs 16–17, the default), `surface_energy`, `surface_energy_normalised`, `surface_energy_grid` or `pair_potential`.
+    /// `colour_field` (eqs 16–17, the default), `surface_energy`, `surface_energy_normalised`, `surface_energy_grid`, `surface_energy_shifted_grid` or `pair_potential`.
     pub surface_tension_model: Option<String>,
 }
 

@@ -573,6 +573,7 @@ impl Solver {
         if self.surface_tension > 0.0 {
             super::surface_tension::add_model_acceleration(
                 self.surface_tension_model,
+                self.steps,
                 self.surface_tension,
                 &ctx,
                 rho,

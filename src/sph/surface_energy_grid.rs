@@ -26,6 +26,16 @@
 //! which keeps the energy exchange exact while the drop's momentum and angular momentum are
 //! zero: a uniform added acceleration does no work on a body at rest as a whole.
 //!
+//! **Shifted grid** (`surface_energy_shifted_grid`). A grid fixed in space makes E depend on
+//! where the surface lies between nodes, a ripple of the quadrature's error, period Δ. A drop
+//! deformed by a few per cent releases less energy per unit of motion than that ripple holds,
+//! so the fixed grid pins it: the 2D drop given an l = 2 flow stops elongated instead of
+//! oscillating (docs/surface_tension.md). With the shifted grid each step's evaluation puts
+//! the nodes at `(K + o_n) Δ`, o_n the step's point of Roberts' R_d sequence in [0, 1)^D: the
+//! ripple is different at every step and averages out instead of pinning. The force of a step
+//! is still the exact gradient of that step's E; what the change of grid does to E between
+//! steps is the quadrature's error, not a systematic gain.
+//!
 //! The nodes are found through bins of the kernel's support over the particles' bounding box;
 //! each node and each particle is a gather in a fixed order, so the result does not depend on
 //! the thread count.
@@ -274,13 +284,33 @@ pub struct GridScratch {
     pub d: Vec<f32>,
     /// The grid's part of E (J) and the core's, of the last gather.
     pub energy: (f64, f64),
+    /// The positions in the grid's frame (less its origin).
+    local: Vec<Vec3A>,
+}
+
+/// The grid's origin for step `step` of a shifted grid: Δ times the step's point of Roberts'
+/// R_D sequence, `frac(1/2 + n α)` with `α_k = φ_D^−k` (φ_2 = 1.3247, the plastic number;
+/// φ_3 = 1.2207), a low-discrepancy walk through the grid's cell.
+pub fn shifted_origin(step: u64, dim: usize, delta: f32) -> Vec3A {
+    let phi: f64 = if dim == 3 {
+        1.220_744_084_605_759_5
+    } else {
+        1.324_717_957_244_746
+    };
+    let n = step as f64;
+    let at = |k: i32| ((0.5 + n * phi.powi(-k)).fract() * delta as f64) as f32;
+    let mut o = Vec3A::ZERO;
+    for a in 0..dim {
+        o[a] = at(a as i32 + 1);
+    }
+    o
 }
 
 impl GridScratch {
     /// Bytes held.
     pub fn bytes(&self) -> usize {
         use super::vec_bytes;
-        vec_bytes(&self.d)
+        vec_bytes(&self.d) + vec_bytes(&self.local)
     }
 }
 
@@ -291,6 +321,8 @@ pub struct GridSurfaceEnergy {
     pub k: f32,
     /// The grid's spacing Δ (m).
     pub delta: f32,
+    /// Where its node K = 0 lies (m).
+    pub origin: Vec3A,
     eps: f32,
     v0: f32,
     /// The core's k_core (J) and reach r_c (m).
@@ -308,12 +340,18 @@ impl GridSurfaceEnergy {
         GridSurfaceEnergy {
             k,
             delta: GRID_RATIO * dx,
+            origin: Vec3A::ZERO,
             eps: EPSILON_H / kernel.h(),
             v0,
             k_core: core_stiffness * k * v0 / kernel.h(),
             rc: CORE_REACH * dx,
             kernel,
         }
+    }
+
+    /// The same model on the grid whose node K = 0 lies at `origin`.
+    pub fn with_origin(self, origin: Vec3A) -> Self {
+        GridSurfaceEnergy { origin, ..self }
     }
 
     /// d per particle and the core's energy.
@@ -326,8 +364,8 @@ impl GridSurfaceEnergy {
 
     /// n_c of every node of each bin (zero where no particle reaches; an empty bin holds
     /// none), and the grid's energy.
-    fn nodes(&self, ctx: &PairCtx, bins: &NodeBins, d: &[f32]) -> (Vec<Vec<Vec3A>>, f64) {
-        let weight = self.k * self.delta.powi(ctx.params.dim as i32);
+    fn nodes(&self, x: &[Vec3A], bins: &NodeBins, d: &[f32]) -> (Vec<Vec<Vec3A>>, f64) {
+        let weight = self.k * self.delta.powi(bins.dim as i32);
         let per_bin: Vec<(Vec<Vec3A>, f64)> = (0..bins.len())
             .into_par_iter()
             .map(|b| {
@@ -340,7 +378,7 @@ impl GridSurfaceEnergy {
                         }
                         let j = j as usize;
                         let scale = self.v0 / d[j];
-                        bins.for_nodes_in(c, ctx.x[j], |local, r, r2| {
+                        bins.for_nodes_in(c, x[j], |local, r, r2| {
                             g[local] += (scale * self.kernel.grad_factor(r2.sqrt())) * r;
                         });
                     }
@@ -363,8 +401,11 @@ impl GridSurfaceEnergy {
     /// d, the bins and every node's n_c at the particles' positions; the energy into `s`.
     fn fill(&self, ctx: &PairCtx, s: &mut GridScratch) -> (NodeBins, Vec<Vec<Vec3A>>) {
         self.densities(ctx, s);
-        let bins = NodeBins::new(ctx.x, ctx.params.dim, self.delta, self.kernel.support());
-        let (nodes, e) = self.nodes(ctx, &bins, &s.d);
+        s.local.clear();
+        s.local
+            .par_extend(ctx.x.par_iter().map(|&p| p - self.origin));
+        let bins = NodeBins::new(&s.local, ctx.params.dim, self.delta, self.kernel.support());
+        let (nodes, e) = self.nodes(&s.local, &bins, &s.d);
         s.energy.0 = e;
         (bins, nodes)
     }
@@ -387,12 +428,12 @@ impl GridSurfaceEnergy {
     /// `F_p / m` = −∂E/∂x_p / m of every particle.
     pub fn accelerations(&self, ctx: &PairCtx, s: &mut GridScratch) -> Vec<Vec3A> {
         let (bins, nodes) = self.fill(ctx, s);
-        let d = &s.d;
+        let (d, local) = (&s.d, &s.local);
         // A_p and β_p: gathers over the nodes within the support of each particle.
         let ab: Vec<(Vec3A, f32)> = (0..ctx.x.len())
             .into_par_iter()
             .map(|p| {
-                let xp = ctx.x[p];
+                let xp = local[p];
                 let (mut a, mut b) = (Vec3A::ZERO, 0.0f32);
                 for k in bins.around(bins.bin_of(xp)) {
                     let Some(n) = nodes.get(k).filter(|n| !n.is_empty()) else {
@@ -457,6 +498,55 @@ mod tests {
                 "{dim}D: net {ratio:.3e} of Σ|F|"
             );
             ball.assert_gradient(&raw, &energy, &format!("{dim}D grid"));
+        }
+    }
+
+    /// The shifted grid's origins stay within one grid cell and spread through it: over 64
+    /// steps every octant (2D: quadrant) of the cell gets between 1/2 and 3/2 of its share, and
+    /// no two steps share an origin. Its force is the exact gradient of its own energy.
+    #[test]
+    fn the_shifted_grid_walks_through_its_cell_and_keeps_the_gradient() {
+        for dim in [2usize, 3] {
+            let delta = 1e-4f32;
+            let origins: Vec<Vec3A> = (0..64).map(|n| shifted_origin(n, dim, delta)).collect();
+            let cells = 1usize << dim;
+            let mut count = vec![0usize; cells];
+            for o in &origins {
+                let mut k = 0;
+                for a in 0..dim {
+                    assert!(o[a] >= 0.0 && o[a] < delta, "{dim}D: {o}");
+                    k |= usize::from(o[a] >= 0.5 * delta) << a;
+                }
+                for a in dim..3 {
+                    assert_eq!(o[a], 0.0);
+                }
+                count[k] += 1;
+            }
+            let share = 64 / cells;
+            assert!(
+                count.iter().all(|&c| 2 * c >= share && 2 * c <= 3 * share),
+                "{dim}D: {count:?}"
+            );
+            for (n, a) in origins.iter().enumerate() {
+                assert!(origins[..n]
+                    .iter()
+                    .all(|b| (*a - *b).length() > 1e-3 * delta));
+            }
+            let mut ball = LatticeBall::new(dim, 4.0);
+            ball.jitter();
+            let fixed = model(&ball);
+            let m = fixed.with_origin(shifted_origin(7, dim, fixed.delta));
+            let raw = m.accelerations(&ball.ctx(), &mut GridScratch::default());
+            let energy = |b: &LatticeBall| m.energy(&b.ctx(), &mut GridScratch::default());
+            ball.assert_gradient(&raw, &energy, &format!("{dim}D shifted grid"));
+            // The shift moves the quadrature, not the physics: the energy changes by the
+            // ripple only.
+            let e_fixed = fixed.energy(&ball.ctx(), &mut GridScratch::default());
+            let ripple = (energy(&ball) / e_fixed - 1.0).abs();
+            assert!(
+                ripple > 1e-7 && ripple < 1e-2,
+                "{dim}D: ripple {ripple:.2e}"
+            );
         }
     }
 

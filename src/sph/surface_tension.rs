@@ -44,7 +44,7 @@ use serde::{Deserialize, Serialize};
 
 use super::pair_potential::PairPotential;
 use super::surface_energy::{EnergyScratch, SurfaceEnergy, CORE_STIFFNESS};
-use super::surface_energy_grid::{GridScratch, GridSurfaceEnergy};
+use super::surface_energy_grid::{shifted_origin, GridScratch, GridSurfaceEnergy};
 use super::surface_energy_normalised::{
     NormalisedScratch, NormalisedSurfaceEnergy, NORMALISATION_EXPONENT,
 };
@@ -78,6 +78,10 @@ pub enum Model {
     /// in space ([`GridSurfaceEnergy`]), so that its quadrature does not move with the
     /// particles (docs/surface_tension.md).
     SurfaceEnergyGrid,
+    /// The grid energy with the grid shifted at every step along a low-discrepancy sequence
+    /// ([`shifted_origin`]), so that the quadrature's ripple cannot pin a deformed drop
+    /// (docs/surface_tension.md).
+    SurfaceEnergyShiftedGrid,
 }
 
 impl Model {
@@ -89,26 +93,41 @@ impl Model {
             Model::SurfaceEnergy => "surface_energy",
             Model::SurfaceEnergyNormalised => "surface_energy_normalised",
             Model::SurfaceEnergyGrid => "surface_energy_grid",
+            Model::SurfaceEnergyShiftedGrid => "surface_energy_shifted_grid",
         }
     }
 
+    /// Every model, the default first.
+    pub const ALL: [Model; 6] = [
+        Model::ColourField,
+        Model::PairPotential,
+        Model::SurfaceEnergy,
+        Model::SurfaceEnergyNormalised,
+        Model::SurfaceEnergyGrid,
+        Model::SurfaceEnergyShiftedGrid,
+    ];
+
     /// The model of `name` (as in [`Model::name`]).
     pub fn from_name(name: &str) -> Option<Model> {
-        [
-            Model::ColourField,
-            Model::PairPotential,
-            Model::SurfaceEnergy,
-            Model::SurfaceEnergyNormalised,
-            Model::SurfaceEnergyGrid,
-        ]
-        .into_iter()
-        .find(|m| m.name() == name)
+        Model::ALL.into_iter().find(|m| m.name() == name)
+    }
+
+    /// Every model's name, quoted and comma-separated, for error messages.
+    pub fn names() -> String {
+        let names: Vec<String> = Model::ALL
+            .iter()
+            .map(|m| format!("\"{}\"", m.name()))
+            .collect();
+        names.join(", ")
     }
 }
 
-/// Add the surface-tension acceleration of `model` for coefficient `sigma` (N/m) to `acc`.
+/// Add the surface-tension acceleration of `model` for coefficient `sigma` (N/m) to `acc` at
+/// step `step` of the run (the shifted grid's origin).
+#[allow(clippy::too_many_arguments)]
 pub fn add_model_acceleration(
     model: Model,
+    step: u64,
     sigma: f32,
     ctx: &PairCtx,
     rho: &[f32],
@@ -129,6 +148,12 @@ pub fn add_model_acceleration(
             .add_acceleration(ctx, &mut s.normalised, acc),
         Model::SurfaceEnergyGrid => {
             surface_energy_grid(sigma, ctx, kernel).add_acceleration(ctx, &mut s.grid, acc)
+        }
+        Model::SurfaceEnergyShiftedGrid => {
+            let m = surface_energy_grid(sigma, ctx, kernel);
+            let origin = shifted_origin(step, ctx.params.dim, m.delta);
+            m.with_origin(origin)
+                .add_acceleration(ctx, &mut s.grid, acc)
         }
     }
 }
@@ -586,6 +611,7 @@ pub(crate) mod tests {
             let ctx = self.ctx();
             add_model_acceleration(
                 model,
+                0,
                 sigma,
                 &ctx,
                 &self.rho,

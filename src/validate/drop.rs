@@ -126,8 +126,8 @@ pub struct DropReport {
     pub l2_measure: String,
     /// Largest |quadrupole| over the run (after `l2_at_s`).
     pub quadrupole_max: f64,
-    /// What the l = 2 measure keeps of its distance from its settled value from one extremum
-    /// to the next (half a period; geometric mean; NaN with fewer than two extrema).
+    /// What the l = 2 measure keeps of its swing from one extremum to the next (half a period;
+    /// geometric mean over the swings; NaN with fewer than three extrema).
     pub l2_half_period_ratio: f64,
     /// The l = 2 measure's settled value (the mean of the run's last fifth): 0 for a drop that
     /// ends round, not 0 for one that stays elongated.
@@ -362,22 +362,24 @@ fn extrema_at(ys: &[f64], w: usize) -> Vec<usize> {
 }
 
 /// How much an oscillation keeps from one extremum to the next (half a period): the geometric
-/// mean of `|y_{k+1} − ȳ| / |y_k − ȳ|` over successive extrema before `settle_time`, ȳ the
-/// settled value; NaN with fewer than two extrema. Lamb's viscous decay keeps
-/// `exp(−γ T/2)` of it, γ = (l − 1)(2l + 1) ν/R² in 3D.
-pub fn half_period_ratio(ts: &[f64], ys: &[f64], w: usize, settled: f64, settle_time: f64) -> f64 {
+/// mean of the ratios of successive swings `|y_{k+2} − y_{k+1}| / |y_{k+1} − y_k|` between the
+/// extrema before `settle_time` (swings, not distances from a settled value, so that an offset
+/// or a still-drifting mean does not enter); NaN with fewer than three extrema. Lamb's viscous
+/// decay keeps `exp(−γ T/2)`, γ = (l − 1)(2l + 1) ν/R² in 3D.
+pub fn half_period_ratio(ts: &[f64], ys: &[f64], w: usize, settle_time: f64) -> f64 {
     let at: Vec<usize> = extrema_at(ys, w)
         .into_iter()
         .filter(|&k| settle_time.is_nan() || ts[k] < settle_time)
         .collect();
-    if at.len() < 2 {
+    if at.len() < 3 {
         return f64::NAN;
     }
-    let logs: f64 = at
+    let swings: Vec<f64> = at.windows(2).map(|p| (ys[p[1]] - ys[p[0]]).abs()).collect();
+    let logs: f64 = swings
         .windows(2)
-        .map(|p| ((ys[p[1]] - settled).abs() / (ys[p[0]] - settled).abs().max(1e-300)).ln())
+        .map(|s| (s[1] / s[0].max(1e-300)).ln())
         .sum();
-    (logs / (at.len() - 1) as f64).exp()
+    (logs / (swings.len() - 1) as f64).exp()
 }
 
 /// Where a measure settles and when: the mean of its last fifth, and the time after which it
@@ -430,7 +432,9 @@ fn surface_energy_now(s: &Solver, model: Model, colour_area: (f64, f64)) -> f64 
             e.gather(&ctx, &mut sc);
             e.energy(&sc)
         }
-        Model::SurfaceEnergyGrid => {
+        // The shifted grid's energy is measured on the unshifted grid: one functional
+        // throughout, so that the grid's walk does not show as energy gained or lost.
+        Model::SurfaceEnergyGrid | Model::SurfaceEnergyShiftedGrid => {
             surface_energy_grid(sigma, &ctx, &s.kernel).energy(&ctx, &mut Default::default())
         }
         Model::PairPotential => pair_potential(sigma, &ctx, &s.kernel).energy(&ctx),
@@ -624,7 +628,7 @@ pub fn run(opts: &DropOptions) -> Result<DropRun> {
     let (l2_ts, l2_ys) = (&ts[from.min(ts.len())..], &l2_series[from.min(ts.len())..]);
     let (settled_l2, settle_time_l2) = settling(l2_ts, l2_ys, 0.1);
     let ext2 = before(extrema(l2_ts, l2_ys, w), settle_time_l2);
-    let l2_ratio = half_period_ratio(l2_ts, l2_ys, w, settled_l2, settle_time_l2);
+    let l2_ratio = half_period_ratio(l2_ts, l2_ys, w, settle_time_l2);
     let laplace = (dim as f64 - 1.0) * sigma / radius;
     let p_in = p_sum / p_n.max(1) as f64;
     let v1 = solver.summary().total_volume;
@@ -778,7 +782,7 @@ mod tests {
         let ext = before(extrema(&ts, &ys, 2), t);
         assert!((period_from(&ext) - period).abs() < 1e-3, "{ext:?}");
         // Half a period keeps e^(−T/2τ) of the distance from the settled value.
-        let kept = half_period_ratio(&ts, &ys, 2, settled, t);
+        let kept = half_period_ratio(&ts, &ys, 2, t);
         let exact = (-0.5 * period / tau).exp();
         assert!((kept - exact).abs() < 0.01, "{kept} against {exact}");
         // Undamped: never settles before the last fifth.
