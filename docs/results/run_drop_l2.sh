@@ -1,10 +1,11 @@
 #!/bin/bash
 # The l = 2 mode of each surface-tension model (docs/surface_tension.md, "The l = 2 mode"):
 # the drop at the paper's 0.2 mm, given Lamb's l = 2 straining flow of 0.03 m/s at 0.05 s, once
-# the block has rounded. 2D (625 particles, to 0.3 s, one thread per run, two at a time), then
-# 3D (15,625 particles, to 0.25 s; colour field and normalised energy side by side on one thread
-# each, then the grid energy on two). Writes docs/results/drop_l2/DIMd_MODEL.{txt,json}.
-#   docs/results/run_drop_l2.sh [2d] [3d]     (default: both)
+# the block has rounded. 2D (625 particles, to 0.3 s, one thread per run, two at a time); 3D
+# (15,625 particles, to 0.25 s): `3d` runs the colour field and the normalised energy side by
+# side on one thread each, `3d_shifted_grid` and `3d_grid` the two grid energies on two threads.
+# Writes docs/results/drop_l2/DIMd_MODEL.{txt,json}.
+#   docs/results/run_drop_l2.sh [2d] [3d] [3d_shifted_grid] [3d_grid]     (default: all)
 . "$(dirname "$0")/../../scripts/lib/preamble.sh" || exit 1
 out=docs/results/drop_l2
 mkdir -p "$out"
@@ -13,15 +14,40 @@ one() { # dim model threads until
     "$BIN" --threads "$3" validate drop --dim "$1" --model "$2" --until "$4" "${kick[@]}" \
         --json "$out/${1}d_$2.json" > "$out/${1}d_$2.txt" 2>&1 || true
 }
-for part in ${@:-2d 3d}; do
+for part in ${@:-2d 3d 3d_shifted_grid 3d_grid}; do
     case $part in
     2d)
-        one 2 surface_energy_grid 1 0.3 & one 2 surface_energy_normalised 1 0.3; wait
-        one 2 surface_energy 1 0.3 & one 2 colour_field 1 0.3; wait
+        one 2 surface_energy_shifted_grid 1 0.3 & one 2 surface_energy_grid 1 0.3; wait
+        one 2 surface_energy_normalised 1 0.3 & one 2 surface_energy 1 0.3; wait
+        one 2 colour_field 1 0.3
         ;;
-    3d)
-        one 3 colour_field 1 0.25 & one 3 surface_energy_normalised 1 0.25; wait
-        one 3 surface_energy_grid 2 0.25
-        ;;
+    3d) one 3 colour_field 1 0.25 & one 3 surface_energy_normalised 1 0.25; wait ;;
+    3d_shifted_grid) one 3 surface_energy_shifted_grid 2 0.25 ;;
+    3d_grid) one 3 surface_energy_grid 2 0.25 ;;
+    *) echo "unknown part $part (2d, 3d, 3d_shifted_grid, 3d_grid)" >&2; exit 1 ;;
     esac
 done
+# The table of docs/surface_tension.md from whatever JSON is there.
+python3 - "$out" > "$out/table.md" <<'PY'
+import json, os, sys
+out = sys.argv[1]
+def cell(dim, model, key, fmt):
+    path = os.path.join(out, f"{dim}d_{model}.json")
+    if not os.path.exists(path):
+        return "not run"
+    v = json.load(open(path)).get(key)
+    return "—" if v is None else fmt(v)  # null: NaN in the report, or a key it predates
+pct = lambda v: f"{100 * v:+.1f} %"
+num = lambda v: f"{v:.2f}"
+sci = lambda v: f"{v:.1e}"
+print("| model | 2D period (rel. error) | 2D swing kept per half period | 2D settled quadrupole | 2D Laplace | 2D particles lost | 3D period | 3D swing kept | 3D settled quadrupole | 3D Laplace |")
+print("|---|---|---|---|---|---|---|---|---|---|")
+for m in ["surface_energy_shifted_grid", "surface_energy_grid", "surface_energy_normalised",
+          "surface_energy", "colour_field"]:
+    row = [f"`{m}`", cell(2, m, "l2_period_rel_error", pct), cell(2, m, "l2_half_period_ratio", num),
+           cell(2, m, "l2_settled", sci), cell(2, m, "laplace_rel_error", pct),
+           cell(2, m, "particles_lost", lambda v: f"{v:.0f}"),
+           cell(3, m, "l2_period_rel_error", pct), cell(3, m, "l2_half_period_ratio", num),
+           cell(3, m, "l2_settled", sci), cell(3, m, "laplace_rel_error", pct)]
+    print("| " + " | ".join(row) + " |")
+PY
