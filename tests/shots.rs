@@ -18,6 +18,40 @@ fn ok(out: &std::process::Output, what: &str) {
     );
 }
 
+/// `pcsph validate drop ARGS --json F`: the run's stdout and its parsed report.
+fn validate_drop(args: &[&str]) -> (String, serde_json::Value) {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("drop.json");
+    let mut all = vec!["validate", "drop"];
+    all.extend_from_slice(args);
+    all.extend_from_slice(&["--json", json.to_str().unwrap()]);
+    let o = pcsph(&all);
+    ok(&o, &all.join(" "));
+    let text = std::fs::read_to_string(&json).unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
+    (stdout, serde_json::from_str(&text).unwrap())
+}
+
+/// The number under `key` of a report (panics naming the key when it is missing or null).
+fn number(j: &serde_json::Value, key: &str) -> f64 {
+    j[key]
+        .as_f64()
+        .unwrap_or_else(|| panic!("key {key} missing or not a number: {j}"))
+}
+
+/// The rows of a `validate drop --series` file, its header checked.
+fn drop_series(path: &Path) -> Vec<Vec<f64>> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("time,cubic,anisotropy,quadrupole,kinetic_energy_j")
+    );
+    lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect()
+}
+
 /// `vol_tol`: allowed |ΔV/V| of the volume per particle against frame 0. The shot scenes use
 /// the density-invariant correction, which holds the volume at the paper's c and dt (the
 /// paper's form releases the ideal gas's hydrostatic compression g H/(2c²), 2.5–3.4 %, as a
@@ -298,28 +332,16 @@ fn drop_keeps_its_centroid() {
 /// With the plain gradient of eq 16 it was 1.65×, −30 %, 0.961, 111×, 0.21 s, −0.46 %.
 #[test]
 fn validate_drop_json_reports_a_drop_that_rounds_off_and_settles() {
-    let dir = tempfile::tempdir().unwrap();
-    let json = dir.path().join("drop.json");
-    let o = pcsph(&[
-        "validate",
-        "drop",
+    let (stdout, j) = validate_drop(&[
         "--scene",
         "scenes/drop_settle.toml",
         "--spacing",
         "0.0005",
         "--until",
         "0.4",
-        "--json",
-        json.to_str().unwrap(),
     ]);
-    ok(&o, "validate drop");
-    assert!(String::from_utf8_lossy(&o.stdout).contains("1000 particles (0 lost)"));
-    let j: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
-    let num = |k: &str| {
-        j[k].as_f64()
-            .unwrap_or_else(|| panic!("key {k} missing or not a number: {j}"))
-    };
+    assert!(stdout.contains("1000 particles (0 lost)"));
+    let num = |k: &str| number(&j, k);
     let (l2, l4) = (num("lamb_l2_period_s"), num("lamb_l4_period_s"));
     assert!(
         (l2 - 0.045).abs() < 1e-3 && (l4 - 0.015).abs() < 5e-4,
@@ -380,27 +402,8 @@ fn a_step_above_the_capillary_bound_is_refused() {
 /// the releasable σΔA = 1.66e-4 J (per metre of depth); no particle lost.
 #[test]
 fn validate_drop_in_2d_reports_period_energy_and_losses() {
-    let dir = tempfile::tempdir().unwrap();
-    let json = dir.path().join("drop2d.json");
-    let o = pcsph(&[
-        "validate",
-        "drop",
-        "--dim",
-        "2",
-        "--spacing",
-        "0.0005",
-        "--until",
-        "0.5",
-        "--json",
-        json.to_str().unwrap(),
-    ]);
-    ok(&o, "validate drop --dim 2");
-    let j: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
-    let num = |k: &str| {
-        j[k].as_f64()
-            .unwrap_or_else(|| panic!("key {k} missing or not a number: {j}"))
-    };
+    let (_, j) = validate_drop(&["--dim", "2", "--spacing", "0.0005", "--until", "0.5"]);
+    let num = |k: &str| number(&j, k);
     assert_eq!(j["model"], "colour_field");
     assert_eq!(num("dim"), 2.0);
     // ω² = (l³ − l) σ/(ρR³), R = 0.005/√π.
@@ -443,15 +446,7 @@ fn validate_drop_starts_the_l2_straining_flow_and_writes_its_series() {
         csv.to_str().unwrap(),
     ]);
     ok(&o, "validate drop --l2-velocity");
-    let text = std::fs::read_to_string(&csv).unwrap();
-    let mut lines = text.lines();
-    assert_eq!(
-        lines.next(),
-        Some("time,cubic,anisotropy,quadrupole,kinetic_energy_j")
-    );
-    let rows: Vec<Vec<f64>> = lines
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-        .collect();
+    let rows = drop_series(&csv);
     assert_eq!(rows.len(), 21, "0.001 s at 5e-5 s: 20 steps and the start");
     let dx = 0.0005f64;
     let r = 0.005 / std::f64::consts::PI.sqrt();
@@ -482,11 +477,7 @@ fn validate_drop_starts_the_l2_straining_flow_and_writes_its_series() {
 /// 0.577 of the swing kept from one extremum to the next, every particle kept.
 #[test]
 fn a_kicked_2d_drop_oscillates_at_its_measured_l2_period() {
-    let dir = tempfile::tempdir().unwrap();
-    let json = dir.path().join("drop.json");
-    let o = pcsph(&[
-        "validate",
-        "drop",
+    let (_, j) = validate_drop(&[
         "--dim",
         "2",
         "--model",
@@ -497,16 +488,8 @@ fn a_kicked_2d_drop_oscillates_at_its_measured_l2_period() {
         "0.03",
         "--l2-at",
         "0.05",
-        "--json",
-        json.to_str().unwrap(),
     ]);
-    ok(&o, "validate drop --l2-at");
-    let j: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
-    let num = |k: &str| {
-        j[k].as_f64()
-            .unwrap_or_else(|| panic!("key {k} missing or not a number: {j}"))
-    };
+    let num = |k: &str| number(&j, k);
     assert_eq!(j["l2_measure"], "quadrupole");
     assert!((num("l2_at_s") - 0.05).abs() < 1e-9);
     assert_eq!(num("l2_velocity_m_s"), 0.03);
@@ -527,79 +510,35 @@ fn a_kicked_2d_drop_oscillates_at_its_measured_l2_period() {
 /// decay: 0.99), Laplace's σ/R within 3.3 %, 0.31 % of σΔA injected (target ≤ 1 %).
 #[test]
 fn the_shifted_grid_lets_a_kicked_2d_drop_oscillate_where_the_fixed_grid_pins_it() {
-    let dir = tempfile::tempdir().unwrap();
-    let run = |model: &str, until: &str| {
-        let json = dir.path().join(format!("{model}.json"));
-        let o = pcsph(&[
-            "validate",
-            "drop",
-            "--dim",
-            "2",
-            "--model",
-            model,
-            "--until",
-            until,
-            "--l2-velocity",
-            "0.03",
-            "--l2-at",
-            "0.05",
-            "--json",
-            json.to_str().unwrap(),
-        ]);
-        ok(&o, model);
-        let j: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
-        j
-    };
-    let num = |j: &serde_json::Value, k: &str| {
-        j[k].as_f64()
-            .unwrap_or_else(|| panic!("key {k} missing or not a number: {j}"))
-    };
+    let kicked = ["--dim", "2", "--l2-velocity", "0.03", "--l2-at", "0.05"];
     // The fixed grid, to 0.12 s: the quadrupole rises after the kick and stays above 0.01
     // from 0.06 s on (measured: 0.025–0.054; it settles at 0.027).
+    let dir = tempfile::tempdir().unwrap();
     let series = dir.path().join("fixed.csv");
-    let o = pcsph(&[
-        "validate",
-        "drop",
-        "--dim",
-        "2",
-        "--model",
-        "surface_energy_grid",
-        "--until",
-        "0.12",
-        "--l2-velocity",
-        "0.03",
-        "--l2-at",
-        "0.05",
-        "--series",
-        series.to_str().unwrap(),
-    ]);
-    ok(&o, "surface_energy_grid");
-    let text = std::fs::read_to_string(&series).unwrap();
-    let q_after: Vec<f64> = text
-        .lines()
-        .skip(1)
-        .map(|l| {
-            l.split(',')
-                .map(|v| v.parse::<f64>().unwrap())
-                .collect::<Vec<_>>()
-        })
+    let mut args = kicked.to_vec();
+    args.extend_from_slice(&["--model", "surface_energy_grid", "--until", "0.12"]);
+    args.extend_from_slice(&["--series", series.to_str().unwrap()]);
+    validate_drop(&args);
+    let q_after: Vec<f64> = drop_series(&series)
+        .into_iter()
         .filter(|r| r[0] >= 0.06)
         .map(|r| r[3])
         .collect();
     assert!(q_after.len() > 1000);
     let low = q_after.iter().cloned().fold(f64::INFINITY, f64::min);
     assert!(low > 0.01, "the fixed grid's quadrupole falls to {low}");
-    let shifted = run("surface_energy_shifted_grid", "0.2");
-    let err = num(&shifted, "l2_period_rel_error");
+    let mut args = kicked.to_vec();
+    args.extend_from_slice(&["--model", "surface_energy_shifted_grid", "--until", "0.2"]);
+    let (_, shifted) = validate_drop(&args);
+    let num = |k: &str| number(&shifted, k);
+    let err = num("l2_period_rel_error");
     assert!((err - 0.086).abs() < 0.03, "l = 2 period error {err}");
-    let kept = num(&shifted, "l2_half_period_ratio");
+    let kept = num("l2_half_period_ratio");
     assert!((kept - 0.755).abs() < 0.08, "kept per half period {kept}");
-    assert!(num(&shifted, "laplace_rel_error").abs() < 0.05);
-    let injected =
-        num(&shifted, "energy_injected_j") / num(&shifted, "releasable_surface_energy_j");
+    assert!(num("laplace_rel_error").abs() < 0.05);
+    let injected = num("energy_injected_j") / num("releasable_surface_energy_j");
     assert!(injected < 0.01, "injected {injected} of σΔA");
-    assert_eq!(num(&shifted, "particles_lost"), 0.0);
+    assert_eq!(num("particles_lost"), 0.0);
 }
 
 /// Without a fixed dt the step follows eq 8 under the capillary and correction-loop caps: the
