@@ -10,11 +10,12 @@
 out=docs/results/drop_l2
 mkdir -p "$out"
 kick=(--l2-velocity 0.03 --l2-at 0.05)
-one() { # dim model threads until
+one() { # dim model threads until [spacing]
+    name="${1}d_$2${5:+_$5}"
     "$BIN" --threads "$3" validate drop --dim "$1" --model "$2" --until "$4" "${kick[@]}" \
-        --json "$out/${1}d_$2.json" > "$out/${1}d_$2.txt" 2>&1 || true
+        ${5:+--spacing "$5"} --json "$out/$name.json" > "$out/$name.txt" 2>&1 || true
 }
-for part in ${@:-2d 3d 3d_shifted_grid 3d_grid}; do
+for part in ${@:-2d 3d 3d_shifted_grid 3d_grid 3d_coarse}; do
     case $part in
     2d)
         one 2 surface_energy_shifted_grid 1 0.3 & one 2 surface_energy_grid 1 0.3; wait
@@ -24,7 +25,12 @@ for part in ${@:-2d 3d 3d_shifted_grid 3d_grid}; do
     3d) one 3 colour_field 1 0.25 & one 3 surface_energy_normalised 1 0.25; wait ;;
     3d_shifted_grid) one 3 surface_energy_shifted_grid 2 0.25 ;;
     3d_grid) one 3 surface_energy_grid 2 0.25 ;;
-    *) echo "unknown part $part (2d, 3d, 3d_shifted_grid, 3d_grid)" >&2; exit 1 ;;
+    3d_coarse)
+        one 3 surface_energy_shifted_grid 1 0.25 0.0005 &
+        one 3 surface_energy_shifted_grid 1 0.25 0.00033
+        wait
+        ;;
+    *) echo "unknown part $part (2d, 3d, 3d_shifted_grid, 3d_grid, 3d_coarse)" >&2; exit 1 ;;
     esac
 done
 # The table of docs/surface_tension.md from whatever JSON is there.
@@ -49,5 +55,17 @@ for m in ["surface_energy_shifted_grid", "surface_energy_grid", "surface_energy_
            cell(2, m, "particles_lost", lambda v: f"{v:.0f}"),
            cell(3, m, "l2_period_rel_error", pct), cell(3, m, "l2_half_period_ratio", num),
            cell(3, m, "l2_settled", sci), cell(3, m, "laplace_rel_error", pct)]
+    print("| " + " | ".join(row) + " |")
+print()
+print("| `surface_energy_shifted_grid`, 3D | particles | l = 2 period | swing kept | Laplace | energy injected (of σΔA) | particles lost |")
+print("|---|---|---|---|---|---|---|")
+for dx, suffix in [("0.5 mm", "_0.0005"), ("0.33 mm", "_0.00033"), ("0.2 mm", "")]:
+    m = "surface_energy_shifted_grid" + suffix
+    def share(v, m=m):
+        path = os.path.join(out, f"3d_{m}.json")
+        return f"{100 * v / json.load(open(path))['releasable_surface_energy_j']:.2f} %"
+    row = [dx, cell(3, m, "particles", lambda v: f"{v:,}"), cell(3, m, "l2_period_rel_error", pct),
+           cell(3, m, "l2_half_period_ratio", num), cell(3, m, "laplace_rel_error", pct),
+           cell(3, m, "energy_injected_j", share), cell(3, m, "particles_lost", lambda v: f"{v:.0f}")]
     print("| " + " | ".join(row) + " |")
 PY
