@@ -431,9 +431,7 @@ fn validate_drop_in_2d_reports_period_energy_and_losses() {
 fn validate_drop_starts_the_l2_straining_flow_and_writes_its_series() {
     let dir = tempfile::tempdir().unwrap();
     let csv = dir.path().join("series.csv");
-    let o = pcsph(&[
-        "validate",
-        "drop",
+    validate_drop(&[
         "--dim",
         "2",
         "--spacing",
@@ -445,7 +443,6 @@ fn validate_drop_starts_the_l2_straining_flow_and_writes_its_series() {
         "--series",
         csv.to_str().unwrap(),
     ]);
-    ok(&o, "validate drop --l2-velocity");
     let rows = drop_series(&csv);
     assert_eq!(rows.len(), 21, "0.001 s at 5e-5 s: 20 steps and the start");
     let dx = 0.0005f64;

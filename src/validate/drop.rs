@@ -249,10 +249,11 @@ fn sym_eigen(a: [[f64; 3]; 3]) -> [f64; 3] {
     e
 }
 
-/// (cubic, aniso) of a set of positions in `dim` dimensions. In 2D (z = 0) the l = 4 measure
-/// is `Σ(x⁴+y⁴)/Σr⁴ − 3/4` (0 for a circle) and the l = 2 one `(λ_max − λ_min)/λ_mean` of the
-/// second moments Σ d dᵀ (the 3D inertia tensor of a flat set is never isotropic).
-pub fn shape_measures_in(x: &[Vec3A], dim: usize) -> (f64, f64) {
+/// (cubic, aniso, quadrupole) of a set of positions in `dim` dimensions, one pass about the
+/// centroid. In 2D (z = 0) the l = 4 measure is `Σ(x⁴+y⁴)/Σr⁴ − 3/4` (0 for a circle), the
+/// l = 2 one `(λ_max − λ_min)/λ_mean` of the second moments Σ d dᵀ (the 3D inertia tensor of a
+/// flat set is never isotropic) and the signed l = 2 measure `(Σy² − Σx²)/Σr²`.
+pub fn shape_measures_in(x: &[Vec3A], dim: usize) -> (f64, f64, f64) {
     if dim == 3 {
         return shape_measures(x);
     }
@@ -262,34 +263,45 @@ pub fn shape_measures_in(x: &[Vec3A], dim: usize) -> (f64, f64) {
         .fold([0.0f64; 2], |s, p| [s[0] + p.x as f64, s[1] + p.y as f64]);
     let c = [c[0] / n, c[1] / n];
     let (mut s4, mut r4, mut xx, mut yy, mut xy) = (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let mut r2_sum = 0.0f64;
     for p in x {
         let (dx, dy) = (p.x as f64 - c[0], p.y as f64 - c[1]);
         let r2 = dx * dx + dy * dy;
         s4 += dx.powi(4) + dy.powi(4);
         r4 += r2 * r2;
+        r2_sum += r2;
         xx += dx * dx;
         yy += dy * dy;
         xy += dx * dy;
     }
     let mean = 0.5 * (xx + yy);
     let spread = (0.25 * (xx - yy).powi(2) + xy * xy).sqrt();
-    (s4 / r4.max(1e-300) - 0.75, 2.0 * spread / mean.max(1e-300))
+    (
+        s4 / r4.max(1e-300) - 0.75,
+        2.0 * spread / mean.max(1e-300),
+        (yy - xx) / r2_sum.max(1e-300),
+    )
 }
 
-/// (cubic, aniso) of a set of positions (3D).
-pub fn shape_measures(x: &[Vec3A]) -> (f64, f64) {
+/// (cubic, aniso, quadrupole) of a set of positions (3D); the signed l = 2 measure is
+/// `(Σz² − ½Σ(x²+y²))/Σr²`.
+pub fn shape_measures(x: &[Vec3A]) -> (f64, f64, f64) {
     let n = x.len().max(1) as f64;
     let c = x.iter().fold([0.0f64; 3], |s, p| {
         [s[0] + p.x as f64, s[1] + p.y as f64, s[2] + p.z as f64]
     });
     let c = [c[0] / n, c[1] / n, c[2] / n];
     let (mut s4, mut r4) = (0.0f64, 0.0f64);
+    let (mut along, mut across, mut r2_sum) = (0.0f64, 0.0f64, 0.0f64);
     let mut m = [[0.0f64; 3]; 3];
     for p in x {
         let d = [p.x as f64 - c[0], p.y as f64 - c[1], p.z as f64 - c[2]];
         let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
         s4 += d[0].powi(4) + d[1].powi(4) + d[2].powi(4);
         r4 += r2 * r2;
+        along += d[2] * d[2];
+        across += 0.5 * (d[0] * d[0] + d[1] * d[1]);
+        r2_sum += r2;
         for i in 0..3 {
             for j in 0..3 {
                 m[i][j] += (if i == j { r2 } else { 0.0 }) - d[i] * d[j];
@@ -298,30 +310,21 @@ pub fn shape_measures(x: &[Vec3A]) -> (f64, f64) {
     }
     let e = sym_eigen(m);
     let mean = (e[0] + e[1] + e[2]) / 3.0;
-    (s4 / r4.max(1e-300) - 0.6, (e[2] - e[0]) / mean.max(1e-300))
+    (
+        s4 / r4.max(1e-300) - 0.6,
+        (e[2] - e[0]) / mean.max(1e-300),
+        (along - across) / r2_sum.max(1e-300),
+    )
 }
 
-/// The signed l = 2 measure about the centroid: `(Σz² − ½Σ(x²+y²))/Σr²` in 3D,
-/// `(Σy² − Σx²)/Σr²` in 2D (0 for a sphere, a circle, a cube and a square).
-pub fn quadrupole(x: &[Vec3A], dim: usize) -> f64 {
-    let n = x.len().max(1) as f64;
-    let c = x.iter().fold([0.0f64; 3], |s, p| {
-        [s[0] + p.x as f64, s[1] + p.y as f64, s[2] + p.z as f64]
-    });
-    let c = [c[0] / n, c[1] / n, c[2] / n];
-    let (mut along, mut across, mut r2) = (0.0f64, 0.0f64, 0.0f64);
-    for p in x {
-        let d = [p.x as f64 - c[0], p.y as f64 - c[1], p.z as f64 - c[2]];
-        let (a, b) = if dim == 3 {
-            (d[2] * d[2], 0.5 * (d[0] * d[0] + d[1] * d[1]))
-        } else {
-            (d[1] * d[1], d[0] * d[0])
-        };
-        along += a;
-        across += b;
-        r2 += d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-    }
-    (along - across) / r2.max(1e-300)
+/// The mean position.
+fn centroid(x: &[Vec3A]) -> Vec3A {
+    x.iter().fold(Vec3A::ZERO, |a, &p| a + p) / x.len() as f32
+}
+
+/// The largest magnitude of `ys` (0 when empty).
+fn max_abs(ys: &[f64]) -> f64 {
+    ys.iter().fold(0.0, |a, &b| a.max(b.abs()))
 }
 
 /// The l = 2 straining flow `(U/R)(−x/2, −y/2, z)` (2D: `(U/R)(−x, y)`) about `centre`:
@@ -334,10 +337,6 @@ pub fn l2_straining_velocity(p: Vec3A, centre: Vec3A, u: f64, radius: f64, dim: 
     } else {
         s * Vec3A::new(-d.x, d.y, 0.0)
     }
-}
-
-fn l2_ys_max(ys: &[f64]) -> f64 {
-    ys.iter().fold(0.0, |a, &b| a.max(b.abs()))
 }
 
 /// Times of the local extrema of `ys` (strict over ±`w` samples, not at the ends).
@@ -535,7 +534,7 @@ pub fn run(opts: &DropOptions) -> Result<DropRun> {
     let kick_step = (l2_at / dt).round() as u64;
     let kick = |s: &mut Solver| {
         let p = &mut s.particles;
-        let centre = p.x.iter().fold(Vec3A::ZERO, |a, &x| a + x) / p.x.len().max(1) as f32;
+        let centre = centroid(&p.x);
         for (v, &x) in p.v.iter_mut().zip(&p.x) {
             *v += l2_straining_velocity(x, centre, l2_velocity, radius, dim);
         }
@@ -550,8 +549,7 @@ pub fn run(opts: &DropOptions) -> Result<DropRun> {
         colour_field(&s.ctx(), &s.particles.rho, &s.kernel, &mut sc, false);
         let lim = NORMAL_THRESHOLD / s.params.h;
         let x = &s.particles.x;
-        let n = x.len() as f64;
-        let c = x.iter().fold(Vec3A::ZERO, |a, &p| a + p) / n as f32;
+        let c = centroid(x);
         let rs: Vec<f64> = (0..x.len())
             .filter(|&i| sc.normal[i].length() > 2.0 * lim)
             .map(|i| (x[i] - c).length() as f64)
@@ -567,8 +565,8 @@ pub fn run(opts: &DropOptions) -> Result<DropRun> {
         _ => "model",
     };
     let measures = |s: &Solver, t: f64| {
-        let (a, b) = shape_measures_in(&s.particles.x, dim);
-        (t, a, b, quadrupole(&s.particles.x, dim))
+        let (cubic, aniso, quad) = shape_measures_in(&s.particles.x, dim);
+        (t, cubic, aniso, quad)
     };
     let mut series = vec![measures(&solver, 0.0)];
     let mut ke = vec![solver.kinetic_energy()];
@@ -597,7 +595,7 @@ pub fn run(opts: &DropOptions) -> Result<DropRun> {
         }
         if k >= avg_from {
             let x = &solver.particles.x;
-            let c = x.iter().fold(Vec3A::ZERO, |s, &p| s + p) / x.len() as f32;
+            let c = centroid(x);
             let (mut s, mut m) = (0.0f64, 0u64);
             for (i, p) in x.iter().enumerate() {
                 if ((*p - c).length() as f64) < 0.5 * radius {
@@ -648,7 +646,7 @@ pub fn run(opts: &DropOptions) -> Result<DropRun> {
             sphericity_start: sphericity_0,
             cubic_start: cubic[0],
             cubic_end: *cubic.last().unwrap_or(&f64::NAN),
-            aniso_max: aniso.iter().fold(0.0, |a, &b| a.max(b.abs())),
+            aniso_max: max_abs(&aniso),
             settle_time_s: settle_time,
             kinetic_energy_max_j: ke.iter().fold(0.0, |a, &b| a.max(b)),
             kinetic_energy_end_j: *ke.last().unwrap_or(&f64::NAN),
@@ -661,7 +659,7 @@ pub fn run(opts: &DropOptions) -> Result<DropRun> {
             l2_velocity_m_s: l2_velocity,
             l2_measure: l2_measure.into(),
             l2_at_s: kick_step as f64 * dt,
-            quadrupole_max: l2_ys_max(&quad[from.min(quad.len())..]),
+            quadrupole_max: max_abs(&quad[from.min(quad.len())..]),
             l2_half_period_ratio: l2_ratio,
             l2_settled: settled_l2,
             l2_period_rel_error: (period2 - lamb2) / lamb2,
@@ -710,7 +708,7 @@ mod tests {
                 }
             }
         }
-        let (c, a) = shape_measures(&x);
+        let (c, a, _) = shape_measures(&x);
         assert!(c < -0.1 && a.abs() < 1e-9, "{c} {a}");
     }
 
@@ -744,9 +742,9 @@ mod tests {
             }
         }
         let (a2, b2) = ((a * a) as f64, (b * b) as f64);
-        let q2 = quadrupole(&disc, 2);
+        let q2 = shape_measures_in(&disc, 2).2;
         assert!((q2 - (b2 - a2) / (a2 + b2)).abs() < 1e-3, "{q2}");
-        let q3 = quadrupole(&ball, 3);
+        let q3 = shape_measures_in(&ball, 3).2;
         assert!((q3 - (b2 - a2) / (2.0 * a2 + b2)).abs() < 1e-3, "{q3}");
         // The straining flow is divergence-free and U at the poles.
         for dim in [2, 3] {
