@@ -43,7 +43,7 @@ fn main() {
             .map(|_| {
                 let s = Instant::now();
                 add_model_acceleration(
-                    model,
+                    (model, None),
                     solver.steps,
                     sigma,
                     &ctx,

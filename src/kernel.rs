@@ -116,6 +116,66 @@ impl CubicSpline {
     }
 }
 
+/// F(r) = [`CubicSpline::grad_factor`] tabulated as a function of u = r², linear in u on
+/// each of [`GradFactorTable::SEGMENTS`] equal segments of [0, (2h)²]. Its gradient `F(u) r`
+/// and Hessian `F d + 2 F'(u) (r·d) r` need neither a square root, a division nor a branch,
+/// and the Hessian is the exact derivative of the tabulated gradient, so a force built from
+/// them is still the exact gradient of an energy built from it (`sph::surface_energy_grid`).
+#[derive(Debug, Clone)]
+pub struct GradFactorTable {
+    inv_du: f32,
+    /// (intercept, slope) of F on each segment; the last entry, past the support, is zero.
+    segments: Vec<(f32, f32)>,
+}
+
+impl GradFactorTable {
+    /// Segments over the support. F bends as √u near 0, so its error is 0.6 % of its largest
+    /// value on the first segment (within 0.04 h of a node), below 5e-4 on the others and below
+    /// 1e-6 beyond h/2.
+    pub const SEGMENTS: usize = 4096;
+
+    /// The table of `kernel`.
+    pub fn new(kernel: &CubicSpline) -> Self {
+        let n = Self::SEGMENTS;
+        let du = kernel.support() * kernel.support() / n as f32;
+        let f = |k: usize| kernel.grad_factor(((k as f64 * du as f64).sqrt()) as f32);
+        let mut segments: Vec<(f32, f32)> = (0..n)
+            .map(|k| {
+                let (u0, f0, f1) = (k as f32 * du, f(k), if k + 1 < n { f(k + 1) } else { 0.0 });
+                let slope = (f1 - f0) / du;
+                (f0 - slope * u0, slope)
+            })
+            .collect();
+        segments.push((0.0, 0.0));
+        GradFactorTable {
+            inv_du: 1.0 / du,
+            segments,
+        }
+    }
+
+    /// (intercept, slope) of the segment holding u ≥ 0.
+    #[inline(always)]
+    fn segment(&self, u: f32) -> (f32, f32) {
+        let k = ((u * self.inv_du) as usize).min(self.segments.len() - 1);
+        self.segments[k]
+    }
+
+    /// F at u = r² (0 beyond the support).
+    #[inline(always)]
+    pub fn factor(&self, u: f32) -> f32 {
+        let (a, b) = self.segment(u);
+        a + b * u
+    }
+
+    /// The tabulated Hessian applied to `d` at `r` (u = r²), and F.
+    #[inline(always)]
+    pub fn hessian_dot_and_factor(&self, r: Vec3A, u: f32, d: Vec3A) -> (Vec3A, f32) {
+        let (a, b) = self.segment(u);
+        let f = a + b * u;
+        (f * d + (2.0 * b * r.dot(d)) * r, f)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -175,5 +235,44 @@ mod tests {
         }
         assert_eq!(k.w(0.0521), 0.0);
         assert_eq!(k.grad_factor(0.0521), 0.0);
+    }
+
+    /// The table follows the kernel: F within 1e-6 of its largest value beyond h/2 and 5e-4
+    /// beyond the first segment (2D and 3D), zero past the support. Its Hessian agrees with
+    /// the analytic one within 1e-3 of its length away from the kink at h, and with the
+    /// central difference of its own gradient within 2e-3.
+    #[test]
+    fn the_grad_factor_table_follows_the_kernel_and_its_own_derivative() {
+        for dim in [2, 3] {
+            let k = CubicSpline::new(1.3, dim);
+            let t = GradFactorTable::new(&k);
+            let top = k.grad_factor(0.0).abs();
+            let du = k.support() * k.support() / GradFactorTable::SEGMENTS as f32;
+            for i in 2..2000 {
+                let r = i as f32 * k.support() / 2000.0;
+                if r * r < du {
+                    continue;
+                }
+                let err = (t.factor(r * r) - k.grad_factor(r)).abs() / top;
+                let bound = if r > 0.5 * k.h() { 1e-6 } else { 5e-4 };
+                assert!(err < bound, "{dim}D r = {r}: {err:e}");
+            }
+            assert_eq!(t.factor(k.support() * k.support() * 1.01), 0.0);
+            let d = Vec3A::new(0.3, -0.7, 0.2);
+            for r in [Vec3A::new(0.5, 0.4, 0.3), Vec3A::new(1.2, -0.9, 0.6)] {
+                let (hd, f) = t.hessian_dot_and_factor(r, r.length_squared(), d);
+                assert_eq!(f, t.factor(r.length_squared()));
+                let exact = k.hessian_dot(r, r.length(), d);
+                let rel = (hd - exact).length() / exact.length();
+                assert!(rel < 1e-3, "{dim}D {r}: {rel:e}");
+                let e = 1e-3;
+                let grad = |x: Vec3A| x * t.factor(x.length_squared());
+                let fd = (grad(r + e * d) - grad(r - e * d)) / (2.0 * e);
+                assert!(
+                    (hd - fd).length() < 2e-3 * hd.length(),
+                    "{dim}D {r}: {hd} vs {fd}"
+                );
+            }
+        }
     }
 }

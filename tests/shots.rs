@@ -500,16 +500,19 @@ fn a_kicked_2d_drop_oscillates_at_its_measured_l2_period() {
     assert_eq!(num("particles_lost"), 0.0);
 }
 
-/// The same kicked drop with `surface_energy_shifted_grid` (~25 s): the grid energy with its
-/// grid shifted at every step oscillates where the fixed grid pins the drop elongated (its
-/// quadrupole never crosses zero after the kick: the first test below). Measured: period
-/// 0.0489 s, 8.6 % longer than Lamb's (target 5 %), 0.755 of each swing kept (Lamb's viscous
-/// decay: 0.99), Laplace's σ/R within 3.3 %, 0.31 % of σΔA injected (target ≤ 1 %).
+/// The same kicked drop with `surface_energy_shifted_grid` to 0.3 s (~35 s): the grid energy
+/// with its grid shifted at every step oscillates where the fixed grid pins the drop
+/// elongated (its quadrupole never crosses zero after the kick: the first part below). One run
+/// is one draw: over eight kick times from 0.050 to 0.085 s
+/// (`docs/results/run_drop2d_l2_spread.sh`) the l = 2 period is +3.5 ± 1.5 % of Lamb's (target
+/// 5 %), each swing keeps 0.82 ± 0.02 (Lamb's viscous decay: 0.99), the inside pressure is
+/// −3.6 ± 1.3 % of σ/R (target 3 %) and 0.23 ± 0.07 % of σΔA is injected (target ≤ 1 %). The
+/// bounds are three standard deviations of that spread about its mean.
 #[test]
 fn the_shifted_grid_lets_a_kicked_2d_drop_oscillate_where_the_fixed_grid_pins_it() {
     let kicked = ["--dim", "2", "--l2-velocity", "0.03", "--l2-at", "0.05"];
     // The fixed grid, to 0.12 s: the quadrupole rises after the kick and stays above 0.01
-    // from 0.06 s on (measured: 0.025–0.054; it settles at 0.027).
+    // from 0.06 s on (measured: 0.051–0.064; 0.051 at 0.12 s).
     let dir = tempfile::tempdir().unwrap();
     let series = dir.path().join("fixed.csv");
     let mut args = kicked.to_vec();
@@ -525,14 +528,15 @@ fn the_shifted_grid_lets_a_kicked_2d_drop_oscillate_where_the_fixed_grid_pins_it
     let low = q_after.iter().cloned().fold(f64::INFINITY, f64::min);
     assert!(low > 0.01, "the fixed grid's quadrupole falls to {low}");
     let mut args = kicked.to_vec();
-    args.extend_from_slice(&["--model", "surface_energy_shifted_grid", "--until", "0.2"]);
+    args.extend_from_slice(&["--model", "surface_energy_shifted_grid", "--until", "0.3"]);
     let (_, shifted) = validate_drop(&args);
     let num = |k: &str| number(&shifted, k);
     let err = num("l2_period_rel_error");
-    assert!((err - 0.086).abs() < 0.03, "l = 2 period error {err}");
+    assert!((err - 0.035).abs() < 0.045, "l = 2 period error {err}");
     let kept = num("l2_half_period_ratio");
-    assert!((kept - 0.755).abs() < 0.08, "kept per half period {kept}");
-    assert!(num("laplace_rel_error").abs() < 0.05);
+    assert!((kept - 0.82).abs() < 0.06, "kept per half period {kept}");
+    let laplace = num("laplace_rel_error");
+    assert!((laplace + 0.036).abs() < 0.039, "Laplace {laplace}");
     let injected = num("energy_injected_j") / num("releasable_surface_energy_j");
     assert!(injected < 0.01, "injected {injected} of σΔA");
     assert_eq!(num("particles_lost"), 0.0);

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use clap::{Args, Subcommand};
 
 use pcsph::sph::params::{Acceleration, WallPressure};
+use pcsph::sph::surface_energy_grid::Lattice;
 use pcsph::sph::surface_tension::Model;
 use pcsph::validate::{all, dambreak, divergence, drop, hydrostatic, spheric2, variants};
 
@@ -158,6 +159,10 @@ pub enum Case {
         /// 2: the 2D drop (scenes/drop2d.toml, a square becoming a circle); 3: the cube.
         #[arg(long)]
         dim: Option<usize>,
+        /// The grid models' lattice: cubic or face_centred (default: the model's own; the
+        /// shifted grid's is face_centred in 3D, cubic in 2D).
+        #[arg(long)]
+        grid_lattice: Option<String>,
         /// Start the block with the l = 2 straining flow of this amplitude (m/s), so that the
         /// l = 2 period is measured (a cube alone never excites it); e.g. 0.03.
         #[arg(long)]
@@ -486,9 +491,21 @@ pub fn run(a: &ValidateArgs) -> pcsph::Result<()> {
             dim,
             l2_velocity,
             l2_at,
+            grid_lattice,
             json,
             series,
         } => {
+            let grid_lattice = match grid_lattice {
+                Some(name) => Some(Lattice::from_name(name).ok_or_else(|| {
+                    pcsph::Error::input(
+                        "--grid-lattice",
+                        "",
+                        format!("is not a grid lattice (got {name})"),
+                        "give cubic or face_centred",
+                    )
+                })?),
+                None => None,
+            };
             let model = match model {
                 Some(name) => Some(Model::from_name(name).ok_or_else(|| {
                     pcsph::Error::input(
@@ -518,6 +535,7 @@ pub fn run(a: &ValidateArgs) -> pcsph::Result<()> {
                 dim: *dim,
                 l2_velocity: *l2_velocity,
                 l2_at: *l2_at,
+                grid_lattice,
             };
             let r = drop::run(&opts)?;
             let rep = &r.report;

@@ -49,14 +49,61 @@ use super::surface_energy::{
     density_and_core, pair_force_sum, rounded_norm, CORE_REACH, EPSILON_H,
 };
 use super::terms::PairCtx;
-use crate::kernel::CubicSpline;
+use crate::kernel::{CubicSpline, GradFactorTable};
 
 /// Δ/dx: the grid's spacing in particle spacings. The colour's transition is ~2h = 2.6 dx
 /// wide, so it is sampled ~5 times across.
 pub const GRID_RATIO: f32 = 0.5;
 
-/// (dim, h/dx bits, Δ/dx bits): the key of a cached face integral.
-type FaceKey = (usize, u32, u32);
+/// Which nodes of the cubic lattice K Δ the grid holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Lattice {
+    /// Every node.
+    Cubic,
+    /// The nodes whose Σ K is even: in 3D the face-centred cubic lattice, in 2D a square
+    /// lattice turned by 45°. Half the nodes, each standing for two cells.
+    FaceCentred,
+}
+
+impl Lattice {
+    /// Both lattices.
+    pub const ALL: [Lattice; 2] = [Lattice::Cubic, Lattice::FaceCentred];
+
+    /// The name used by `pcsph validate drop --grid-lattice` and its report.
+    pub fn name(self) -> &'static str {
+        match self {
+            Lattice::Cubic => "cubic",
+            Lattice::FaceCentred => "face_centred",
+        }
+    }
+
+    /// The lattice of `name` (as in [`Lattice::name`]).
+    pub fn from_name(name: &str) -> Option<Lattice> {
+        Lattice::ALL.into_iter().find(|l| l.name() == name)
+    }
+
+    /// Whether the node whose indices sum to `index_sum` is held.
+    #[inline(always)]
+    fn holds(self, index_sum: i64) -> bool {
+        self == Lattice::Cubic || index_sum % 2 == 0
+    }
+
+    /// The step between held nodes along a row.
+    fn stride(self) -> usize {
+        match self {
+            Lattice::Cubic => 1,
+            Lattice::FaceCentred => 2,
+        }
+    }
+
+    /// Cells of Δ^D per held node.
+    fn cells_per_node(self) -> f64 {
+        self.stride() as f64
+    }
+}
+
+/// (dim, h/dx bits, Δ/dx bits, lattice): the key of a cached face integral.
+type FaceKey = (usize, u32, u32, Lattice);
 
 /// I for (dim, h/dx, Δ/dx): a brute-force lattice sum, computed once per combination.
 static FACE_INTEGRALS: Mutex<Vec<(FaceKey, f64)>> = Mutex::new(Vec::new());
@@ -65,8 +112,8 @@ static FACE_INTEGRALS: Mutex<Vec<(FaceKey, f64)>> = Mutex::new(Vec::new());
 /// nodes aligned with the lattice: the lateral nodes of one lattice cell, every node from
 /// 3 supports deep to one support above the outer layer. Brute force over a slab of
 /// (4 reach + 3)^(D−1) × (4 reach + 3) particles, spacing 1; cached.
-pub fn grid_flat_face_integral(dim: usize, h_dx: f32, grid_ratio: f32) -> f64 {
-    let key = (dim, h_dx.to_bits(), grid_ratio.to_bits());
+pub fn grid_flat_face_integral(dim: usize, h_dx: f32, grid_ratio: f32, lattice: Lattice) -> f64 {
+    let key = (dim, h_dx.to_bits(), grid_ratio.to_bits(), lattice);
     if let Some(v) = FACE_INTEGRALS
         .lock()
         .ok()
@@ -75,6 +122,7 @@ pub fn grid_flat_face_integral(dim: usize, h_dx: f32, grid_ratio: f32) -> f64 {
         return v;
     }
     let kernel = CubicSpline::new(h_dx, dim);
+    let table = GradFactorTable::new(&kernel);
     let up = dim - 1;
     let reach = kernel.support().ceil() as i32;
     let lateral = 2 * reach + 1;
@@ -109,17 +157,23 @@ pub fn grid_flat_face_integral(dim: usize, h_dx: f32, grid_ratio: f32) -> f64 {
             for k in bottom..=top {
                 let mut node = Vec3A::new(a as f32 * delta, b as f32 * delta, 0.0);
                 node[up] = k as f32 * delta;
+                if !lattice.holds((a + b + k) as i64) {
+                    continue;
+                }
                 let g: glam::DVec3 = x
                     .iter()
                     .zip(&d)
-                    .map(|(&xj, &dj)| (kernel.grad(node - xj).as_dvec3()) / dj)
+                    .map(|(&xj, &dj)| {
+                        let r = node - xj;
+                        (r * table.factor(r.length_squared())).as_dvec3() / dj
+                    })
                     .sum();
                 let s2 = g.length_squared();
                 sum += s2 / ((s2 + eps * eps).sqrt() + eps);
             }
         }
     }
-    let integral = sum * (delta as f64).powi(dim as i32);
+    let integral = sum * (delta as f64).powi(dim as i32) * lattice.cells_per_node();
     if let Ok(mut c) = FACE_INTEGRALS.lock() {
         c.push((key, integral));
     }
@@ -138,12 +192,13 @@ struct NodeBins {
     dim: usize,
     delta: f32,
     support: f32,
+    lattice: Lattice,
     start: Vec<u32>,
     items: Vec<u32>,
 }
 
 impl NodeBins {
-    fn new(x: &[Vec3A], dim: usize, delta: f32, support: f32) -> Self {
+    fn new(x: &[Vec3A], dim: usize, (delta, lattice): (f32, Lattice), support: f32) -> Self {
         let (mut lo_x, mut hi_x) = (Vec3A::splat(f32::INFINITY), Vec3A::splat(f32::NEG_INFINITY));
         for &p in x {
             lo_x = lo_x.min(p);
@@ -164,6 +219,7 @@ impl NodeBins {
             dim,
             delta,
             support,
+            lattice,
             start: vec![0; n[0] * n[1] * n[2] + 1],
             items: vec![0; x.len()],
         };
@@ -247,6 +303,7 @@ impl NodeBins {
     fn for_nodes_in(&self, c: [usize; 3], p: Vec3A, mut f: impl FnMut(usize, Vec3A, f32)) {
         let first = [0, 1, 2].map(|a| self.bin_axis(c, a).0);
         let support2 = self.support * self.support;
+        let stride = self.lattice.stride();
         let row = self.box_axis(p, 0, c);
         for kz in self.box_axis(p, 2, c) {
             let rz = kz as f32 * self.delta - p.z;
@@ -260,9 +317,14 @@ impl NodeBins {
                 // rounding: the r² test below decides.
                 let half = left.sqrt() / self.delta;
                 let centre = p.x / self.delta;
-                let from = ((centre - half).floor() as i64 - 1).max(row.start);
-                let to = ((centre + half).ceil() as i64 + 2).min(row.end);
-                for kx in from..to {
+                let from = (floor(centre - half) - 1).max(row.start);
+                let to = (floor(centre + half) + 3).min(row.end);
+                let from = if self.lattice.holds(from + ky + kz) {
+                    from
+                } else {
+                    from + 1
+                };
+                for kx in (from..to).step_by(stride) {
                     let node = Vec3A::new(kx as f32, ky as f32, kz as f32) * self.delta;
                     let r = node - p;
                     let r2 = r.length_squared();
@@ -277,6 +339,14 @@ impl NodeBins {
     }
 }
 
+/// ⌊x⌋ for |x| < 2^62, without the call to libm's floorf that `f32::floor` is on targets
+/// without SSE4.1 (two per row of nodes, 10 % of the grid model's time).
+#[inline(always)]
+fn floor(x: f32) -> i64 {
+    let t = x as i64;
+    t - i64::from(x < t as f32)
+}
+
 /// Per-run results of the gathers.
 #[derive(Debug, Clone, Default)]
 pub struct GridScratch {
@@ -286,6 +356,8 @@ pub struct GridScratch {
     pub energy: (f64, f64),
     /// The positions in the grid's frame (less its origin).
     local: Vec<Vec3A>,
+    /// The kernel's tabulated F, and the kernel it was made for.
+    table: Option<(CubicSpline, GradFactorTable)>,
 }
 
 /// The grid's origin for step `step` of a shifted grid: Δ times the step's point of Roberts'
@@ -312,6 +384,14 @@ impl GridScratch {
         use super::vec_bytes;
         vec_bytes(&self.d) + vec_bytes(&self.local)
     }
+
+    /// The table of `kernel`, made on the first call and whenever the kernel changes.
+    fn table(&mut self, kernel: &CubicSpline) -> &GradFactorTable {
+        if self.table.as_ref().is_none_or(|(k, _)| k != kernel) {
+            self.table = Some((*kernel, GradFactorTable::new(kernel)));
+        }
+        &self.table.as_ref().expect("made above").1
+    }
 }
 
 /// The grid energy model for one run.
@@ -323,6 +403,8 @@ pub struct GridSurfaceEnergy {
     pub delta: f32,
     /// Where its node K = 0 lies (m).
     pub origin: Vec3A,
+    /// Which of the nodes K Δ it holds.
+    pub lattice: Lattice,
     eps: f32,
     v0: f32,
     /// The core's k_core (J) and reach r_c (m).
@@ -333,14 +415,23 @@ pub struct GridSurfaceEnergy {
 
 impl GridSurfaceEnergy {
     /// The model for surface tension `sigma` (N/m), particles of volume `v0` on a lattice of
-    /// spacing `dx`, the core `core_stiffness` (k_core = core_stiffness k V0 / h; 0: none).
-    pub fn new(sigma: f32, kernel: CubicSpline, (dx, v0): (f32, f32), core_stiffness: f32) -> Self {
-        let integral = grid_flat_face_integral(kernel.dim(), kernel.h() / dx, GRID_RATIO);
+    /// spacing `dx`, the core `core_stiffness` (k_core = core_stiffness k V0 / h; 0: none), on
+    /// the grid's `lattice`.
+    pub fn new(
+        sigma: f32,
+        kernel: CubicSpline,
+        (dx, v0): (f32, f32),
+        core_stiffness: f32,
+        lattice: Lattice,
+    ) -> Self {
+        let h_dx = kernel.h() / dx;
+        let integral = grid_flat_face_integral(kernel.dim(), h_dx, GRID_RATIO, lattice);
         let k = (sigma as f64 / integral) as f32;
         GridSurfaceEnergy {
             k,
             delta: GRID_RATIO * dx,
             origin: Vec3A::ZERO,
+            lattice,
             eps: EPSILON_H / kernel.h(),
             v0,
             k_core: core_stiffness * k * v0 / kernel.h(),
@@ -364,8 +455,14 @@ impl GridSurfaceEnergy {
 
     /// n_c of every node of each bin (zero where no particle reaches; an empty bin holds
     /// none), and the grid's energy.
-    fn nodes(&self, x: &[Vec3A], bins: &NodeBins, d: &[f32]) -> (Vec<Vec<Vec3A>>, f64) {
-        let weight = self.k * self.delta.powi(bins.dim as i32);
+    fn nodes(
+        &self,
+        (x, d): (&[Vec3A], &[f32]),
+        bins: &NodeBins,
+        table: &GradFactorTable,
+    ) -> (Vec<Vec<Vec3A>>, f64) {
+        let weight =
+            self.k * self.delta.powi(bins.dim as i32) * self.lattice.cells_per_node() as f32;
         let per_bin: Vec<(Vec<Vec3A>, f64)> = (0..bins.len())
             .into_par_iter()
             .map(|b| {
@@ -379,7 +476,7 @@ impl GridSurfaceEnergy {
                         let j = j as usize;
                         let scale = self.v0 / d[j];
                         bins.for_nodes_in(c, x[j], |local, r, r2| {
-                            g[local] += (scale * self.kernel.grad_factor(r2.sqrt())) * r;
+                            g[local] += (scale * table.factor(r2)) * r;
                         });
                     }
                 }
@@ -404,8 +501,11 @@ impl GridSurfaceEnergy {
         s.local.clear();
         s.local
             .par_extend(ctx.x.par_iter().map(|&p| p - self.origin));
-        let bins = NodeBins::new(&s.local, ctx.params.dim, self.delta, self.kernel.support());
-        let (nodes, e) = self.nodes(&s.local, &bins, &s.d);
+        let lattice = (self.delta, self.lattice);
+        let bins = NodeBins::new(&s.local, ctx.params.dim, lattice, self.kernel.support());
+        s.table(&self.kernel);
+        let table = &s.table.as_ref().expect("made above").1;
+        let (nodes, e) = self.nodes((&s.local, &s.d), &bins, table);
         s.energy.0 = e;
         (bins, nodes)
     }
@@ -429,6 +529,7 @@ impl GridSurfaceEnergy {
     pub fn accelerations(&self, ctx: &PairCtx, s: &mut GridScratch) -> Vec<Vec3A> {
         let (bins, nodes) = self.fill(ctx, s);
         let (d, local) = (&s.d, &s.local);
+        let table = &s.table.as_ref().expect("made by fill").1;
         // A_p and β_p: gathers over the nodes within the support of each particle.
         let ab: Vec<(Vec3A, f32)> = (0..ctx.x.len())
             .into_par_iter()
@@ -441,7 +542,7 @@ impl GridSurfaceEnergy {
                     };
                     bins.for_nodes_in(bins.coords(k), xp, |local, r, r2| {
                         let nc = n[local];
-                        let (h, f) = self.kernel.hessian_dot_and_grad_factor(r, r2.sqrt(), nc);
+                        let (h, f) = table.hessian_dot_and_factor(r, r2, nc);
                         a += h;
                         b += f * nc.dot(r);
                     });
@@ -472,22 +573,28 @@ mod tests {
     use crate::sph::surface_tension::tests::LatticeBall;
     use crate::sph::surface_tension::Model;
 
-    fn model(ball: &LatticeBall) -> GridSurfaceEnergy {
+    fn model(ball: &LatticeBall, lattice: Lattice) -> GridSurfaceEnergy {
         let p = ball.params;
         let v0 = p.mass / p.rest_density;
-        GridSurfaceEnergy::new(0.0728, ball.kernel, (p.spacing, v0), CORE_STIFFNESS)
+        GridSurfaceEnergy::new(
+            0.0728,
+            ball.kernel,
+            (p.spacing, v0),
+            CORE_STIFFNESS,
+            lattice,
+        )
     }
 
     /// The force is minus the gradient of the energy: central differences of E at four
     /// particles of a jittered ball agree within 1 % of |F| (2D and 3D), and what the removal
     /// of the net force and torque takes off is small against the forces: the grid's pull, the
-    /// net force, is measured at 1.25e-2 of Σ|F| in 2D and 1.59e-3 in 3D.
+    /// net force, is measured at 1.23e-2 of Σ|F| in 2D and 1.59e-3 in 3D.
     #[test]
     fn the_grid_force_is_minus_the_energy_gradient() {
-        for (dim, net_measured) in [(2, 1.252e-2), (3, 1.587e-3)] {
+        for (dim, net_measured) in [(2, 1.227e-2), (3, 1.587e-3)] {
             let mut ball = LatticeBall::new(dim, 4.0);
             ball.jitter();
-            let m = model(&ball);
+            let m = model(&ball, Lattice::Cubic);
             let raw = m.accelerations(&ball.ctx(), &mut GridScratch::default());
             let energy = |b: &LatticeBall| m.energy(&b.ctx(), &mut GridScratch::default());
             let net = raw.iter().fold(Vec3A::ZERO, |s, a| s + *a).length();
@@ -534,7 +641,7 @@ mod tests {
             }
             let mut ball = LatticeBall::new(dim, 4.0);
             ball.jitter();
-            let fixed = model(&ball);
+            let fixed = model(&ball, Lattice::Cubic);
             let m = fixed.with_origin(shifted_origin(7, dim, fixed.delta));
             let raw = m.accelerations(&ball.ctx(), &mut GridScratch::default());
             let energy = |b: &LatticeBall| m.energy(&b.ctx(), &mut GridScratch::default());
@@ -547,17 +654,36 @@ mod tests {
                 ripple > 1e-7 && ripple < 1e-2,
                 "{dim}D: ripple {ripple:.2e}"
             );
+            // Half the nodes, the same gradient property and nearly the same energy.
+            let fcc = model(&ball, Lattice::FaceCentred).with_origin(m.origin);
+            let raw = fcc.accelerations(&ball.ctx(), &mut GridScratch::default());
+            let energy = |b: &LatticeBall| fcc.energy(&b.ctx(), &mut GridScratch::default());
+            ball.assert_gradient(&raw, &energy, &format!("{dim}D face-centred shifted grid"));
+            let apart = (energy(&ball) / e_fixed - 1.0).abs();
+            assert!(
+                apart > 1e-7 && apart < 2e-2,
+                "{dim}D face-centred: {apart:.2e}"
+            );
         }
     }
 
     /// A flat face holds σ per area by construction (k = σ/I); the face integral itself is the
     /// normalised colour's jump, 1, plus what the lattice's ripple adds deep inside and less
-    /// what ε rounds off. Measured at h = 1.3 dx, Δ = dx/2: 2D 1.0179, 3D 1.0256.
+    /// what ε rounds off. Measured at h = 1.3 dx, Δ = dx/2: 2D 1.0179, 3D 1.0256; on the
+    /// face-centred lattice 1.0121 and 1.0248.
     #[test]
     fn the_flat_face_integral_is_the_colour_jump() {
-        for (dim, measured) in [(2, 1.0179), (3, 1.0256)] {
-            let i = grid_flat_face_integral(dim, 1.3, GRID_RATIO);
-            assert!((i - measured).abs() < 0.002, "{dim}D: I = {i:.4}");
+        for (dim, lattice, measured) in [
+            (2, Lattice::Cubic, 1.0179),
+            (3, Lattice::Cubic, 1.0256),
+            (2, Lattice::FaceCentred, 1.0121),
+            (3, Lattice::FaceCentred, 1.0248),
+        ] {
+            let i = grid_flat_face_integral(dim, 1.3, GRID_RATIO, lattice);
+            assert!(
+                (i - measured).abs() < 0.002,
+                "{dim}D {lattice:?}: I = {i:.4}"
+            );
         }
     }
 

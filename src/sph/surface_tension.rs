@@ -44,7 +44,7 @@ use serde::{Deserialize, Serialize};
 
 use super::pair_potential::PairPotential;
 use super::surface_energy::{EnergyScratch, SurfaceEnergy, CORE_STIFFNESS};
-use super::surface_energy_grid::{shifted_origin, GridScratch, GridSurfaceEnergy};
+use super::surface_energy_grid::{shifted_origin, GridScratch, GridSurfaceEnergy, Lattice};
 use super::surface_energy_normalised::{
     NormalisedScratch, NormalisedSurfaceEnergy, NORMALISATION_EXPONENT,
 };
@@ -123,10 +123,11 @@ impl Model {
 }
 
 /// Add the surface-tension acceleration of `model` for coefficient `sigma` (N/m) to `acc` at
-/// step `step` of the run (the shifted grid's origin).
+/// step `step` of the run (the shifted grid's origin); a grid model on `lattice` (None: its
+/// own, [`grid_lattice`]).
 #[allow(clippy::too_many_arguments)]
 pub fn add_model_acceleration(
-    model: Model,
+    (model, lattice): (Model, Option<Lattice>),
     step: u64,
     sigma: f32,
     ctx: &PairCtx,
@@ -146,11 +147,10 @@ pub fn add_model_acceleration(
         }
         Model::SurfaceEnergyNormalised => surface_energy_normalised(sigma, ctx, kernel)
             .add_acceleration(ctx, &mut s.normalised, acc),
-        Model::SurfaceEnergyGrid => {
-            surface_energy_grid(sigma, ctx, kernel).add_acceleration(ctx, &mut s.grid, acc)
-        }
+        Model::SurfaceEnergyGrid => surface_energy_grid((model, lattice), sigma, ctx, kernel)
+            .add_acceleration(ctx, &mut s.grid, acc),
         Model::SurfaceEnergyShiftedGrid => {
-            let m = surface_energy_grid(sigma, ctx, kernel);
+            let m = surface_energy_grid((model, lattice), sigma, ctx, kernel);
             let origin = shifted_origin(step, ctx.params.dim, m.delta);
             m.with_origin(origin)
                 .add_acceleration(ctx, &mut s.grid, acc)
@@ -158,11 +158,29 @@ pub fn add_model_acceleration(
     }
 }
 
-/// The [`GridSurfaceEnergy`] of a run with surface tension `sigma` on `kernel`.
-pub fn surface_energy_grid(sigma: f32, ctx: &PairCtx, kernel: &CubicSpline) -> GridSurfaceEnergy {
+/// The [`GridSurfaceEnergy`] of a run of grid model `model` on `lattice` (None: the model's
+/// own) with surface tension `sigma` on `kernel`, its grid unshifted.
+pub fn surface_energy_grid(
+    (model, lattice): (Model, Option<Lattice>),
+    sigma: f32,
+    ctx: &PairCtx,
+    kernel: &CubicSpline,
+) -> GridSurfaceEnergy {
     let p = ctx.params;
     let v0 = p.mass / p.rest_density;
-    GridSurfaceEnergy::new(sigma, *kernel, (p.spacing, v0), CORE_STIFFNESS)
+    let lattice = lattice.unwrap_or(grid_lattice(model, p.dim));
+    GridSurfaceEnergy::new(sigma, *kernel, (p.spacing, v0), CORE_STIFFNESS, lattice)
+}
+
+/// The lattice of grid model `model` in `dim` dimensions. The shifted grid's 3D lattice is
+/// face-centred: half the nodes for the same l = 2 period, Laplace jump and energy budget
+/// (docs/surface_tension.md); in 2D the turned square lattice lets the l = 2 mode decay and
+/// pin, and the full lattice is kept.
+pub fn grid_lattice(model: Model, dim: usize) -> Lattice {
+    match (model, dim) {
+        (Model::SurfaceEnergyShiftedGrid, 3) => Lattice::FaceCentred,
+        _ => Lattice::Cubic,
+    }
 }
 
 /// The [`NormalisedSurfaceEnergy`] of a run with surface tension `sigma` on `kernel`.
@@ -610,7 +628,7 @@ pub(crate) mod tests {
             let mut s = SurfaceScratch::default();
             let ctx = self.ctx();
             add_model_acceleration(
-                model,
+                (model, None),
                 0,
                 sigma,
                 &ctx,

@@ -38,9 +38,10 @@ use crate::error::{Error, Result};
 use crate::pipeline::build_solver;
 use crate::scene;
 use crate::sph::solver::{det_sum, Solver};
+use crate::sph::surface_energy_grid::Lattice;
 use crate::sph::surface_tension::{
-    colour_field, pair_potential, surface_energy, surface_energy_grid, surface_energy_normalised,
-    Model, SurfaceScratch, NORMAL_THRESHOLD,
+    colour_field, grid_lattice, pair_potential, surface_energy, surface_energy_grid,
+    surface_energy_normalised, Model, SurfaceScratch, NORMAL_THRESHOLD,
 };
 
 /// The shipped scene (embedded so the command works from any directory).
@@ -65,6 +66,8 @@ pub struct DropOptions {
     pub l2_velocity: Option<f64>,
     /// When the straining flow is added (s; default 0).
     pub l2_at: Option<f64>,
+    /// The grid models' lattice (default: the model's own).
+    pub grid_lattice: Option<Lattice>,
 }
 
 /// Kinetic plus surface energy is sampled this often (s).
@@ -113,6 +116,8 @@ pub struct DropReport {
     pub particles_lost: u64,
     /// The surface-tension model.
     pub model: String,
+    /// The grid's lattice, for the grid models ("cubic" or "face_centred"; null otherwise).
+    pub grid_lattice: Option<String>,
     /// Dimension (2: a square becoming a circle; 3: the cube).
     pub dim: usize,
     /// Period of the l = 2 measure (s): the quadrupole's with `l2_velocity`, else the inertia
@@ -431,10 +436,11 @@ fn surface_energy_now(s: &Solver, model: Model, colour_area: (f64, f64)) -> f64 
             e.gather(&ctx, &mut sc);
             e.energy(&sc)
         }
-        // The shifted grid's energy is measured on the unshifted grid: one functional
+        // The shifted grid's energy is measured on its lattice unshifted: one functional
         // throughout, so that the grid's walk does not show as energy gained or lost.
         Model::SurfaceEnergyGrid | Model::SurfaceEnergyShiftedGrid => {
-            surface_energy_grid(sigma, &ctx, &s.kernel).energy(&ctx, &mut Default::default())
+            surface_energy_grid((model, s.surface_grid_lattice), sigma, &ctx, &s.kernel)
+                .energy(&ctx, &mut Default::default())
         }
         Model::PairPotential => pair_potential(sigma, &ctx, &s.kernel).energy(&ctx),
         Model::ColourField => {
@@ -513,6 +519,7 @@ pub fn run(opts: &DropOptions) -> Result<DropRun> {
     };
     let dt = setup.max_dt();
     let mut solver = build_solver(&setup)?;
+    solver.surface_grid_lattice = opts.grid_lattice;
     let l2_velocity = opts.l2_velocity.unwrap_or(0.0);
     if !l2_velocity.is_finite() {
         return Err(Error::input(
@@ -654,6 +661,14 @@ pub fn run(opts: &DropOptions) -> Result<DropRun> {
             particles_removed: solver.removed_particles,
             particles_lost: n0 - solver.particles.len() as u64,
             model: model.name().into(),
+            grid_lattice: matches!(
+                model,
+                Model::SurfaceEnergyGrid | Model::SurfaceEnergyShiftedGrid
+            )
+            .then(|| {
+                let own = grid_lattice(model, dim);
+                opts.grid_lattice.unwrap_or(own).name().into()
+            }),
             dim,
             l2_period_s: period2,
             l2_velocity_m_s: l2_velocity,
