@@ -1,12 +1,14 @@
 //! `cargo bench --bench surface_tension`: the surface-tension force of each model, side by side
 //! in one run, on the shipped cube drop (scenes/drop.toml, 15,625 particles at its 0.2 mm;
 //! `PCSPH_BENCH_DX` overrides the spacing, `PCSPH_BENCH_REPS` the repetitions) after one step.
-//! Prints min and median per model and their ratios to the paper's colour field's.
+//! Prints min and median per model and their ratios to the paper's colour field's; the shifted
+//! grid also on the cubic lattice.
 
 use std::path::Path;
 use std::time::Instant;
 
 use glam::Vec3A;
+use pcsph::sph::surface_energy_grid::Lattice;
 use pcsph::sph::surface_tension::{add_model_acceleration, Model, SurfaceScratch};
 
 fn main() {
@@ -30,12 +32,14 @@ fn main() {
     let ctx = solver.ctx();
     let sigma = solver.surface_tension;
     let mut base = (f64::NAN, f64::NAN);
-    for model in [
-        Model::ColourField,
-        Model::SurfaceEnergy,
-        Model::SurfaceEnergyNormalised,
-        Model::SurfaceEnergyGrid,
-        Model::SurfaceEnergyShiftedGrid,
+    // The shifted grid on its own lattice (face-centred in 3D) and on the cubic one.
+    for (model, lattice) in [
+        (Model::ColourField, None),
+        (Model::SurfaceEnergy, None),
+        (Model::SurfaceEnergyNormalised, None),
+        (Model::SurfaceEnergyGrid, None),
+        (Model::SurfaceEnergyShiftedGrid, None),
+        (Model::SurfaceEnergyShiftedGrid, Some(Lattice::Cubic)),
     ] {
         let mut scratch = SurfaceScratch::default();
         let mut acc = vec![Vec3A::ZERO; solver.particles.len()];
@@ -43,7 +47,7 @@ fn main() {
             .map(|_| {
                 let s = Instant::now();
                 add_model_acceleration(
-                    (model, None),
+                    (model, lattice),
                     solver.steps,
                     sigma,
                     &ctx,
@@ -62,8 +66,11 @@ fn main() {
             base = (min, med);
         }
         println!(
-            "{:<28} min {:9.3} ms  median {:9.3} ms  ({:5.2}x, {:5.2}x colour_field's)",
-            model.name(),
+            "{:<40} min {:9.3} ms  median {:9.3} ms  ({:5.2}x, {:5.2}x colour_field's)",
+            match lattice {
+                Some(l) => format!("{} ({})", model.name(), l.name()),
+                None => model.name().to_string(),
+            },
             min * 1e3,
             med * 1e3,
             min / base.0,
