@@ -2,7 +2,7 @@
 //! in one run, on the shipped cube drop (scenes/drop.toml, 15,625 particles at its 0.2 mm;
 //! `PCSPH_BENCH_DX` overrides the spacing, `PCSPH_BENCH_REPS` the repetitions) after one step.
 //! Prints min and median per model and their ratios to the paper's colour field's; the shifted
-//! grid also on the cubic lattice.
+//! grid also on the face-centred lattice.
 
 use std::path::Path;
 use std::time::Instant;
@@ -32,14 +32,14 @@ fn main() {
     let ctx = solver.ctx();
     let sigma = solver.surface_tension;
     let mut base = (f64::NAN, f64::NAN);
-    // The shifted grid on its own lattice (face-centred in 3D) and on the cubic one.
+    // The shifted grid on the cubic lattice and on the face-centred one.
     for (model, lattice) in [
         (Model::ColourField, None),
         (Model::SurfaceEnergy, None),
         (Model::SurfaceEnergyNormalised, None),
         (Model::SurfaceEnergyGrid, None),
         (Model::SurfaceEnergyShiftedGrid, None),
-        (Model::SurfaceEnergyShiftedGrid, Some(Lattice::Cubic)),
+        (Model::SurfaceEnergyShiftedGrid, Some(Lattice::FaceCentred)),
     ] {
         let mut scratch = SurfaceScratch::default();
         let mut acc = vec![Vec3A::ZERO; solver.particles.len()];
@@ -47,7 +47,7 @@ fn main() {
             .map(|_| {
                 let s = Instant::now();
                 add_model_acceleration(
-                    (model, lattice),
+                    (model, lattice.unwrap_or_default()),
                     solver.steps,
                     sigma,
                     &ctx,

@@ -3,8 +3,8 @@
 # the drop at the paper's 0.2 mm, given Lamb's l = 2 straining flow of 0.03 m/s at 0.05 s, once
 # the block has rounded. 2D (625 particles, to 0.3 s, one thread per run, two at a time); 3D
 # (15,625 particles, to 0.25 s): `3d` runs the colour field and the normalised energy side by
-# side on one thread each, `3d_shifted_grid` the shifted grid on its face-centred lattice and on
-# the cubic one side by side on one thread each, `3d_grid` the fixed grid on two threads,
+# side on one thread each, `3d_shifted_grid` the shifted grid on the cubic lattice and on the
+# face-centred one side by side on one thread each, `3d_grid` the fixed grid on two threads,
 # `3d_coarse` the shifted grid at 0.5 and 0.33 mm.
 # Writes docs/results/drop_l2/DIMd_MODEL[_SUFFIX].{txt,json}.
 #   docs/results/run_drop_l2.sh [2d] [3d] [3d_shifted_grid] [3d_grid] [3d_coarse]  (default: all)
@@ -29,7 +29,7 @@ for part in ${@:-2d 3d 3d_shifted_grid 3d_grid 3d_coarse}; do
     3d) one 3 colour_field 1 0.25 & one 3 surface_energy_normalised 1 0.25; wait ;;
     3d_shifted_grid)
         one 3 surface_energy_shifted_grid 1 0.25 &
-        one 3 surface_energy_shifted_grid 1 0.25 cubic --grid-lattice cubic
+        one 3 surface_energy_shifted_grid 1 0.25 face_centred --grid-lattice face_centred
         wait
         ;;
     3d_grid) one 3 surface_energy_grid 2 0.25 ;;
@@ -79,12 +79,13 @@ for dx, suffix in [("0.5 mm", "_0.0005"), ("0.33 mm", "_0.00033"), ("0.2 mm", ""
 print()
 print("| 3D shifted grid, 0.2 mm, side by side | lattice | l = 2 period | swing kept | Laplace | energy injected (of σΔA) | s/step (1 thread) |")
 print("|---|---|---|---|---|---|---|")
-for m in ["surface_energy_shifted_grid", "surface_energy_shifted_grid_cubic"]:
+for m, lattice in [("surface_energy_shifted_grid", "cubic"),
+                  ("surface_energy_shifted_grid_face_centred", "face_centred")]:
     path = os.path.join(out, f"3d_{m}.json")
     if not os.path.exists(path):
         continue
     j = json.load(open(path))
-    row = [f"`{m}`", j.get("grid_lattice") or "—", pct(j["l2_period_rel_error"]),
+    row = [f"`{m}`", lattice, pct(j["l2_period_rel_error"]),
            num(j["l2_half_period_ratio"]), pct(j["laplace_rel_error"]),
            f"{100 * j['energy_injected_j'] / j['releasable_surface_energy_j']:.2f} %",
            re.search(r"([0-9.e+-]+) s/step", open(path[:-5] + ".txt").read()).group(1)]

@@ -159,8 +159,7 @@ pub enum Case {
         /// 2: the 2D drop (scenes/drop2d.toml, a square becoming a circle); 3: the cube.
         #[arg(long)]
         dim: Option<usize>,
-        /// The grid models' lattice: cubic or face_centred (default: the model's own; the
-        /// shifted grid's is face_centred in 3D, cubic in 2D).
+        /// The grid models' lattice: cubic (the default) or face_centred (half the nodes).
         #[arg(long)]
         grid_lattice: Option<String>,
         /// Start the block with the l = 2 straining flow of this amplitude (m/s), so that the

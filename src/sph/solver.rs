@@ -157,9 +157,8 @@ pub struct Solver {
     pub surface_tension: f32,
     /// Which surface-tension force ([`super::surface_tension::Model`]).
     pub surface_tension_model: super::surface_tension::Model,
-    /// The grid models' lattice, where it is not the model's own (a measurement option of
-    /// `pcsph validate drop`).
-    pub surface_grid_lattice: Option<super::surface_energy_grid::Lattice>,
+    /// The grid models' lattice (cubic unless `pcsph validate drop --grid-lattice` says).
+    pub surface_grid_lattice: super::surface_energy_grid::Lattice,
     /// Open domain sides `[axis][0 = min, 1 = max]`: particles leaving there are removed.
     pub open_sides: [[bool; 2]; 3],
     /// Particles removed through open sides so far.
@@ -273,7 +272,7 @@ impl Solver {
             stages: StageTimes::default(),
             surface_tension: 0.0,
             surface_tension_model: Default::default(),
-            surface_grid_lattice: None,
+            surface_grid_lattice: Default::default(),
             open_sides: [[false; 2]; 3],
             removed_particles: 0,
             loop_iterations: 0,

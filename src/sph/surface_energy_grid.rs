@@ -56,12 +56,14 @@ use crate::kernel::{CubicSpline, GradFactorTable};
 pub const GRID_RATIO: f32 = 0.5;
 
 /// Which nodes of the cubic lattice K Δ the grid holds.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Lattice {
-    /// Every node.
+    /// Every node: the grid models' lattice.
+    #[default]
     Cubic,
     /// The nodes whose Σ K is even: in 3D the face-centred cubic lattice, in 2D a square
-    /// lattice turned by 45°. Half the nodes, each standing for two cells.
+    /// lattice turned by 45°. Half the nodes, each standing for two cells; measured against
+    /// the cubic lattice in docs/surface_tension.md (it costs 0.86× and damps the drop more).
     FaceCentred,
 }
 

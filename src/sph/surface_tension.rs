@@ -123,11 +123,10 @@ impl Model {
 }
 
 /// Add the surface-tension acceleration of `model` for coefficient `sigma` (N/m) to `acc` at
-/// step `step` of the run (the shifted grid's origin); a grid model on `lattice` (None: its
-/// own, [`grid_lattice`]).
+/// step `step` of the run (the shifted grid's origin); a grid model on `lattice`.
 #[allow(clippy::too_many_arguments)]
 pub fn add_model_acceleration(
-    (model, lattice): (Model, Option<Lattice>),
+    (model, lattice): (Model, Lattice),
     step: u64,
     sigma: f32,
     ctx: &PairCtx,
@@ -147,10 +146,11 @@ pub fn add_model_acceleration(
         }
         Model::SurfaceEnergyNormalised => surface_energy_normalised(sigma, ctx, kernel)
             .add_acceleration(ctx, &mut s.normalised, acc),
-        Model::SurfaceEnergyGrid => surface_energy_grid((model, lattice), sigma, ctx, kernel)
-            .add_acceleration(ctx, &mut s.grid, acc),
+        Model::SurfaceEnergyGrid => {
+            surface_energy_grid(lattice, sigma, ctx, kernel).add_acceleration(ctx, &mut s.grid, acc)
+        }
         Model::SurfaceEnergyShiftedGrid => {
-            let m = surface_energy_grid((model, lattice), sigma, ctx, kernel);
+            let m = surface_energy_grid(lattice, sigma, ctx, kernel);
             let origin = shifted_origin(step, ctx.params.dim, m.delta);
             m.with_origin(origin)
                 .add_acceleration(ctx, &mut s.grid, acc)
@@ -158,29 +158,17 @@ pub fn add_model_acceleration(
     }
 }
 
-/// The [`GridSurfaceEnergy`] of a run of grid model `model` on `lattice` (None: the model's
-/// own) with surface tension `sigma` on `kernel`, its grid unshifted.
+/// The [`GridSurfaceEnergy`] of a run on `lattice` with surface tension `sigma` on `kernel`,
+/// its grid unshifted.
 pub fn surface_energy_grid(
-    (model, lattice): (Model, Option<Lattice>),
+    lattice: Lattice,
     sigma: f32,
     ctx: &PairCtx,
     kernel: &CubicSpline,
 ) -> GridSurfaceEnergy {
     let p = ctx.params;
     let v0 = p.mass / p.rest_density;
-    let lattice = lattice.unwrap_or(grid_lattice(model, p.dim));
     GridSurfaceEnergy::new(sigma, *kernel, (p.spacing, v0), CORE_STIFFNESS, lattice)
-}
-
-/// The lattice of grid model `model` in `dim` dimensions. The shifted grid's 3D lattice is
-/// face-centred: half the nodes for the same l = 2 period, Laplace jump and energy budget
-/// (docs/surface_tension.md); in 2D the turned square lattice lets the l = 2 mode decay and
-/// pin, and the full lattice is kept.
-pub fn grid_lattice(model: Model, dim: usize) -> Lattice {
-    match (model, dim) {
-        (Model::SurfaceEnergyShiftedGrid, 3) => Lattice::FaceCentred,
-        _ => Lattice::Cubic,
-    }
 }
 
 /// The [`NormalisedSurfaceEnergy`] of a run with surface tension `sigma` on `kernel`.
@@ -628,7 +616,7 @@ pub(crate) mod tests {
             let mut s = SurfaceScratch::default();
             let ctx = self.ctx();
             add_model_acceleration(
-                (model, None),
+                (model, Lattice::default()),
                 0,
                 sigma,
                 &ctx,

@@ -40,8 +40,8 @@ use crate::scene;
 use crate::sph::solver::{det_sum, Solver};
 use crate::sph::surface_energy_grid::Lattice;
 use crate::sph::surface_tension::{
-    colour_field, grid_lattice, pair_potential, surface_energy, surface_energy_grid,
-    surface_energy_normalised, Model, SurfaceScratch, NORMAL_THRESHOLD,
+    colour_field, pair_potential, surface_energy, surface_energy_grid, surface_energy_normalised,
+    Model, SurfaceScratch, NORMAL_THRESHOLD,
 };
 
 /// The shipped scene (embedded so the command works from any directory).
@@ -66,7 +66,7 @@ pub struct DropOptions {
     pub l2_velocity: Option<f64>,
     /// When the straining flow is added (s; default 0).
     pub l2_at: Option<f64>,
-    /// The grid models' lattice (default: the model's own).
+    /// The grid models' lattice (default: cubic).
     pub grid_lattice: Option<Lattice>,
 }
 
@@ -439,7 +439,7 @@ fn surface_energy_now(s: &Solver, model: Model, colour_area: (f64, f64)) -> f64 
         // The shifted grid's energy is measured on its lattice unshifted: one functional
         // throughout, so that the grid's walk does not show as energy gained or lost.
         Model::SurfaceEnergyGrid | Model::SurfaceEnergyShiftedGrid => {
-            surface_energy_grid((model, s.surface_grid_lattice), sigma, &ctx, &s.kernel)
+            surface_energy_grid(s.surface_grid_lattice, sigma, &ctx, &s.kernel)
                 .energy(&ctx, &mut Default::default())
         }
         Model::PairPotential => pair_potential(sigma, &ctx, &s.kernel).energy(&ctx),
@@ -519,7 +519,7 @@ pub fn run(opts: &DropOptions) -> Result<DropRun> {
     };
     let dt = setup.max_dt();
     let mut solver = build_solver(&setup)?;
-    solver.surface_grid_lattice = opts.grid_lattice;
+    solver.surface_grid_lattice = opts.grid_lattice.unwrap_or_default();
     let l2_velocity = opts.l2_velocity.unwrap_or(0.0);
     if !l2_velocity.is_finite() {
         return Err(Error::input(
@@ -665,10 +665,7 @@ pub fn run(opts: &DropOptions) -> Result<DropRun> {
                 model,
                 Model::SurfaceEnergyGrid | Model::SurfaceEnergyShiftedGrid
             )
-            .then(|| {
-                let own = grid_lattice(model, dim);
-                opts.grid_lattice.unwrap_or(own).name().into()
-            }),
+            .then(|| solver.surface_grid_lattice.name().into()),
             dim,
             l2_period_s: period2,
             l2_velocity_m_s: l2_velocity,
