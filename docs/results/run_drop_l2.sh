@@ -24,7 +24,9 @@ for part in ${@:-2d 3d 3d_shifted_grid 3d_grid 3d_coarse}; do
     2d)
         one 2 surface_energy_shifted_grid 1 0.3 & one 2 surface_energy_grid 1 0.3; wait
         one 2 surface_energy_normalised 1 0.3 & one 2 surface_energy 1 0.3; wait
-        one 2 colour_field 1 0.3
+        one 2 colour_field 1 0.3 &
+        one 2 surface_energy_shifted_grid 1 0.3 face_centred --grid-lattice face_centred
+        wait
         ;;
     3d) one 3 colour_field 1 0.25 & one 3 surface_energy_normalised 1 0.25; wait ;;
     3d_shifted_grid)

@@ -42,6 +42,11 @@ fn wall_pressure(s: &str) -> Result<WallPressure, String> {
         .ok_or_else(|| format!("'{s}' is not a wall pressure: use mirrored or shepard"))
 }
 
+fn grid_lattice(s: &str) -> Result<Lattice, String> {
+    Lattice::from_name(s)
+        .ok_or_else(|| format!("'{s}' is not a grid lattice: use cubic or face_centred"))
+}
+
 fn fraction(s: &str) -> Result<f32, String> {
     match s.parse::<f32>() {
         Ok(v) if (0.0..=1.0).contains(&v) => Ok(v),
@@ -160,8 +165,8 @@ pub enum Case {
         #[arg(long)]
         dim: Option<usize>,
         /// The grid models' lattice: cubic (the default) or face_centred (half the nodes).
-        #[arg(long)]
-        grid_lattice: Option<String>,
+        #[arg(long, value_parser = grid_lattice)]
+        grid_lattice: Option<Lattice>,
         /// Start the block with the l = 2 straining flow of this amplitude (m/s), so that the
         /// l = 2 period is measured (a cube alone never excites it); e.g. 0.03.
         #[arg(long)]
@@ -494,17 +499,6 @@ pub fn run(a: &ValidateArgs) -> pcsph::Result<()> {
             json,
             series,
         } => {
-            let grid_lattice = match grid_lattice {
-                Some(name) => Some(Lattice::from_name(name).ok_or_else(|| {
-                    pcsph::Error::input(
-                        "--grid-lattice",
-                        "",
-                        format!("is not a grid lattice (got {name})"),
-                        "give cubic or face_centred",
-                    )
-                })?),
-                None => None,
-            };
             let model = match model {
                 Some(name) => Some(Model::from_name(name).ok_or_else(|| {
                     pcsph::Error::input(
@@ -534,7 +528,7 @@ pub fn run(a: &ValidateArgs) -> pcsph::Result<()> {
                 dim: *dim,
                 l2_velocity: *l2_velocity,
                 l2_at: *l2_at,
-                grid_lattice,
+                grid_lattice: *grid_lattice,
             };
             let r = drop::run(&opts)?;
             let rep = &r.report;
