@@ -36,6 +36,11 @@
 //! is still the exact gradient of that step's E; what the change of grid does to E between
 //! steps is the quadrature's error, not a systematic gain.
 //!
+//! Both gathers take ∇W and its Hessian from the kernel's F tabulated in r²
+//! ([`GradFactorTable`]): the force is the exact gradient of the energy built from that table,
+//! and the calibration I is computed with it too. The lattice is cubic by default; the
+//! face-centred one ([`Lattice::FaceCentred`]) holds half the nodes.
+//!
 //! The nodes are found through bins of the kernel's support over the particles' bounding box;
 //! each node and each particle is a gather in a fixed order, so the result does not depend on
 //! the thread count.
