@@ -153,6 +153,11 @@ impl GradFactorTable {
         }
     }
 
+    /// Bytes held.
+    pub fn bytes(&self) -> usize {
+        self.segments.capacity() * std::mem::size_of::<(f32, f32)>()
+    }
+
     /// (intercept, slope) of the segment holding u ≥ 0.
     #[inline(always)]
     fn segment(&self, u: f32) -> (f32, f32) {

@@ -162,11 +162,11 @@ pub fn grid_flat_face_integral(dim: usize, h_dx: f32, grid_ratio: f32, lattice: 
     for a in lateral_nodes(0) {
         for b in lateral_nodes(1) {
             for k in bottom..=top {
-                let mut node = Vec3A::new(a as f32 * delta, b as f32 * delta, 0.0);
-                node[up] = k as f32 * delta;
                 if !lattice.holds((a + b + k) as i64) {
                     continue;
                 }
+                let mut node = Vec3A::new(a as f32 * delta, b as f32 * delta, 0.0);
+                node[up] = k as f32 * delta;
                 let g: glam::DVec3 = x
                     .iter()
                     .zip(&d)
@@ -389,16 +389,22 @@ impl GridScratch {
     /// Bytes held.
     pub fn bytes(&self) -> usize {
         use super::vec_bytes;
-        vec_bytes(&self.d) + vec_bytes(&self.local)
+        let table = self.table.as_ref().map_or(0, |(_, t)| t.bytes());
+        vec_bytes(&self.d) + vec_bytes(&self.local) + table
     }
+}
 
-    /// The table of `kernel`, made on the first call and whenever the kernel changes.
-    fn table(&mut self, kernel: &CubicSpline) -> &GradFactorTable {
-        if self.table.as_ref().is_none_or(|(k, _)| k != kernel) {
-            self.table = Some((*kernel, GradFactorTable::new(kernel)));
-        }
-        &self.table.as_ref().expect("made above").1
+/// The table of `kernel` held in `slot`, made on the first call and whenever the kernel
+/// changes. A function of the one field, so that the scratch's other buffers stay free to
+/// borrow beside it.
+fn table_for<'a>(
+    slot: &'a mut Option<(CubicSpline, GradFactorTable)>,
+    kernel: &CubicSpline,
+) -> &'a GradFactorTable {
+    if slot.as_ref().is_none_or(|(k, _)| k != kernel) {
+        *slot = Some((*kernel, GradFactorTable::new(kernel)));
     }
+    &slot.as_ref().expect("made above").1
 }
 
 /// The grid energy model for one run.
@@ -508,10 +514,9 @@ impl GridSurfaceEnergy {
         s.local.clear();
         s.local
             .par_extend(ctx.x.par_iter().map(|&p| p - self.origin));
-        let lattice = (self.delta, self.lattice);
-        let bins = NodeBins::new(&s.local, ctx.params.dim, lattice, self.kernel.support());
-        s.table(&self.kernel);
-        let table = &s.table.as_ref().expect("made above").1;
+        let grid = (self.delta, self.lattice);
+        let bins = NodeBins::new(&s.local, ctx.params.dim, grid, self.kernel.support());
+        let table = table_for(&mut s.table, &self.kernel);
         let (nodes, e) = self.nodes((&s.local, &s.d), &bins, table);
         s.energy.0 = e;
         (bins, nodes)
@@ -535,8 +540,8 @@ impl GridSurfaceEnergy {
     /// `F_p / m` = −∂E/∂x_p / m of every particle.
     pub fn accelerations(&self, ctx: &PairCtx, s: &mut GridScratch) -> Vec<Vec3A> {
         let (bins, nodes) = self.fill(ctx, s);
+        let table = table_for(&mut s.table, &self.kernel);
         let (d, local) = (&s.d, &s.local);
-        let table = &s.table.as_ref().expect("made by fill").1;
         // A_p and β_p: gathers over the nodes within the support of each particle.
         let ab: Vec<(Vec3A, f32)> = (0..ctx.x.len())
             .into_par_iter()
