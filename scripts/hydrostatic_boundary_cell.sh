@@ -5,6 +5,8 @@
 #   scripts/hydrostatic_boundary_cell.sh > docs/results/hydrostatic_boundary_cell.txt
 # shellcheck source=lib/preamble.sh
 . "$(dirname "$0")/lib/preamble.sh" || exit 1
+# shellcheck source=lib/two_at_a_time.sh
+. scripts/lib/two_at_a_time.sh
 echo "# commit $(git rev-parse --short HEAD), $(date -u +%F), 1 thread per run"
 one() { # dim cell hydrostatic
   "$BIN" --threads 1 validate hydrostatic --dim "$1" --density-error 1 --density-diffusion 0.1 \
@@ -17,14 +19,7 @@ for d in 2 3; do
   done
 done
 for h in equation_of_state correction; do cases+=("2 0.125 $h"); done
-i=0
-for c in "${cases[@]}"; do
-  # shellcheck disable=SC2086
-  one $c &
-  i=$((i + 1))
-  if [ $((i % 2)) -eq 0 ]; then wait; fi
-done
-wait
+two_at_a_time one "${cases[@]}"
 printf '%-4s %-6s %-18s %s\n' dim cell hydrostatic "corrected / p error / p bias / drift dx / mean dx / kinetic J / largest drift from (m)"
 for c in "${cases[@]}"; do
   # shellcheck disable=SC2086

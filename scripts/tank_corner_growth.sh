@@ -22,10 +22,9 @@ for method in bao2009 wcsph; do
     python3 - "$TMP/$name" <<'PY'
 import glob, math, sys
 sys.path.insert(0, "scripts/lib")
-from ply_frames import read_frame
+from ply_frames import read_frame, start_positions
 frames = sorted(glob.glob(sys.argv[1] + "/ply/*.ply"))
-_, first = read_frame(frames[0])
-start = {i: (x, y) for i, x, y in zip(first["id"], first["x"], first["y"])}
+start = start_positions(frames[0])
 print(f"{'t (s)':>6} {'max |v| (mm/s)':>15} {'of the particle from (m)':>26} {'RMS of the rest (mm/s)':>23}")
 for f in frames[2:51:2]:
     t, c = read_frame(f)

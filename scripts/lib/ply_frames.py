@@ -19,3 +19,9 @@ def read_frame(path):
             cols[name].append(v)
     time = float(header.split("time ")[1].split()[0])
     return time, cols
+
+
+def start_positions(path):
+    """{id: (x, y)} of the particles of the frame at `path` (the frames need the `id` field)."""
+    _, first = read_frame(path)
+    return {i: (x, y) for i, x, y in zip(first["id"], first["x"], first["y"])}
