@@ -60,6 +60,15 @@ pub struct ShotReport {
     pub max_density_error_end: f64,
     /// Mean seconds per step for each stage of the step.
     pub stages: std::collections::BTreeMap<String, f64>,
+    /// `[solver] verlet_skin` in units of h (0: no candidate lists).
+    pub verlet_skin: f32,
+    /// Re-sorts and list rebuilds over the shot (Verlet candidates, or exact lists without the
+    /// skin), the first lists included.
+    pub neighbor_rebuilds: u64,
+    /// Peak resident memory (VmHWM) of the process over set-up and the shot, bytes.
+    pub peak_rss_bytes: u64,
+    /// [`Self::peak_rss_bytes`] over the particles at the start.
+    pub peak_rss_per_particle: f64,
     /// The machine.
     pub machine: Machine,
 }
@@ -93,6 +102,7 @@ pub fn run(setup: &Setup, until: Option<f64>) -> Result<ShotReport> {
         pipeline::end_frame(&mut solver);
     }
     let wall_s = t1.elapsed().as_secs_f64();
+    let peak_rss_bytes = crate::bench::peak_rss_bytes();
     let last = solver.summary();
     let c = &setup.params.correction;
     Ok(ShotReport {
@@ -116,6 +126,10 @@ pub fn run(setup: &Setup, until: Option<f64>) -> Result<ShotReport> {
         volume_change_peak: peak,
         max_density_error_end: last.max_density_error,
         stages: solver.stages.per_step(),
+        verlet_skin: setup.verlet_skin,
+        neighbor_rebuilds: solver.neighbor_rebuilds(),
+        peak_rss_bytes,
+        peak_rss_per_particle: peak_rss_bytes as f64 / start.particles.max(1) as f64,
         machine: machine(),
     })
 }
@@ -131,7 +145,7 @@ pub fn table(r: &ShotReport) -> String {
         format!("{} iterations", r.max_iterations)
     };
     format!(
-        "machine: {} ({} cores), threads: {}\nshot: {} ({}D, dx = {} m), {} particles, to t = {} s\ncorrection: acceleration {}, {tol}\nsteps: {}  mean iterations: {:.2}  s/step: {:.3} ms  wall: {:.2} s (set-up {:.2} s)\nvolume per particle: peak {:+.3} %, end {:+.3} %  max density error at the end: {:.4}\n",
+        "machine: {} ({} cores), threads: {}\nshot: {} ({}D, dx = {} m), {} particles, to t = {} s\ncorrection: acceleration {}, {tol}\nsteps: {}  mean iterations: {:.2}  s/step: {:.3} ms  wall: {:.2} s (set-up {:.2} s)\nvolume per particle: peak {:+.3} %, end {:+.3} %  max density error at the end: {:.4}\nneighbours: verlet skin {} h, {} rebuilds  peak memory: {:.0} B/particle ({:.1} MiB)\n",
         r.machine.cpu,
         r.machine.cores,
         r.threads,
@@ -149,5 +163,9 @@ pub fn table(r: &ShotReport) -> String {
         r.volume_change_peak * 100.0,
         r.volume_change * 100.0,
         r.max_density_error_end,
+        r.verlet_skin,
+        r.neighbor_rebuilds,
+        r.peak_rss_per_particle,
+        r.peak_rss_bytes as f64 / (1024.0 * 1024.0),
     )
 }

@@ -85,4 +85,39 @@ fn a_shots_volume_peak_and_steps_match_the_frames_of_the_same_run() {
         "bench --shot peak {got_peak}, end {got_end}; frames peak {peak}, end {}",
         dev[10]
     );
+
+    // Without the skin the exact lists are rebuilt (and the particles re-sorted) every step;
+    // with it the lists last while the water is slow (the column at rest before it falls).
+    let lean_json = dir.path().join("shot_lean.json");
+    run_ok(
+        bin()
+            .args(["bench", "--shot"])
+            .arg(&scene)
+            .args(common_args)
+            .args(["--verlet-skin", "0", "--json"])
+            .arg(&lean_json),
+    );
+    let lean: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&lean_json).unwrap()).unwrap();
+    assert_eq!(lean["steps"], r["steps"]);
+    let steps = r["steps"].as_u64().unwrap();
+    let rebuilds = |v: &serde_json::Value| v["neighbor_rebuilds"].as_u64().unwrap();
+    assert_eq!(lean["verlet_skin"].as_f64(), Some(0.0));
+    assert!(
+        rebuilds(&lean) >= steps,
+        "{} rebuilds in {steps} steps",
+        rebuilds(&lean)
+    );
+    assert!(
+        rebuilds(&r) < rebuilds(&lean),
+        "the skin's {} rebuilds against {} without it",
+        rebuilds(&r),
+        rebuilds(&lean)
+    );
+    // VmHWM covers at least the particle arrays the shot stepped.
+    let particles = r["particles"].as_u64().unwrap();
+    assert!(
+        r["peak_rss_bytes"].as_u64().unwrap() > particles * 44,
+        "{r}"
+    );
 }
