@@ -43,17 +43,21 @@ fn a_shots_volume_peak_and_steps_match_the_frames_of_the_same_run() {
             .arg(&run)
             .arg(&scene),
     );
-    let json = dir.path().join("shot.json");
-    run_ok(
-        bin()
-            .args(["bench", "--shot"])
-            .arg(&scene)
-            .args(common_args)
-            .arg("--json")
-            .arg(&json),
-    );
-    let r: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    // `pcsph bench --shot` of the scene with the common and `extra` arguments: its JSON report.
+    let shot = |name: &str, extra: &[&str]| -> serde_json::Value {
+        let json = dir.path().join(name);
+        run_ok(
+            bin()
+                .args(["bench", "--shot"])
+                .arg(&scene)
+                .args(common_args)
+                .args(extra)
+                .arg("--json")
+                .arg(&json),
+        );
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap()
+    };
+    let r = shot("shot.json", &[]);
 
     let stats = std::fs::read_to_string(run.join("stats.csv")).unwrap();
     assert_eq!(
@@ -88,17 +92,7 @@ fn a_shots_volume_peak_and_steps_match_the_frames_of_the_same_run() {
 
     // Without the skin the exact lists are rebuilt (and the particles re-sorted) every step;
     // with it the lists last while the water is slow (the column at rest before it falls).
-    let lean_json = dir.path().join("shot_lean.json");
-    run_ok(
-        bin()
-            .args(["bench", "--shot"])
-            .arg(&scene)
-            .args(common_args)
-            .args(["--verlet-skin", "0", "--json"])
-            .arg(&lean_json),
-    );
-    let lean: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&lean_json).unwrap()).unwrap();
+    let lean = shot("shot_lean.json", &["--verlet-skin", "0"]);
     assert_eq!(lean["steps"], r["steps"]);
     let steps = r["steps"].as_u64().unwrap();
     let rebuilds = |v: &serde_json::Value| v["neighbor_rebuilds"].as_u64().unwrap();
