@@ -15,37 +15,36 @@ make_case() {
   grep -q "^iterations = $3\$" "$TMP/$1.toml" && grep -q "^dt = \"$4 s\"\$" "$TMP/$1.toml" ||
     { echo "scenes/$2.toml has no 'iterations = ' or 'dt = ' line" >&2; exit 1; }
 }
-UNTIL=0.25
-one() { # NAME
+one() { # NAME UNTIL
   /usr/bin/time -f "%e s wall, %U s cpu" -o "$TMP/$1.time" "$BIN" --threads 1 validate drop \
-    --scene "$TMP/$1.toml" --until "$UNTIL" > "$TMP/$1.txt" 2>&1 || true
+    --scene "$TMP/$1.toml" --until "$2" > "$TMP/$1.txt" 2>&1 || true
 }
-report() { # NAME DESCRIPTION
-  echo "## $2"
-  echo "\$ pcsph --threads 1 validate drop --scene $1.toml --until $UNTIL"
+report() { # NAME SCENE ITERATIONS DT UNTIL
+  local how="with $3 iterations"
+  if grep -q "^iterations = $3\$" "scenes/$2.toml" && grep -q "^dt = \"$4 s\"\$" "scenes/$2.toml"; then
+    how="as shipped: $3 iterations"
+  fi
+  echo "## scenes/$2.toml $how, dt $4 s"
+  echo "\$ pcsph --threads 1 validate drop --scene $1.toml --until $5"
   cat "$TMP/$1.txt" "$TMP/$1.time"
+}
+# pair UNTIL A B: the cases A and B (each "NAME SCENE ITERATIONS DT") side by side to UNTIL,
+# then their reports.
+# shellcheck disable=SC2086
+pair() {
+  local until=$1
+  shift
+  make_case $1
+  make_case $2
+  two_at_a_time one "${1%% *} $until" "${2%% *} $until"
+  report $1 "$until"
+  report $2 "$until"
 }
 for part in ${@:-paper settle}; do
   case $part in
-  paper)
-    make_case drop_10 drop 10 5e-5; make_case drop_5 drop 5 5e-5
-    two_at_a_time one drop_10 drop_5
-    report drop_10 "scenes/drop.toml as shipped: 10 iterations, dt 5e-5 s"
-    report drop_5 "scenes/drop.toml with 5 iterations, dt 5e-5 s"
-    ;;
-  settle)
-    make_case settle_5 drop_settle 5 5e-5; make_case settle_5_long drop_settle 5 7.5e-5
-    two_at_a_time one settle_5 settle_5_long
-    report settle_5 "scenes/drop_settle.toml with 5 iterations, dt 5e-5 s"
-    report settle_5_long "scenes/drop_settle.toml with 5 iterations, dt 7.5e-5 s"
-    ;;
-  settle_2s)
-    UNTIL=2
-    make_case settle_10 drop_settle 10 5e-5; make_case settle_5_long drop_settle 5 7.5e-5
-    two_at_a_time one settle_10 settle_5_long
-    report settle_10 "scenes/drop_settle.toml with 10 iterations, dt 5e-5 s"
-    report settle_5_long "scenes/drop_settle.toml with 5 iterations, dt 7.5e-5 s"
-    ;;
+  paper) pair 0.25 "drop_10 drop 10 5e-5" "drop_5 drop 5 5e-5" ;;
+  settle) pair 0.25 "settle_5 drop_settle 5 5e-5" "settle_5_long drop_settle 5 7.5e-5" ;;
+  settle_2s) pair 2 "settle_10 drop_settle 10 5e-5" "settle_5_long drop_settle 5 7.5e-5" ;;
   *) echo "unknown part $part (paper, settle, settle_2s)" >&2; exit 1 ;;
   esac
 done
