@@ -5,6 +5,7 @@
 # `pcsph validate drop`:
 #   scripts/drop_step_cost.sh [paper] [settle] > docs/results/drop_step_cost.txt
 #   scripts/drop_step_cost.sh settle_2s > docs/results/drop_settle_2s.txt
+#   scripts/drop_step_cost.sh settle_8e-5_2s > docs/results/drop_settle_8e-5_2s.txt
 # shellcheck source=lib/preamble.sh
 . "$(dirname "$0")/lib/preamble.sh" || exit 1
 . scripts/lib/two_at_a_time.sh
@@ -45,7 +46,8 @@ for part in ${@:-paper settle}; do
   paper) pair 0.25 "drop_10 drop 10 5e-5" "drop_5 drop 5 5e-5" ;;
   settle) pair 0.25 "settle_5 drop_settle 5 5e-5" "settle_5_long drop_settle 5 7.5e-5" ;;
   settle_2s) pair 2 "settle_10 drop_settle 10 5e-5" "settle_5_long drop_settle 5 7.5e-5" ;;
-  *) echo "unknown part $part (paper, settle, settle_2s)" >&2; exit 1 ;;
+  settle_8e-5_2s) pair 2 "settle_4_8 drop_settle 4 8e-5" "settle_5_8 drop_settle 5 8e-5" ;;
+  *) echo "unknown part $part (paper, settle, settle_2s, settle_8e-5_2s)" >&2; exit 1 ;;
   esac
 done
 echo "# load at end: $(cut -d' ' -f1-3 /proc/loadavg)"
