@@ -266,3 +266,29 @@ fn a_spacing_too_fine_for_the_memory_is_refused_before_anything_is_written() {
         .unwrap_or_else(|| panic!("no figure in {err}"));
     assert!((7000.0..10000.0).contains(&gb), "{gb} GB");
 }
+
+/// `scene cost` warns of a domain larger than the water can reach, but counts the speed that
+/// surface tension gives a drop in zero gravity (Bernoulli on its Laplace pressure 2σ/R), and
+/// of fields that no format writes: the shipped drop gets neither warning, the same drop
+/// without surface tension gets the footprint one.
+#[test]
+fn scene_cost_warnings_count_surface_tension_and_the_formats_that_write_fields() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/drop.toml");
+    let setup = pcsph::scene::load(&path).unwrap();
+    assert!(setup.surface_tension > 0.0 && setup.params.gravity == [0.0; 3]);
+    let shipped = pcsph::workflow::cost::warnings(&setup, setup.end).unwrap();
+    assert!(shipped.is_empty(), "{shipped:?}");
+
+    let mut no_tension = setup.clone();
+    no_tension.surface_tension = 0.0;
+    no_tension.output.fields = vec![pcsph::export::spec::OutputField::Velocity];
+    let w = pcsph::workflow::cost::warnings(&no_tension, setup.end).unwrap();
+    // 12 mm against the 5 mm cube on each side: (12/5)² = 5.76.
+    assert!(w.iter().any(|m| m.contains("footprint is 5.8×")), "{w:?}");
+    assert!(
+        w.iter()
+            .any(|m| m
+                .contains("fields [\"velocity\"] are requested but no output format writes them")),
+        "{w:?}"
+    );
+}

@@ -220,14 +220,26 @@ fn sub_block(setup: &Setup, particles: usize, target: usize) -> Setup {
     sub
 }
 
-/// The largest speed the water can reach in the run and its fall height.
+/// The box the water can reach in the run: each block grown by its speed, its free-fall
+/// speed from its top to the domain's floor and, with surface tension, the speed its Laplace
+/// pressure 2σ/R can give it (Bernoulli: ½ρu² = 2σ/R, R the block's smallest half-side), all
+/// times the run's length.
 fn reach(setup: &Setup, end: f64) -> (Vec3A, Vec3A) {
+    let dim = setup.params.dim;
     let up = setup.params.up_axis();
     let g = Vec3A::from(setup.params.gravity).length() as f64;
+    let sigma = setup.surface_tension as f64;
+    let rho = setup.params.rest_density as f64;
     let (mut lo, mut hi) = (Vec3A::splat(f32::INFINITY), Vec3A::splat(f32::NEG_INFINITY));
     for f in &setup.fluids {
         let drop = (f.max[up] - setup.domain.0[up]).max(0.0) as f64;
-        let r = ((f.velocity.length() as f64 + (2.0 * g * drop).sqrt()) * end) as f32;
+        let half_side = (0..dim)
+            .map(|a| 0.5 * (f.max[a] - f.min[a]) as f64)
+            .fold(f64::INFINITY, f64::min)
+            .max(setup.params.spacing as f64);
+        let capillary = (4.0 * sigma / (rho * half_side)).sqrt();
+        let speed = f.velocity.length() as f64 + (2.0 * g * drop).sqrt() + capillary;
+        let r = (speed * end) as f32;
         lo = lo.min(f.min - Vec3A::splat(r));
         hi = hi.max(f.max + Vec3A::splat(r));
     }
@@ -250,7 +262,7 @@ pub fn warnings(setup: &Setup, end: f64) -> Result<Vec<String>> {
     let (ad, ar) = (area(dlo, dhi), area(rlo, rhi));
     if ad > 2.0 * ar {
         w.push(format!(
-            "the domain's footprint is {:.1}× what the water can reach in {end} s (|v|·T + √(2gH)·T): shrink [domain] to about {:?} .. {:?}",
+            "the domain's footprint is {:.1}× what the water can reach in {end} s ((|v| + √(2gH) + √(4σ/ρR))·T): shrink [domain] to about {:?} .. {:?}",
             ad / ar.max(1e-12),
             &rlo.to_array()[..dim],
             &rhi.to_array()[..dim]
