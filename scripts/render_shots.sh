@@ -5,14 +5,16 @@
 # resolution and Trace Time of every shot into docs/render_times_full.txt:
 #   scripts/render_shots.sh [NAME ...]   # wetbed, terrain_full, terrain_full_before, times;
 #                                        # drop_full, drop_full_before, drop_times;
-#                                        # casa_full, casa_full_before, casa_times
+#                                        # casa_full, casa_full_before, casa_times;
+#                                        # drop_settle (the settling drop's frames and table)
 # "times" only re-reads the povray logs. Runs: out/wetbed01 (docs/renders.md), and
 # out/terrain_full / out/terrain_full_before, each holding run.json and ply/frame_00050.ply of
 # the full-size terrain run ($TERRAIN_FULL, copied so the shared run directory is not written);
 # out/drop_full, the full-size cube drop (scenes/drop.toml, the paper's settings) run here to
 # the paper's 0.114 s frame (frame 27 at 240 fps, 0.1125 s), and a copy of it for "before";
 # out/casa_full / out/casa_full_before, run.json and frame 57 (the paper's 1.14 s) of the
-# full-size CASA 2009 run ($CASA_FULL).
+# full-size CASA 2009 run ($CASA_FULL); out/drop_settle_full, the full-size settling drop
+# (scenes/drop_settle.toml as shipped, PLY frames every 0.025 s) run here to 2 s.
 # shellcheck source=lib/preamble.sh
 . "$(dirname "$0")/lib/preamble.sh" || exit 1
 mkdir -p out/sc
@@ -42,6 +44,40 @@ run_drop() {
   sed 's/^formats = \["pov"\]$/formats = ["ply"]/' scenes/drop.toml > out/sc/drop_full.toml
   grep -q '^formats = \["ply"\]$' out/sc/drop_full.toml
   "$BIN" run out/sc/drop_full.toml --until 0.1125 --out out/drop_full -q --threads 2
+}
+
+# The full-size settling drop to 2 s with PLY frames every 0.025 s (the scene writes POV-Ray
+# every 0.1 s): the paper's frames at 0.0255 and 0.0518 s need the finer rate.
+run_drop_settle() {
+  [ -f out/drop_settle_full/ply/frame_00080.ply ] && return
+  sed 's/^formats = \["pov"\]$/formats = ["ply"]/; s/^fps = 10$/fps = 40/' scenes/drop_settle.toml \
+    > out/sc/drop_settle_full.toml
+  grep -q '^formats = \["ply"\]$' out/sc/drop_settle_full.toml && grep -q '^fps = 40$' out/sc/drop_settle_full.toml
+  /usr/bin/time -f "%e s wall, %M kB peak" -o out/sc/drop_settle_full.time \
+    "$BIN" run out/sc/drop_settle_full.toml --out out/drop_settle_full -q --threads 2
+}
+
+# The settling drop's frames at 0, 0.025, 0.05, 0.1, 1 and 2 s rendered, and their table with
+# the run's time and the povray times into docs/results/drop_settle_frames.md.
+drop_settle() {
+  run_drop_settle
+  local k frames="0 1 2 4 40 80"
+  for k in $frames; do
+    shot drop_settle_full "$k" scenes/drop_settle.toml "drop_settle_t$(python3 -c "print(f'{$k / 40:g}')")"
+  done
+  {
+    echo "# commit $(git rev-parse --short HEAD), $(date -u +%F), $(nproc) cores"
+    echo "\$ pcsph run out/sc/drop_settle_full.toml --out out/drop_settle_full -q --threads 2"
+    echo "# out/sc/drop_settle_full.toml: scenes/drop_settle.toml with formats = [\"ply\"], fps = 40"
+    cat out/sc/drop_settle_full.time
+    python3 scripts/lib/frame_table.py out/drop_settle_full drop_settle $frames
+    echo
+    local cases=()
+    for k in $frames; do
+      cases+=("drop_settle_full drop_settle_t$(python3 -c "print(f'{$k / 40:g}')")")
+    done
+    times "$TMP/times.txt" "${cases[@]}"
+  } > docs/results/drop_settle_frames.md
 }
 
 # shot RUN FRAME SCENE IMAGE: export, render, scale.
@@ -91,6 +127,7 @@ for name in "${@:-wetbed terrain_full terrain_full_before times}"; do
         "terrain_full terrain_full_after_t2.0" "terrain_full_before terrain_full_before_t2.0" ;;
       drop_times) times docs/render_times_drop_full.txt "drop_full drop_full_after_t0.1125" \
         "drop_full_before drop_full_before_t0.1125" ;;
+      drop_settle) drop_settle ;;
       casa_times) times docs/render_times_casa_full.txt "casa_full casa2009_full_after_t1.14" \
         "casa_full_before casa2009_full_before_t1.14" ;;
       *) echo "render_shots.sh: unknown shot $n" >&2; exit 1 ;;
