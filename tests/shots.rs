@@ -326,11 +326,11 @@ fn drop_keeps_its_centroid() {
 /// Lamb's periods are the formula's for the cube's 3.10 mm equivalent radius, and the physics
 /// holds: the cube rounds off (sphericity up, cubic harmonic towards 0), its oscillation
 /// decays and settles, the inside pressure is 2σ/R within 15 %, and no particle leaves.
-/// Measured here (seeds jittered by ±0.1 dx, colour gradient Shepard-scaled, the scene's 5
-/// iterations at dt = 7.5e-5 s): period 1.42× Lamb's l = 4, Laplace −6 %, sphericity
-/// 0.866 → 0.956, kinetic energy down 167× from its peak, settled from 0.11 s, ΔV/V −0.62 % (the
-/// Laplace pressure's compression at c = 2.5 m/s); with 10 iterations at 5e-5 s: 1.42×, −6 %,
-/// 0.959, 173×, 0.13 s, −0.62 %.
+/// Measured here (seeds jittered by ±0.1 dx, colour gradient Shepard-scaled, the scene's 4
+/// iterations at dt = 8e-5 s): period 1.42× Lamb's l = 4, Laplace −8 %, sphericity
+/// 0.866 → 0.958, kinetic energy down 303× from its peak, settled from 0.11 s, ΔV/V −0.62 % (the
+/// Laplace pressure's compression at c = 2.5 m/s); with 5 iterations at 7.5e-5 s: 1.42×, −6 %,
+/// 0.956, 167×, 0.11 s, −0.62 %; with 10 at 5e-5 s: 1.42×, −6 %, 0.959, 173×, 0.13 s, −0.62 %.
 /// With the plain gradient of eq 16 it was 1.65×, −30 %, 0.961, 111×, 0.21 s, −0.46 %.
 #[test]
 fn validate_drop_json_reports_a_drop_that_rounds_off_and_settles() {
@@ -349,8 +349,9 @@ fn validate_drop_json_reports_a_drop_that_rounds_off_and_settles() {
         (l2 - 0.045).abs() < 1e-3 && (l4 - 0.015).abs() < 5e-4,
         "{l2} {l4}"
     );
-    // Measured 2026-12-25 (deterministic on 1 and 2 threads): period 1.424× Lamb's l = 4,
-    // kinetic energy down 166.5× from its peak; checked within ±3 % and above 150×.
+    // Measured 2026-12-25 (deterministic on 1 and 2 threads): period 1.421× Lamb's l = 4,
+    // kinetic energy down 303× from its peak; checked within ±3 % and above 150× (5 iterations
+    // at 7.5e-5 s gave 166.5×, 10 at 5e-5 s 172.7×).
     let period = num("period_s");
     assert!(
         period > 1.38 * l4 && period < 1.47 * l4,
