@@ -77,6 +77,10 @@ drop_settle() {
       cases+=("drop_settle_full drop_settle_t$(python3 -c "print(f'{$k / 40:g}')")")
     done
     times "$TMP/times.txt" "${cases[@]}"
+    echo
+    for k in 40 80; do
+      python3 scripts/lib/drop_shape.py "out/drop_settle_full/ply/frame_$(printf '%05d' $k).ply" 0.0002
+    done
   } > docs/results/drop_settle_frames.md
 }
 
