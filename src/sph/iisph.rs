@@ -118,7 +118,7 @@ pub fn advance(
     let rho_out = rho;
     let rho: &[f32] = &scratch.rho;
     // Advected velocity (everything but pressure).
-    let g = Vec3A::from(params.gravity);
+    let g = params.gravity_vec();
     let nu = params.effective_viscosity();
     scratch.v_adv.resize(n, Vec3A::ZERO);
     let vi: &[Vec3A] = v;

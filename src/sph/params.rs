@@ -375,6 +375,17 @@ impl SimParams {
         }
     }
 
+    /// Gravity as a `Vec3A`, its padding lane z as `Vec3A::new` defines it. The barrier keeps
+    /// it so: where the vector only meets dot products, which never read that lane, the
+    /// optimiser otherwise loads 16 bytes from `gravity` onwards and the lane holds the next
+    /// field's bits, a subnormal float, so that every packed multiply by it takes a microcode
+    /// assist (the density pass with diffusion ran 4–6× slower on the wet bed,
+    /// docs/performance.md).
+    #[inline(always)]
+    pub fn gravity_vec(&self) -> Vec3A {
+        std::hint::black_box(Vec3A::from(self.gravity))
+    }
+
     /// `k` of the hydrostatic density difference `ρ^H_ji = k·(x_j − x_i)` that the density
     /// diffusion subtracts (`sph::terms`): `g ρ0 / (S c²)`, with S = 1 for
     /// [`DiffusionHydrostatic::EquationOfState`].
@@ -383,7 +394,7 @@ impl SimParams {
             DiffusionHydrostatic::EquationOfState => 1.0,
             DiffusionHydrostatic::Correction => self.rest_stiffness(),
         };
-        Vec3A::from(self.gravity) * (self.rest_density / (s * self.sound_speed * self.sound_speed))
+        self.gravity_vec() * (self.rest_density / (s * self.sound_speed * self.sound_speed))
     }
 
     /// Effective kinematic viscosity: physical plus artificial.

@@ -88,7 +88,7 @@ impl PairCtx<'_> {
         let ai = p_over_rho2[i];
         let eps = 0.01 * self.params.h * self.params.h;
         let kv = 2.0 * (self.params.dim as f32 + 2.0) * self.params.effective_viscosity();
-        let rho_g = self.params.rest_density * Vec3A::from(self.params.gravity);
+        let rho_g = self.params.rest_density * self.params.gravity_vec();
         let w0 = kernel.w(0.0);
         let (mut num, mut den) = (w0 * p[i], w0);
         let mut s = Vec3A::ZERO;
@@ -105,7 +105,7 @@ impl PairCtx<'_> {
                 den += w;
             }
         }
-        let mut out = Vec3A::from(self.params.gravity) + self.params.mass * s;
+        let mut out = self.params.gravity_vec() + self.params.mass * s;
         if WALL {
             let pw = num / den;
             let w = self.wall(i);
