@@ -279,11 +279,12 @@ fn drop_keeps_its_centroid() {
     let dir = tempfile::tempdir().unwrap();
     let scene = dir.path().join("drop.toml");
     let text = std::fs::read_to_string("scenes/drop.toml").unwrap();
-    std::fs::write(
-        &scene,
-        text.replace("formats = [\"pov\"]", "formats = [\"ply\"]"),
-    )
-    .unwrap();
+    // PLY frames with the velocity this test reads (the shipped scene writes POV-Ray only).
+    let ply = text
+        .replace("formats = [\"pov\"]", "formats = [\"ply\"]")
+        .replace("fields = []", "fields = [\"velocity\"]");
+    assert!(ply.contains("formats = [\"ply\"]") && ply.contains("fields = [\"velocity\"]"));
+    std::fs::write(&scene, ply).unwrap();
     let out = dir.path().join("run");
     let o = out.to_str().unwrap();
     let s = scene.to_str().unwrap();
