@@ -106,7 +106,7 @@ pub fn grid_spec(setup: &Setup) -> GridSpec {
         kernel: CubicSpline::new(p.h, p.dim),
         lattice_origin: setup.seed_lattice().origin,
         dx: p.spacing,
-        gravity: Vec3A::from(p.gravity),
+        gravity: p.gravity_vec(),
     }
 }
 
@@ -227,7 +227,7 @@ fn unit_hash(c: u64, axis: u64) -> f32 {
 pub fn seed_particles(setup: &Setup, solid: Option<&dyn SignedDistance>) -> Result<Particles> {
     let p = &setup.params;
     let up = p.up_axis();
-    let g = Vec3A::from(p.gravity).length();
+    let g = p.gravity_vec().length();
     let mut ps = Particles::default();
     for (k, f) in setup.fluids.iter().enumerate() {
         let lattice = setup.seed_lattice();

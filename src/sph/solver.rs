@@ -452,7 +452,7 @@ impl Solver {
                     dt = dt.min(beta * h * h / nu);
                 }
                 let amax = if self.acc.is_empty() {
-                    Vec3A::from(self.params.gravity).length()
+                    self.params.gravity_vec().length()
                 } else {
                     self.acc
                         .par_iter()
