@@ -1,11 +1,13 @@
 #!/bin/bash
 # Two or more pcsph binaries on the same scene, `pcsph bench` from rest on 2 threads (5 steps
 # after 2 warm-up, no export), one after the other and the order rotated each round so that
-# the machine's drift spreads over all of them; each run's step time and stage lines:
+# the machine's drift spreads over all of them (scripts/lib/bench_rounds.sh); each run's step
+# time and stage lines:
 #   scripts/bench_binaries.sh "LABEL=BINARY LABEL=BINARY ..." SCENE [ROUNDS] > RESULT
 # e.g. the binary of an earlier commit (built in a `git worktree`) against this one.
 # shellcheck source=lib/preamble.sh
 . "$(dirname "$0")/lib/preamble.sh" || exit 1
+. scripts/lib/bench_rounds.sh
 read -r -a CASES <<< "${1:?usage: scripts/bench_binaries.sh \"LABEL=BINARY ...\" SCENE [ROUNDS]}"
 SCENE=${2:?a scene}
 ROUNDS=${3:-3}
@@ -13,12 +15,9 @@ echo "# commit $(git rev-parse --short HEAD), $(date -u '+%F %H:%M'), $(nproc) c
 for case in "${CASES[@]}"; do
   echo "# ${case%%=*}: ${case#*=} ($("${case#*=}" --version))"
 done
-for r in $(seq "$ROUNDS"); do
-  for case in "${CASES[@]}"; do
-    echo "\$ ${case%%=*} bench $SCENE --threads 2 --steps 5 --no-export   # round $r"
-    "${case#*=}" bench "$SCENE" --threads 2 --steps 5 --no-export 2>&1 \
-      | grep -E 's/step|^  (neighbors|forces|correction|density|integrate) ' | sed "s/^/${case%%=*} round $r: /"
-  done
-  CASES=("${CASES[@]:1}" "${CASES[0]}")
+cases=()
+for case in "${CASES[@]}"; do
+  cases+=("${case%%=*} ${case#*=} $SCENE")
 done
+bench_rounds "$ROUNDS" 's/step|^  (neighbors|forces|correction|density|integrate) ' "${cases[@]}"
 echo "# load at end: $(cut -d' ' -f1-3 /proc/loadavg)"

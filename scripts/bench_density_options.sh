@@ -6,6 +6,7 @@
 #   scripts/bench_density_options.sh [ROUNDS] > docs/results/bench_density_options.txt
 # shellcheck source=lib/preamble.sh
 . "$(dirname "$0")/lib/preamble.sh" || exit 1
+. scripts/lib/bench_rounds.sh
 ROUNDS=${1:-3}
 cp scenes/wetbed.toml "$TMP/shipped.toml"
 sed 's/^density_error = 1.0$/density_error = 1.0\nwall_pressure = "mirrored"/' scenes/wetbed.toml > "$TMP/mirrored.toml"
@@ -14,12 +15,6 @@ sed 's/^density_error = 1.0$/density_error = 0.0/; s/^density_diffusion = 0.1$/d
 grep -q 'wall_pressure = "mirrored"' "$TMP/mirrored.toml"
 grep -q '^density_error = 0.0' "$TMP/paper.toml" && grep -q '^density_diffusion = 0.0' "$TMP/paper.toml"
 echo "# commit $(git rev-parse --short HEAD), $(date -u '+%F %H:%M'), $(nproc) cores, load at start: $(cut -d' ' -f1-3 /proc/loadavg)"
-order=(shipped mirrored paper)
-for r in $(seq "$ROUNDS"); do
-  for v in "${order[@]}"; do
-    "$BIN" bench "$TMP/$v.toml" --threads 2 --steps 5 --no-export 2>&1 \
-      | grep -E 's/step|correction_per_iteration|peak RSS' | sed "s/^ */$v round $r: /"
-  done
-  order=("${order[@]:1}" "${order[0]}")
-done
+bench_rounds "$ROUNDS" 's/step|correction_per_iteration|peak RSS' \
+  "shipped $BIN $TMP/shipped.toml" "mirrored $BIN $TMP/mirrored.toml" "paper $BIN $TMP/paper.toml"
 echo "# load at end: $(cut -d' ' -f1-3 /proc/loadavg)"
