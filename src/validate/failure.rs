@@ -108,7 +108,7 @@ impl EnergyBudget {
     pub fn new(solver: &Solver) -> EnergyBudget {
         let p = &solver.params;
         let up = p.up_axis();
-        let g = glam::Vec3A::from(p.gravity).length() as f64;
+        let g = p.gravity_vec().length() as f64;
         let (m, c2, rho0) = (
             p.mass as f64,
             (p.sound_speed as f64).powi(2),

@@ -227,7 +227,7 @@ fn sub_block(setup: &Setup, particles: usize, target: usize) -> Setup {
 fn reach(setup: &Setup, end: f64) -> (Vec3A, Vec3A) {
     let dim = setup.params.dim;
     let up = setup.params.up_axis();
-    let g = Vec3A::from(setup.params.gravity).length() as f64;
+    let g = setup.params.gravity_vec().length() as f64;
     let sigma = setup.surface_tension as f64;
     let rho = setup.params.rest_density as f64;
     let (mut lo, mut hi) = (Vec3A::splat(f32::INFINITY), Vec3A::splat(f32::NEG_INFINITY));
