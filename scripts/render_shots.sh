@@ -46,13 +46,14 @@ run_drop() {
   "$BIN" run out/sc/drop_full.toml --until 0.1125 --out out/drop_full -q --threads 2
 }
 
-# The full-size settling drop to 2 s with PLY frames every 0.025 s (the scene writes POV-Ray
-# every 0.1 s): the paper's frames at 0.0255 and 0.0518 s need the finer rate.
+# The full-size settling drop to 2 s with PLY frames every 1/DROP_SETTLE_FPS s (the scene writes
+# POV-Ray every 0.1 s): the paper's frames at 0.0255 and 0.0518 s need the finer rate.
+DROP_SETTLE_FPS=40
 run_drop_settle() {
   [ -f out/drop_settle_full/ply/frame_00080.ply ] && return
-  sed 's/^formats = \["pov"\]$/formats = ["ply"]/; s/^fps = 10$/fps = 40/' scenes/drop_settle.toml \
+  sed "s/^formats = \[\"pov\"\]\$/formats = [\"ply\"]/; s/^fps = 10\$/fps = $DROP_SETTLE_FPS/" scenes/drop_settle.toml \
     > out/sc/drop_settle_full.toml
-  grep -q '^formats = \["ply"\]$' out/sc/drop_settle_full.toml && grep -q '^fps = 40$' out/sc/drop_settle_full.toml
+  grep -q '^formats = \["ply"\]$' out/sc/drop_settle_full.toml && grep -q "^fps = $DROP_SETTLE_FPS\$" out/sc/drop_settle_full.toml
   /usr/bin/time -f "%e s wall, %M kB peak" -o out/sc/drop_settle_full.time \
     "$BIN" run out/sc/drop_settle_full.toml --out out/drop_settle_full -q --threads 2
 }
@@ -61,21 +62,20 @@ run_drop_settle() {
 # the run's time and the povray times into docs/results/drop_settle_frames.md.
 drop_settle() {
   run_drop_settle
-  local k frames="0 1 2 4 40 80"
+  local k frames="0 1 2 4 40 80" cases=()
   for k in $frames; do
-    shot drop_settle_full "$k" scenes/drop_settle.toml "drop_settle_t$(python3 -c "print(f'{$k / 40:g}')")"
+    local image
+    image="drop_settle_t$(python3 -c "print(f'{$k / $DROP_SETTLE_FPS:g}')")"
+    shot drop_settle_full "$k" scenes/drop_settle.toml "$image"
+    cases+=("drop_settle_full $image")
   done
   {
     echo "# commit $(git rev-parse --short HEAD), $(date -u +%F), $(nproc) cores"
     echo "\$ pcsph run out/sc/drop_settle_full.toml --out out/drop_settle_full -q --threads 2"
-    echo "# out/sc/drop_settle_full.toml: scenes/drop_settle.toml with formats = [\"ply\"], fps = 40"
+    echo "# out/sc/drop_settle_full.toml: scenes/drop_settle.toml with formats = [\"ply\"], fps = $DROP_SETTLE_FPS"
     cat out/sc/drop_settle_full.time
     python3 scripts/lib/frame_table.py out/drop_settle_full drop_settle $frames
     echo
-    local cases=()
-    for k in $frames; do
-      cases+=("drop_settle_full drop_settle_t$(python3 -c "print(f'{$k / 40:g}')")")
-    done
     times "$TMP/times.txt" "${cases[@]}"
     echo
     for k in 40 80; do

@@ -159,13 +159,14 @@ impl PairCtx<'_> {
     }
 
     /// [`PairCtx::compression`] plus [`PairCtx::density_diffusion`] in one pass over the row
-    /// (the same sums in the same order, so the same value as the two calls).
+    /// (the same sums in the same order, so the same value as the two calls). `k` is
+    /// [`SimParams::hydrostatic_density_gradient`](super::params::SimParams::hydrostatic_density_gradient),
+    /// computed once per pass by the caller.
     #[inline(always)]
-    pub fn compression_with_diffusion(&self, i: usize, v: &[Vec3A], rho: &[f32]) -> f32 {
+    pub fn compression_with_diffusion(&self, i: usize, v: &[Vec3A], rho: &[f32], k: Vec3A) -> f32 {
         let p = self.params;
         let row = self.nl.of(i);
         let (xi, vi, ri) = (self.x[i], v[i], rho[i]);
-        let k = p.hydrostatic_density_gradient();
         let (mut sc, mut sd) = (0.0f32, 0.0f32);
         for (j, f) in row.iter() {
             let xij = xi - self.x[j];
@@ -242,9 +243,10 @@ pub fn accelerations(
 /// density_diffusion` δ > 0.
 pub fn density_rate(ctx: &PairCtx, v: &[Vec3A], rho: &[f32], drho: &mut [f32]) {
     if ctx.params.density_diffusion > 0.0 {
+        let k = ctx.params.hydrostatic_density_gradient();
         drho.par_iter_mut()
             .enumerate()
-            .for_each(|(i, d)| *d = ctx.compression_with_diffusion(i, v, rho));
+            .for_each(|(i, d)| *d = ctx.compression_with_diffusion(i, v, rho, k));
     } else {
         drho.par_iter_mut()
             .enumerate()
