@@ -41,6 +41,10 @@ pub struct CellGrid {
     /// cell, and the permutation.
     keys: Vec<u32>,
     perm: Vec<u32>,
+    /// The sorted positions as columns (x, y, z), which the scans read: their distance tests
+    /// then vectorise, four pairs per instruction, where `Vec3A` rows need a horizontal sum per
+    /// pair.
+    columns: [Vec<f32>; 3],
 }
 
 impl CellGrid {
@@ -59,6 +63,7 @@ impl CellGrid {
             cell_start: Vec::new(),
             keys: Vec::new(),
             perm: Vec::new(),
+            columns: Default::default(),
         }
     }
 
@@ -79,8 +84,9 @@ impl CellGrid {
     }
 
     /// Sort `x` by cell; returns the permutation `perm` (new index k holds old particle
-    /// `perm[k]`; stable: ascending old index within a cell) and fills the cell ranges for the
-    /// sorted order.
+    /// `perm[k]`; stable: ascending old index within a cell) and fills the cell ranges and the
+    /// position columns for the sorted order. The scans that follow take the positions from
+    /// here: the caller's sorted `x` must be `x[perm]`, unchanged since.
     pub fn sort(&mut self, x: &[Vec3A]) -> &[u32] {
         let ncell = self.dims[0] * self.dims[1] * self.dims[2];
         let mut keys = std::mem::take(&mut self.keys);
@@ -105,12 +111,19 @@ impl CellGrid {
             self.perm[*slot as usize] = i as u32;
         }
         self.keys = keys;
+        for (a, col) in self.columns.iter_mut().enumerate() {
+            col.clear();
+            col.par_extend(self.perm.par_iter().map(|&k| x[k as usize][a]));
+            // Padding, so that the last group of a span can be loaded whole (and masked).
+            col.extend([f32::INFINITY; GROUP - 1]);
+        }
         &self.perm
     }
 
     /// Bytes held (cell ranges and sort buffers).
     pub fn bytes(&self) -> usize {
-        (self.cell_start.capacity() + self.keys.capacity() + self.perm.capacity()) * 4
+        let columns: usize = self.columns.iter().map(Vec::capacity).sum();
+        (self.cell_start.capacity() + self.keys.capacity() + self.perm.capacity() + columns) * 4
     }
 
     /// Rows of the sorted particles in `range` (ascending): every other particle j closer
@@ -120,36 +133,52 @@ impl CellGrid {
     ///
     /// Per particle only the cells that meet its search sphere are scanned (rows of cells along
     /// x, each cut to the sphere's chord at the row's nearest (y, z)): about 60 % of the 5³ cells
-    /// around its own. Pairs are appended without a branch (the write always happens, the count
-    /// moves only for a pair), so the unpredictable `r < 2h` test costs no mispredictions.
+    /// around its own. The particle itself is cut out of its span rather than tested. The pairs
+    /// are appended without a branch ([`append_pairs`]), so the unpredictable `r < 2h` test
+    /// costs no mispredictions.
     #[inline]
     fn scan_rows(
         &self,
-        x: &[Vec3A],
         range: std::ops::Range<usize>,
         r2max: f32,
         rows: (&mut Vec<u32>, &mut Vec<f32>, &mut Vec<u32>),
     ) -> usize {
         let (j, r2, start) = rows;
         r2.resize(j.len(), 0.0);
-        let mut spans = Vec::with_capacity(25);
+        let columns = self.columns();
+        let mut spans = Vec::with_capacity(26);
         let mut n = 0usize;
         for i in range {
-            let xi = x[i];
-            let need = n + self.spans_near(xi, r2max, &mut spans);
+            let xi = Vec3A::new(columns.0[i], columns.1[i], columns.2[i]);
+            // Room for the last group of four to be written whole.
+            let need = n + self.spans_near(xi, r2max, &mut spans) + GROUP;
             grow_buffers(j, r2, need);
+            // Local slices: writing through the vectors would make LLVM reload their pointer
+            // and length after every store (the store might alias them).
+            let out = (&mut j[..need], &mut r2[..need]);
             for &(a, b) in &spans {
                 let (a, b) = (a as usize, b as usize);
-                for (k, &xj) in x[a..b].iter().enumerate() {
-                    let d2 = (xi - xj).length_squared();
-                    j[n] = (a + k) as u32;
-                    r2[n] = d2;
-                    n += (d2 < r2max && a + k != i) as usize;
+                if (a..b).contains(&i) {
+                    n = append_pairs(xi, columns, a..i, r2max, (&mut *out.0, &mut *out.1), n);
+                    n = append_pairs(xi, columns, i + 1..b, r2max, (&mut *out.0, &mut *out.1), n);
+                } else {
+                    n = append_pairs(xi, columns, a..b, r2max, (&mut *out.0, &mut *out.1), n);
                 }
             }
             start.push(n as u32);
         }
         n
+    }
+
+    /// The sorted positions' columns (with `GROUP - 1` padding entries at the end).
+    fn columns(&self) -> Columns<'_> {
+        let [x, y, z] = &self.columns;
+        (x, y, z)
+    }
+
+    /// Number of particles of the last sort.
+    fn sorted_len(&self) -> usize {
+        self.columns[0].len().saturating_sub(GROUP - 1)
     }
 
     /// The ranges of sorted particles in the cells that meet the sphere of radius √r2
@@ -199,6 +228,81 @@ impl CellGrid {
         }
         total
     }
+}
+
+/// Columns x, y, z of sorted positions.
+type Columns<'a> = (&'a [f32], &'a [f32], &'a [f32]);
+
+/// Candidates tested at once by [`append_pairs`].
+const GROUP: usize = 4;
+
+/// For each mask of four tests, the lanes that passed, in order (padded with lane 0).
+const PACKED_LANES: [[u8; GROUP]; 16] = {
+    let mut t = [[0u8; GROUP]; 16];
+    let mut m = 0;
+    while m < 16 {
+        let (mut n, mut lane) = (0, 0);
+        while lane < GROUP {
+            if m >> lane & 1 == 1 {
+                t[m][n] = lane as u8;
+                n += 1;
+            }
+            lane += 1;
+        }
+        m += 1;
+    }
+    t
+};
+
+/// Append the sorted particles in `span` closer than √r2max to `xi` (index and r²) to the
+/// row buffers from index `n`, which have room for `span.len() + GROUP - 1` more; returns the
+/// new end. Four candidates at a time: their r² (summed as `Vec3A::length_squared` does, so
+/// the values are the same bits) in one vector, the passing lanes packed through
+/// [`PACKED_LANES`] and all four slots written, so no test is a branch. The last group reads
+/// past the span (the columns are padded) and masks those lanes off.
+#[inline(always)]
+fn append_pairs(
+    xi: Vec3A,
+    (cx, cy, cz): Columns<'_>,
+    span: std::ops::Range<usize>,
+    r2max: f32,
+    (jb, rb): (&mut [u32], &mut [f32]),
+    mut n: usize,
+) -> usize {
+    let len = span.len();
+    let mut k = 0;
+    while k < len {
+        let g = span.start + k..span.start + k + GROUP;
+        let d2 = r2_group(xi, (&cx[g.clone()], &cy[g.clone()], &cz[g]));
+        let mut mask = 0usize;
+        for (lane, &d) in d2.iter().enumerate() {
+            mask |= ((d < r2max) as usize) << lane;
+        }
+        if len - k < GROUP {
+            mask &= (1 << (len - k)) - 1;
+        }
+        let lanes = &PACKED_LANES[mask];
+        let (jo, ro) = (&mut jb[n..n + GROUP], &mut rb[n..n + GROUP]);
+        for t in 0..GROUP {
+            let lane = lanes[t] as usize;
+            jo[t] = (span.start + k + lane) as u32;
+            ro[t] = d2[lane];
+        }
+        n += mask.count_ones() as usize;
+        k += GROUP;
+    }
+    n
+}
+
+/// r² from `xi` to four consecutive sorted particles.
+#[inline(always)]
+fn r2_group(xi: Vec3A, (xs, ys, zs): Columns<'_>) -> [f32; GROUP] {
+    let mut d2 = [0.0f32; GROUP];
+    for t in 0..GROUP {
+        let (dx, dy, dz) = (xs[t] - xi.x, ys[t] - xi.y, zs[t] - xi.z);
+        d2[t] = dx * dx + dy * dy + dz * dz;
+    }
+    d2
 }
 
 /// Reorder `v` in place so that new index k holds old element `perm[k]` (`perm` a
@@ -385,11 +489,16 @@ impl VerletLists {
     /// search radius of at least [`Self::radius`]).
     pub fn rebuild(&mut self, x: &[Vec3A], grid: &CellGrid) {
         let r2max = self.radius * self.radius;
+        debug_assert_eq!(
+            grid.sorted_len(),
+            x.len(),
+            "the grid sorted other positions"
+        );
         for_each_chunk(&mut self.chunks, x.len(), |_, ch, range| {
             ch.start.clear();
             ch.start.push(0);
             let mut r2 = Vec::new();
-            let n = grid.scan_rows(x, range, r2max, (&mut ch.j, &mut r2, &mut ch.start));
+            let n = grid.scan_rows(range, r2max, (&mut ch.j, &mut r2, &mut ch.start));
             ch.j.truncate(n);
             // Rebuilds are rare: give back what the buffer over-allocated.
             ch.j.shrink_to_fit();
@@ -473,10 +582,15 @@ impl NeighborList {
     /// `grid`: every pair with r < 2h, rows in ascending j.
     pub fn rebuild(&mut self, x: &[Vec3A], grid: &CellGrid, kernel: &CubicSpline) {
         let r2max = kernel.support() * kernel.support();
+        debug_assert_eq!(
+            grid.sorted_len(),
+            x.len(),
+            "the grid sorted other positions"
+        );
         for_each_chunk(&mut self.chunks, x.len(), |_, ch, range| {
             ch.start.clear();
             ch.start.push(0);
-            let n = grid.scan_rows(x, range, r2max, (&mut ch.j, &mut ch.f, &mut ch.start));
+            let n = grid.scan_rows(range, r2max, (&mut ch.j, &mut ch.f, &mut ch.start));
             for f in ch.f[..n].iter_mut() {
                 *f = kernel.grad_factor(f.sqrt());
             }
@@ -499,11 +613,14 @@ impl NeighborList {
             for (k, i) in range.enumerate() {
                 let xi = x[i];
                 let row = &cc.j[cc.start[k] as usize..cc.start[k + 1] as usize];
-                grow_buffers(&mut ch.j, &mut ch.f, n + row.len());
+                let need = n + row.len();
+                grow_buffers(&mut ch.j, &mut ch.f, need);
+                // Local slices, as in `CellGrid::scan_rows`.
+                let (jb, fb) = (&mut ch.j[..need], &mut ch.f[..need]);
                 for &j in row {
                     let r2 = (xi - x[j as usize]).length_squared();
-                    ch.j[n] = j;
-                    ch.f[n] = r2;
+                    jb[n] = j;
+                    fb[n] = r2;
                     n += (r2 < r2max) as usize;
                 }
                 ch.start.push(n as u32);
