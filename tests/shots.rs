@@ -120,7 +120,7 @@ fn drop_preview() {
     );
 }
 
-/// Measured (5 iterations, 2026-12-24) largest |change| 0.20 % to 0.08 s and −0.34 % over the
+/// Measured (4 iterations, 2026-12-25) largest |change| 0.23 % to 0.08 s and −0.41 % over the
 /// whole 0.72 s (docs/results/iterations_scan.txt; the paper's form: +1.76 % at 0.06 s).
 #[test]
 fn wetbed_preview() {
@@ -136,8 +136,8 @@ fn wetbed_c14_preview_keeps_volume_within_one_percent() {
 }
 
 /// The DEM shot at preview spacing (0.1 m, ~21k particles) to 0.5 s: the water released at
-/// 3 m/s has run 1.5 m over the terrain. Measured (5 iterations) largest |change| 0.10 % to 0.5 s
-/// and −0.10 % over the whole 7.9 s (the paper's form at c = 20: ≤ 0.3 % to 0.6 s, +1.41 % at 3 s).
+/// 3 m/s has run 1.5 m over the terrain. Measured (4 iterations) largest |change| 0.14 % to 0.5 s
+/// and −0.13 % over the whole 7.9 s (the paper's form at c = 20: ≤ 0.3 % to 0.6 s, +1.41 % at 3 s).
 #[test]
 fn terrain_preview() {
     let m = shot("scenes/terrain.toml", "0.5", 0.005, 0.1);
