@@ -1,7 +1,9 @@
-//! `cargo bench`: plain timing loops for the parts of a step (neighbour build, one correction
-//! iteration, wall sampling, a full step, sampling 8 pressure and 4 level probes) on the built-in ~100k-particle block
-//! (`PCSPH_BENCH_SCENE` names another scene file, `PCSPH_BENCH_DX` overrides the spacing,
-//! `PCSPH_BENCH_REPS` the repetitions). Prints min and median per part.
+//! `cargo bench`: plain timing loops for the parts of a step (neighbour build, the cell sort and
+//! the exact rows' scan alone, one correction iteration, wall sampling, a full step, sampling 8
+//! pressure and 4 level probes) on the built-in ~100k-particle block (`PCSPH_BENCH_SCENE` names
+//! another scene file, `PCSPH_BENCH_DX` overrides the spacing, `PCSPH_BENCH_REPS` the
+//! repetitions; `PCSPH_BENCH_FRAME`, a frame of a run of that scene, gives the positions of the
+//! sort and scan, e.g. a fast phase). Prints min and median per part.
 
 use std::time::Instant;
 
@@ -62,6 +64,20 @@ fn main() {
         time(&mut || solver.refresh_neighbors()),
     );
 
+    let frame = env("PCSPH_BENCH_FRAME").map(|f| {
+        pcsph::run_dir::read_frame(std::path::Path::new(&f))
+            .expect("PCSPH_BENCH_FRAME: a frame file")
+            .positions
+    });
+    let (sort, scan) = sort_and_scan(
+        frame.as_deref().unwrap_or(&solver.particles.x),
+        &solver.kernel,
+        setup.params.dim,
+        &time,
+    );
+    report("cell sort", sort);
+    report("exact rows (scan + F)", scan);
+
     let mut cfg = setup.params.correction;
     cfg.iterations = 1;
     let mut scratch = Scratch::default();
@@ -109,6 +125,37 @@ fn main() {
         "12 probes (8 p, 4 level)",
         time(&mut || sample_probes(&solver)),
     );
+}
+
+/// The cell sort of `x` and the exact rows' rebuild on the sorted positions, timed apart, on a
+/// grid for the solver's default candidate radius (2h + skin) over `x`'s bounding box.
+fn sort_and_scan(
+    x: &[glam::Vec3A],
+    kernel: &pcsph::kernel::CubicSpline,
+    dim: usize,
+    time: &dyn Fn(&mut dyn FnMut()) -> Vec<f64>,
+) -> (Vec<f64>, Vec<f64>) {
+    use pcsph::sph::neighbors::{CellGrid, NeighborList};
+    let radius = kernel.support() + pcsph::sph::solver::SKIN_RATIO * kernel.h();
+    let pad = glam::Vec3A::splat(radius);
+    let lo = x
+        .iter()
+        .fold(glam::Vec3A::splat(f32::MAX), |a, &p| a.min(p))
+        - pad;
+    let hi = x
+        .iter()
+        .fold(glam::Vec3A::splat(f32::MIN), |a, &p| a.max(p))
+        + pad;
+    let mut grid = CellGrid::new(lo, hi, radius, dim);
+    let sort = time(&mut || {
+        grid.sort(x);
+    });
+    let perm = grid.sort(x).to_vec();
+    let sorted: Vec<glam::Vec3A> = perm.iter().map(|&k| x[k as usize]).collect();
+    grid.sort(&sorted);
+    let mut rows = NeighborList::default();
+    let scan = time(&mut || rows.rebuild(&sorted, &grid, kernel));
+    (sort, scan)
 }
 
 /// 8 pressure probes inside the water and 4 level gauges over it, as a SPHERIC Test 2 scene has.
