@@ -150,9 +150,8 @@ fn sort_and_scan(
     let sort = time(&mut || {
         grid.sort(x);
     });
-    let perm = grid.sort(x).to_vec();
-    let sorted: Vec<glam::Vec3A> = perm.iter().map(|&k| x[k as usize]).collect();
-    grid.sort(&sorted);
+    // The grid's cells and columns are now those of x[perm], the sorted positions.
+    let sorted: Vec<glam::Vec3A> = grid.sort(x).iter().map(|&k| x[k as usize]).collect();
     let mut rows = NeighborList::default();
     let scan = time(&mut || rows.rebuild(&sorted, &grid, kernel));
     (sort, scan)
