@@ -403,7 +403,10 @@ fn a_step_above_the_capillary_bound_is_refused() {
 /// particles) to 0.5 s, 10,000 steps, ~3-12 s. The JSON has the keys, Lamb's 2D periods are
 /// the formula's for R = 5 mm/√π, and the colour-field model's measured faults stay measured:
 /// l = 2 period 0.0195 s, 0.57× Lamb's 0.0450 s; 7.25e-5 J injected after 0.1 s, 44 % of
-/// the releasable σΔA = 1.66e-4 J (per metre of depth); no particle lost.
+/// the releasable σΔA = 1.66e-4 J (per metre of depth); no particle lost. One run is one draw
+/// of its rounding: re-sorted at other steps (seven Verlet skins, the same pairs summed in
+/// another order, at two commits; docs/results/drop2d_rounding_spread.txt) the period error is
+/// −62.4 to −50.2 % and the energy injected 25–119 % of σΔA, so the bands are that spread.
 #[test]
 fn validate_drop_in_2d_reports_period_energy_and_losses() {
     let (_, j) = validate_drop(&["--dim", "2", "--spacing", "0.0005", "--until", "0.5"]);
@@ -416,12 +419,12 @@ fn validate_drop_in_2d_reports_period_energy_and_losses() {
     assert!((num("lamb_l2_period_s") / lamb2 - 1.0).abs() < 1e-4);
     let err = num("l2_period_rel_error");
     assert!((err - (num("l2_period_s") / lamb2 - 1.0)).abs() < 1e-3);
-    assert!((err + 0.568).abs() < 0.05, "l = 2 period error {err}");
+    assert!(err > -0.66 && err < -0.47, "l = 2 period error {err}");
     let released = 0.0728 * (0.02 - 2.0 * std::f64::consts::PI * r);
     assert!((num("releasable_surface_energy_j") / released - 1.0).abs() < 1e-4);
     let injected = num("energy_injected_j") / released;
     assert!(
-        injected > 0.3 && injected < 0.6,
+        injected > 0.2 && injected < 1.3,
         "injected {injected} of σΔA"
     );
     assert_eq!(num("particles_lost"), 0.0);
@@ -475,7 +478,11 @@ fn validate_drop_starts_the_l2_straining_flow_and_writes_its_series() {
 /// its period is measured against Lamb's 2D l = 2 period (0.0450 s). Measured: 0.0390 s,
 /// 13.4 % short (the target, 5 %, is not reached), largest quadrupole 0.096 after the kick
 /// (linear theory without damping, `2U/(ω₂R)`: 0.152; the first swing loses much of it),
-/// 0.577 of the swing kept from one extremum to the next, every particle kept.
+/// 0.577 of the swing kept from one extremum to the next, every particle kept. Those are one
+/// draw of the run's rounding: re-sorted at other steps (seven Verlet skins, two commits;
+/// docs/results/drop2d_rounding_spread.txt) the period error is −27.2 to −6.1 % (the target
+/// is never reached), the largest quadrupole 0.089–0.110 and the swing kept 0.38–0.76, so the
+/// bands are that spread.
 #[test]
 fn a_kicked_2d_drop_oscillates_at_its_measured_l2_period() {
     let (_, j) = validate_drop(&[
@@ -495,12 +502,12 @@ fn a_kicked_2d_drop_oscillates_at_its_measured_l2_period() {
     assert!((num("l2_at_s") - 0.05).abs() < 1e-9);
     assert_eq!(num("l2_velocity_m_s"), 0.03);
     let err = num("l2_period_rel_error");
-    assert!((err + 0.134).abs() < 0.03, "l = 2 period error {err}");
+    assert!(err > -0.30 && err < -0.05, "l = 2 period error {err}");
     let q = num("quadrupole_max");
-    assert!((q - 0.096).abs() < 0.015, "largest quadrupole {q}");
+    assert!(q > 0.085 && q < 0.115, "largest quadrupole {q}");
     // Overdamped: Lamb's viscous decay at ν = 1e-6 m²/s would keep 0.99 per half period.
     let kept = num("l2_half_period_ratio");
-    assert!((kept - 0.577).abs() < 0.08, "kept per half period {kept}");
+    assert!(kept > 0.35 && kept < 0.8, "kept per half period {kept}");
     assert_eq!(num("particles_lost"), 0.0);
 }
 

@@ -8,8 +8,9 @@
 //! gradient factor F_ij, with ∇_i W_ij = F_ij (x_i − x_j).
 //!
 //! Verlet skin ([`VerletLists`]): the sort and a candidate list of radius `2h + skin` are
-//! rebuilt only when some particle has moved more than `skin/2` since the last rebuild (so no
-//! pair can have come closer than `2h` unseen). Every step the exact lists (pairs with
+//! rebuilt only when some particle has moved more than `skin/2` since the last rebuild,
+//! relative to the particles' common displacement (so no pair can have come closer than `2h`
+//! unseen). Every step the exact lists (pairs with
 //! `r < 2h`, with F_ij at the current positions) are filtered from the candidates
 //! ([`NeighborList::refresh`]). Both keep every row in ascending j, the order a full grid
 //! rebuild gives, so the lists equal the brute-force lists at the same positions (entries, order
@@ -388,6 +389,38 @@ pub struct VerletLists {
     pub rebuilds: u64,
 }
 
+/// The largest squared displacement since `x_ref` relative to the centre `c` of the
+/// displacements' bounding box: max_k |d_k − c|², d_k = x_k − x_ref,k.
+///
+/// A pair's distance changes by at most |d_i − d_j| = |(d_i − c) − (d_j − c)|, whatever the
+/// common vector c, so candidate rows of radius 2h + skin stay complete while every
+/// |d_k − c| < skin/2. Measuring against the common displacement instead of 0 keeps the rows
+/// of water that moves as a block (a released slab, a sloshing tank) for as long as its
+/// particles move little against each other. Min and max are exact in any order, so the
+/// result does not depend on the thread count.
+pub fn relative_displacement2(x: &[Vec3A], x_ref: &[Vec3A]) -> f32 {
+    let displacement = |(a, b): (&Vec3A, &Vec3A)| *a - *b;
+    let (lo, hi) = x
+        .par_iter()
+        .zip(x_ref.par_iter())
+        .map(displacement)
+        .map(|d| (d, d))
+        .reduce(
+            || (Vec3A::splat(f32::INFINITY), Vec3A::splat(f32::NEG_INFINITY)),
+            |(l0, h0), (l1, h1)| (l0.min(l1), h0.max(h1)),
+        );
+    if !(lo.is_finite() && hi.is_finite()) {
+        // Empty, or a non-finite position: an infinite or NaN answer forces the rebuild,
+        // whose checks then report the position.
+        return if x.is_empty() { 0.0 } else { f32::NAN };
+    }
+    let centre = 0.5 * (lo + hi);
+    x.par_iter()
+        .zip(x_ref.par_iter())
+        .map(|p| (displacement(p) - centre).length_squared())
+        .reduce(|| 0.0, f32::max)
+}
+
 /// Steps a set of candidate rows must last to be worth building.
 pub const MIN_REUSE: f32 = 2.0;
 
@@ -430,18 +463,15 @@ impl VerletLists {
 
     /// True when the lists must be rebuilt for positions `x`: none yet, another particle
     /// count, no candidate rows in use, or some particle moved 0.49·skin or more since the last
-    /// rebuild (0.49, not ½, leaves a margin for rounding in the distance tests). Records the
-    /// displacement for [`Self::skin_pays`].
+    /// rebuild relative to the common displacement ([`relative_displacement2`]; 0.49, not ½,
+    /// leaves a margin for rounding in the distance tests). Records that displacement for
+    /// [`Self::skin_pays`].
     pub fn needs_rebuild(&mut self, x: &[Vec3A]) -> bool {
         if self.skin <= 0.0 || x.len() != self.x_ref.len() {
             self.steps_since = 0;
             return true;
         }
-        let max2 = x
-            .par_iter()
-            .zip(self.x_ref.par_iter())
-            .map(|(a, b)| (*a - *b).length_squared())
-            .reduce(|| 0.0, f32::max);
+        let max2 = relative_displacement2(x, &self.x_ref);
         self.steps_since += 1;
         self.per_step = Some(max2.sqrt() / self.steps_since as f32);
         let lim = 0.49 * self.skin;
@@ -768,6 +798,40 @@ mod tests {
     }
 
     #[test]
+    fn rows_of_a_moving_block_last_while_its_particles_keep_their_distances() {
+        let k = CubicSpline::new(0.04, 3);
+        let skin = 0.3 * k.h();
+        let mut cand = VerletLists::new(k.support(), skin);
+        let mut grid = CellGrid::new(Vec3A::ZERO, Vec3A::splat(2.0), cand.radius(), 3);
+        let x0 = rand_points(2500, 3, 21);
+        let perm = grid.sort(&x0).to_vec();
+        let mut x: Vec<Vec3A> = perm.iter().map(|&p| x0[p as usize]).collect();
+        assert!(cand.needs_rebuild(&x));
+        cand.rebuild(&x, &grid);
+        let mut nl = NeighborList::default();
+        // Six steps of 0.5 skin each along (1, 1, 1)/√3 (3 skins in all) plus ±0.04 skin
+        // of noise per axis and step: far beyond skin/2 from where the rows were built, but
+        // within 0.24·√3 = 0.42 skin of the common displacement.
+        let step = Vec3A::splat(0.5 * skin / 3f32.sqrt());
+        for n in 0..6 {
+            let noise = rand_points(x.len(), 3, 200 + n);
+            for (p, q) in x.iter_mut().zip(noise) {
+                *p += step + (q - Vec3A::splat(0.5)) * (0.08 * skin);
+            }
+            assert!(!cand.needs_rebuild(&x), "step {n}: the block rebuilt");
+            nl.refresh(&x, &cand, &k);
+            for i in (0..x.len()).step_by(7) {
+                let (bj, bf) = brute(&x, &k, i);
+                assert_eq!(nl.of(i).j, &bj[..], "step {n} particle {i}");
+                assert_eq!(nl.of(i).f, &bf[..], "step {n} particle {i}");
+            }
+        }
+        // One particle moving against the block by 0.5 skin: no longer safe.
+        x[11] -= 6.0 * step + Vec3A::new(0.5 * skin, 0.0, 0.0);
+        assert!(cand.needs_rebuild(&x));
+    }
+
+    #[test]
     fn in_place_permutation_equals_a_gather() {
         let x0 = rand_points(5000, 3, 11);
         let mut grid = CellGrid::new(Vec3A::ZERO, Vec3A::ONE, 0.05, 3);
@@ -812,16 +876,17 @@ mod tests {
         };
         assert!(cand.needs_rebuild(&x) && cand.skin_pays());
         cand.rebuild(&x, &grid);
-        // One step moving a particle by 0.3 skin: the rows would last < 2 steps.
-        x[7] += Vec3A::new(0.3 * skin, 0.0, 0.0);
+        // One particle moving 0.6 skin per step is 0.3 skin per step from the displacements'
+        // centre: the rows would last < 2 steps.
+        x[7] += Vec3A::new(0.6 * skin, 0.0, 0.0);
         assert!(!cand.needs_rebuild(&x));
-        x[7] += Vec3A::new(0.3 * skin, 0.0, 0.0);
-        assert!(cand.needs_rebuild(&x), "moved 0.6 skin");
+        x[7] += Vec3A::new(0.6 * skin, 0.0, 0.0);
+        assert!(cand.needs_rebuild(&x), "0.6 skin from the centre");
         assert!(!cand.skin_pays(), "0.3 skin per step does not pay");
         cand.rebuilt_without_skin(&x);
         assert!(!cand.active() && cand.pairs() == 0);
         // Without the skin every step rebuilds; slow again (0.1 skin per step): skin back.
-        x[7] += Vec3A::new(0.1 * skin, 0.0, 0.0);
+        x[7] += Vec3A::new(0.2 * skin, 0.0, 0.0);
         assert!(cand.needs_rebuild(&x));
         assert!(cand.skin_pays());
     }

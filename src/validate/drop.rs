@@ -883,7 +883,11 @@ mod tests {
 
     /// The 2D square under the grid surface energy to 0.15 s. Measured (commit of this test):
     /// no particle lost; energy injected 7.7e-6 of σΔA; the inside pressure +3.5 % off σ/R
-    /// (+3.3 % to 0.25 s in docs/results/drop_surface_energy_grid_0.0002_2d); sphericity 0.9885
+    /// (+3.3 % to 0.25 s in docs/results/drop_surface_energy_grid_0.0002_2d). That error is
+    /// one draw of the run's rounding: re-sorting the particles at other steps (seven Verlet
+    /// skins, the same pairs summed in another order, two commits;
+    /// docs/results/drop2d_rounding_spread.txt) gives −0.15 to +4.84 %, so the band below is
+    /// that spread; sphericity 0.9885
     /// (the square's 0.889); the model's energy ends at 0.963 of the circle's σ 2πR: the fixed
     /// grid keeps the surface layers from lowering it by rearranging, as they do under the
     /// particle sums (0.65–0.71 above).
@@ -891,7 +895,7 @@ mod tests {
     fn the_grid_square_holds_laplaces_jump_and_the_circles_energy() {
         let rep = square_keeping_its_particles_and_energy(Model::SurfaceEnergyGrid);
         assert!(
-            rep.laplace_rel_error > 0.025 && rep.laplace_rel_error < 0.045,
+            rep.laplace_rel_error > -0.01 && rep.laplace_rel_error < 0.055,
             "Laplace rel. error {}",
             rep.laplace_rel_error
         );
