@@ -40,6 +40,8 @@ pub struct ShotReport {
     pub min_iterations: u32,
     /// The fixed count, or with a tolerance the maximum, of correction iterations per step.
     pub max_iterations: u32,
+    /// The fixed time step (s), or the adaptive step's bound at rest ([`Setup::max_dt`]).
+    pub dt: f64,
     /// Steps taken.
     pub steps: u64,
     /// Mean correction iterations (or pressure-solve sweeps) per step.
@@ -117,6 +119,7 @@ pub fn run(setup: &Setup, until: Option<f64>) -> Result<ShotReport> {
         density_tolerance: c.density_tolerance,
         min_iterations: c.min_iterations,
         max_iterations: c.iterations,
+        dt: setup.max_dt(),
         steps: solver.steps,
         mean_iterations: solver.stages.mean_iterations(),
         s_per_step: wall_s / solver.steps.max(1) as f64,
@@ -145,7 +148,7 @@ pub fn table(r: &ShotReport) -> String {
         format!("{} iterations", r.max_iterations)
     };
     format!(
-        "machine: {} ({} cores), threads: {}\nshot: {} ({}D, dx = {} m), {} particles, to t = {} s\ncorrection: acceleration {}, {tol}\nsteps: {}  mean iterations: {:.2}  s/step: {:.3} ms  wall: {:.2} s (set-up {:.2} s)\nvolume per particle: peak {:+.3} %, end {:+.3} %  max density error at the end: {:.4}\nneighbours: verlet skin {} h, {} rebuilds  peak memory: {:.0} B/particle ({:.1} MiB)\n",
+        "machine: {} ({} cores), threads: {}\nshot: {} ({}D, dx = {} m), {} particles, to t = {} s\ncorrection: acceleration {}, {tol}\nsteps: {}  dt: {:e} s  mean iterations: {:.2}  s/step: {:.3} ms  wall: {:.2} s (set-up {:.2} s)\nvolume per particle: peak {:+.3} %, end {:+.3} %  max density error at the end: {:.4}\nneighbours: verlet skin {} h, {} rebuilds  peak memory: {:.0} B/particle ({:.1} MiB)\n",
         r.machine.cpu,
         r.machine.cores,
         r.threads,
@@ -156,6 +159,7 @@ pub fn table(r: &ShotReport) -> String {
         r.until,
         r.acceleration,
         r.steps,
+        r.dt,
         r.mean_iterations,
         r.s_per_step * 1e3,
         r.wall_s,

@@ -108,6 +108,23 @@ fn a_shots_volume_peak_and_steps_match_the_frames_of_the_same_run() {
         rebuilds(&r),
         rebuilds(&lean)
     );
+    // `--dt`: the scene's 5e-4 s doubled halves the steps to the same end.
+    assert_eq!(r["dt"].as_f64(), Some(5e-4));
+    let long = shot("shot_long_dt.json", &["--dt", "1e-3"]);
+    assert_eq!(long["dt"].as_f64(), Some(1e-3));
+    assert_eq!(
+        2 * long["steps"].as_u64().unwrap(),
+        r["steps"].as_u64().unwrap()
+    );
+    let bad = bin()
+        .args(["bench", "--shot"])
+        .arg(&scene)
+        .args(["--dt", "0"])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(1), "a zero --dt is refused");
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--dt"));
+
     // VmHWM covers at least the particle arrays the shot stepped.
     let particles = r["particles"].as_u64().unwrap();
     assert!(

@@ -41,6 +41,11 @@ pub struct BenchArgs {
     /// With `--shot`: simulated end time in seconds (default the scene's `[frames] end`).
     #[arg(long, requires = "shot")]
     pub until: Option<f64>,
+    /// With `--shot`: a fixed time step in seconds instead of the scene's `[solver] dt`
+    /// (scaled with the spacing under `--preview`, as the scene's own), to time one shot at
+    /// two steps side by side.
+    #[arg(long, requires = "shot")]
+    pub dt: Option<f64>,
     /// The correction loop's settings (override the scene's `[solver.correction]`).
     #[command(flatten)]
     pub correction: CorrectionArgs,
@@ -127,7 +132,18 @@ fn run_shot(a: &BenchArgs, scene: &std::path::Path) -> pcsph::Result<()> {
             "e.g. --until 0.5",
         ));
     }
-    let setup = pcsph::scene::load(scene)?;
+    let mut setup = pcsph::scene::load(scene)?;
+    if let Some(dt) = a.dt {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(pcsph::Error::input(
+                "--dt",
+                "",
+                format!("must be a positive time in seconds (got {dt})"),
+                "e.g. --dt 5e-4",
+            ));
+        }
+        setup = setup.with_dt(dt)?;
+    }
     let mut setup = match (a.spacing, a.preview) {
         (Some(dx), _) => setup.with_spacing(dx)?,
         (None, true) => pcsph::pipeline::preview_setup(&setup)?,

@@ -889,6 +889,15 @@ impl Setup {
         Ok(s)
     }
 
+    /// The same scene with a fixed time step of `dt` seconds (the stability checks at load
+    /// are repeated).
+    pub fn with_dt(&self, dt: f64) -> Result<Setup> {
+        let mut s = self.clone();
+        s.params.time_step = TimeStep::Fixed { dt };
+        s.check_stability()?;
+        Ok(s)
+    }
+
     /// The scene's seed lattice: cell corner at the first fluid block's minimum corner (the
     /// domain's without fluid), at the particle spacing. Every block is seeded on it and the
     /// walls' ghosts continue it (`crate::lattice`).
