@@ -120,8 +120,9 @@ fn drop_preview() {
     );
 }
 
-/// Measured (4 iterations, 2026-12-25) largest |change| 0.23 % to 0.08 s and −0.41 % over the
-/// whole 0.72 s (docs/results/iterations_scan.txt; the paper's form: +1.76 % at 0.06 s).
+/// Measured (4 iterations at the scene's dt = 6.25e-4 s, 2026-12-25) largest |change| 0.22 % to
+/// 0.08 s and −0.42 % over the whole 0.72 s (docs/results/dt_scan.txt; at the paper's 5e-4 s
+/// 0.23 % and −0.41 %, docs/results/iterations_scan.txt; the paper's form: +1.76 % at 0.06 s).
 #[test]
 fn wetbed_preview() {
     shot("scenes/wetbed.toml", "0.08", 0.005, 0.1);
