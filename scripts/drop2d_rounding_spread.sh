@@ -11,6 +11,7 @@
 #               (validate_drop_in_2d_reports_period_energy_and_losses)
 # Usage: scripts/drop2d_rounding_spread.sh > docs/results/drop2d_rounding_spread.txt
 . "$(dirname "$0")/lib/preamble.sh" || exit 1
+. scripts/lib/two_at_a_time.sh
 echo "# checkout at commit $(git rev-parse --short HEAD), binary $BIN, $(date -u '+%Y-%m-%d %H:%M'), $(nproc) cores, 1 thread per run"
 declare -A ARGS=(
   [grid]="--model surface_energy_grid --until 0.15"
@@ -21,17 +22,16 @@ SKINS="0 0.2 0.25 0.3 0.35 0.4 0.5"
 for s in $SKINS; do
   sed "s/^\[solver\]$/[solver]\nverlet_skin = $s/" scenes/drop2d.toml > "$TMP/skin$s.toml"
 done
+one() { # SKIN, for $case
+  # shellcheck disable=SC2086 # the arguments are words
+  "$BIN" validate drop --threads 1 --scene "$TMP/skin$1.toml" --dim 2 ${ARGS[$case]} \
+    --json "$TMP/$case$1.json" > /dev/null
+}
 for case in grid normalised colour; do
   echo "## $case: pcsph validate drop --dim 2 ${ARGS[$case]} (scenes/drop2d.toml, [solver] verlet_skin = S)"
   printf '%-6s %10s %10s %10s %10s %10s %6s\n' skin laplace l2_period quadr_max kept_half injected lost
-  for s in $SKINS; do
-    # shellcheck disable=SC2086 # the arguments are words
-    "$BIN" validate drop --threads 1 --scene "$TMP/skin$s.toml" --dim 2 ${ARGS[$case]} \
-      --json "$TMP/$case$s.json" > /dev/null &
-    # two runs at a time
-    [ "$(jobs -r | wc -l)" -lt 2 ] || wait -n
-  done
-  wait
+  # shellcheck disable=SC2086 # the skins are words
+  two_at_a_time one $SKINS
   for s in $SKINS; do
     python3 - "$TMP/$case$s.json" "$s" <<'PY'
 import json, sys

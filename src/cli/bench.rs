@@ -124,24 +124,31 @@ pub fn run(a: &BenchArgs) -> pcsph::Result<()> {
 /// `--shot`: time the whole shot.
 fn run_shot(a: &BenchArgs, scene: &std::path::Path) -> pcsph::Result<()> {
     super::run::check_spacing(a.spacing)?;
-    if let Some(t) = a.until.filter(|t| t.is_nan() || *t <= 0.0) {
-        return Err(pcsph::Error::input(
+    for (flag, value, ok, example) in [
+        (
             "--until",
-            "",
-            format!("must be a positive time in seconds (got {t})"),
+            a.until,
+            a.until.is_none_or(|t| t > 0.0),
             "e.g. --until 0.5",
-        ));
+        ),
+        (
+            "--dt",
+            a.dt,
+            a.dt.is_none_or(|dt| dt > 0.0 && dt.is_finite()),
+            "e.g. --dt 5e-4",
+        ),
+    ] {
+        if let (false, Some(v)) = (ok, value) {
+            return Err(pcsph::Error::input(
+                flag,
+                "",
+                format!("must be a positive time in seconds (got {v})"),
+                example,
+            ));
+        }
     }
     let mut setup = pcsph::scene::load(scene)?;
     if let Some(dt) = a.dt {
-        if !(dt.is_finite() && dt > 0.0) {
-            return Err(pcsph::Error::input(
-                "--dt",
-                "",
-                format!("must be a positive time in seconds (got {dt})"),
-                "e.g. --dt 5e-4",
-            ));
-        }
         setup = setup.with_dt(dt)?;
     }
     let mut setup = match (a.spacing, a.preview) {

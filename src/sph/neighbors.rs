@@ -410,8 +410,9 @@ pub fn relative_displacement2(x: &[Vec3A], x_ref: &[Vec3A]) -> f32 {
             |(l0, h0), (l1, h1)| (l0.min(l1), h0.max(h1)),
         );
     if !(lo.is_finite() && hi.is_finite()) {
-        // Empty, or a non-finite position: an infinite or NaN answer forces the rebuild,
-        // whose checks then report the position.
+        // Empty, or an infinite position: the NaN answer forces the rebuild. (Min and max
+        // pass over a NaN position, as the plain maximum did before; the step's guard reports
+        // it.)
         return if x.is_empty() { 0.0 } else { f32::NAN };
     }
     let centre = 0.5 * (lo + hi);
